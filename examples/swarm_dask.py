@@ -18,7 +18,8 @@ What it does:
     density_scale=lognormal:0:0.1 and v0=normal:7237:20;
   * runs the members on Dask: with no --scheduler, a
     `LocalCluster(n_workers=W, threads_per_worker=1, processes=True)`; with --scheduler, a
-    `Client(ADDRESS)` of an existing cluster. The runner module is sent to the workers with
+    `Client(ADDRESS)` of an existing cluster, waiting (--timeout) until it has W workers
+    (default 1). The runner module is sent to the workers with
     `Client.upload_file` and the FMU files are broadcast with `Client.scatter`, so workers need
     FMPy but neither the repository nor the FMU folder. Each worker process loads the FMUs
     once and instantiates them per member;
@@ -27,7 +28,7 @@ What it does:
     (n - 1), p5/p50/p95 (numpy's default linear interpolation), min, max over the members
     that ran without error, failed_runs, fraction_under_thermal_limits
     (peak_chip_temperature_K < limit and melted == 0) and fraction_with_power_at_47km
-    (brownout_at_47km == 0).
+    (brownout_at_47km == 0), and DIR/dask_workers.json: which worker ran which member.
 
 The same seed and distributions give the same members and statistics as `aem montecarlo`
 (same FMU binaries); results do not depend on the number of workers.
@@ -276,9 +277,13 @@ def write_histogram(out: Path, metric: str, records, members: int, seed: int):
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--members", type=int, default=100)
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1,
-                    help="local Dask worker processes (ignored with --scheduler)")
+    ap.add_argument("--workers", type=int,
+                    help="without --scheduler: the LocalCluster's worker processes (default: the "
+                         "number of cores); with --scheduler: wait until the cluster has at "
+                         "least this many workers (default 1)")
     ap.add_argument("--scheduler", help="address of an existing Dask scheduler, e.g. tcp://host:8786")
+    ap.add_argument("--timeout", type=float, default=120.0,
+                    help="seconds to wait for the scheduler and its workers (default: %(default)s)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--dist", action="append", default=[], metavar="NAME=SPEC")
     ap.add_argument("--system", default=str(vm.DEFAULT_SYSTEM))
@@ -291,8 +296,10 @@ def main(argv=None) -> int:
         ap.error("--members must be at least 1")
     if not 0 <= args.seed <= MASK:
         ap.error("--seed must fit an unsigned 64-bit integer")
-    if args.workers < 1:
+    if args.workers is not None and args.workers < 1:
         ap.error("--workers must be at least 1")
+    if not args.timeout > 0:
+        ap.error("--timeout must be positive")
 
     pairs = []
     for s in args.dist:
@@ -325,10 +332,22 @@ def main(argv=None) -> int:
     started = time.perf_counter()
     cluster = None
     if args.scheduler:
-        client = Client(args.scheduler)
+        try:
+            client = Client(args.scheduler, timeout=args.timeout)
+        except (OSError, TimeoutError) as e:
+            raise vm.MasterError(f"--scheduler {args.scheduler}", f"cannot connect ({e})") from e
+        wanted = args.workers or 1
+        try:
+            client.wait_for_workers(wanted, timeout=args.timeout)
+        except (OSError, TimeoutError) as e:
+            have = len(client.scheduler_info().get("workers", {}))
+            client.close()
+            raise vm.MasterError(f"--scheduler {args.scheduler}",
+                                 f"{have} workers after {args.timeout:g} s, --workers asks "
+                                 f"for {wanted}") from e
     else:
-        cluster = LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+        cluster = LocalCluster(n_workers=args.workers or os.cpu_count() or 1,
+                               threads_per_worker=1, processes=True, dashboard_address=None)
         client = Client(cluster)
     try:
         # The runner module travels to every worker (now and joining later); it is imported
@@ -346,6 +365,9 @@ def main(argv=None) -> int:
             if done == len(runs) or done % max(len(runs) // 20, 1) == 0:
                 print(f"\r{done}/{len(runs)} members", end="\n" if done == len(runs) else "", file=sys.stderr)
         n_workers = len(client.scheduler_info().get("workers", {}))
+        # Where each member ran: the worker that holds its result.
+        placement = {index[k]: sorted(v)[0] if v else None
+                     for k, v in client.who_has(futures).items()}
     finally:
         client.close()
         if cluster is not None:
@@ -355,8 +377,16 @@ def main(argv=None) -> int:
     out = Path(args.out)
     st = campaign_stats(records, metric_names, args.seed, args.temperature_limit)
     write_outputs(out, [name for name, _ in pairs], metric_names, runs, records, st)
+    by_worker: dict = {}
+    for i in range(len(runs)):
+        by_worker.setdefault(placement.get(i) or "unknown", []).append(i)
+    (out / "dask_workers.json").write_text(json.dumps(
+        {"workers": n_workers, "members_by_worker": dict(sorted(by_worker.items()))},
+        indent=2) + "\n")
     print(f"{st['members']} members, seed {st['seed']}, {st['failed_runs']} failed "
           f"({n_workers} Dask workers, {elapsed:.1f} s)")
+    for w, ms in sorted(by_worker.items()):
+        print(f"  {w}: {len(ms)} members")
     print(f"{'metric':<30} {'mean':>12} {'std':>12} {'p5':>12} {'p50':>12} {'p95':>12}")
     for m, s in st["metrics"].items():
         if s is not None:

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Idempotent set-up for a fresh machine that has only Rust, gcc and Python.
-# Installs the system packages that sundials-sys (cmake, bindgen/libclang) needs,
+# Installs the system packages that sundials-sys (cmake, bindgen/libclang) needs and iproute2
+# (the network namespaces of the Dask cluster test),
 # and, with --python, the Python venv used by the FMPy tests and examples.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 
 need_apt=()
-for pkg in cmake libclang1-14 libclang-common-14-dev; do
+for pkg in cmake libclang1-14 libclang-common-14-dev iproute2; do
   if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
     need_apt+=("$pkg")
   fi

@@ -6,7 +6,9 @@
 //!   (summary metrics);
 //! * `examples/swarm_dask.py` (Monte Carlo on a Dask `LocalCluster`) against
 //!   `aem montecarlo`: for the same seed the members' parameter values agree to 1e-15
-//!   relative, their metrics to 1e-12, and stats.json to 1e-9.
+//!   relative, their metrics to 1e-12, and stats.json to 1e-9; also through `--scheduler` on
+//!   a cluster of a scheduler and two workers on separate network hosts (network namespaces;
+//!   root and iproute2).
 //!
 //! Python is `$AEM_PYTHON`, else `<repo>/.venv/bin/python` (`scripts/setup.sh --python`), and
 //! needs FMPy (and dask.distributed for the swarm). The FMUs are those of
@@ -293,23 +295,14 @@ fn stat_close(name: &str, a: &serde_json::Value, b: &serde_json::Value) {
     }
 }
 
-#[test]
-fn dask_swarm_matches_aem_montecarlo() {
-    let Some(py) = setup(
-        "dask_swarm_matches_aem_montecarlo",
-        "fmpy, dask.distributed",
-    ) else {
-        return;
-    };
-    let dir = scratch("swarm");
-    let system = mission_system(&dir, Some(3600.0));
-    let (d1, d2) = (dir.join("aem"), dir.join("dask"));
+/// `aem montecarlo` of the shortened mission (4 members, seed 7) into `dir`.
+fn aem_montecarlo(system: &Path, dir: &Path) {
     let o = Command::new(env!("CARGO_BIN_EXE_aem"))
         .arg("montecarlo")
         .arg("--system")
-        .arg(&system)
+        .arg(system)
         .args(["--members", "4", "--seed", "7", "--jobs", "2", "--out"])
-        .arg(&d1)
+        .arg(dir)
         .env("AEM_FMU_DIR", fmu_dir())
         .output()
         .unwrap();
@@ -318,23 +311,10 @@ fn dask_swarm_matches_aem_montecarlo() {
         "aem montecarlo failed:\n{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let t0 = Instant::now();
-    let o = Command::new(&py)
-        .arg(workspace().join("examples/swarm_dask.py"))
-        .arg("--system")
-        .arg(&system)
-        .args(["--members", "4", "--workers", "2", "--seed", "7", "--out"])
-        .arg(&d2)
-        .env("AEM_FMU_DIR", fmu_dir())
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "swarm_dask.py failed:\n{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let t_dask = t0.elapsed().as_secs_f64();
+}
+
+/// The outputs of `aem montecarlo` (d1) and of `swarm_dask.py` (d2) for the same 4 members.
+fn compare_campaigns(d1: &Path, d2: &Path) {
     let png = std::fs::read(d2.join("histogram_useful_time_s.png"))
         .expect("swarm_dask.py writes the histogram");
     assert_eq!(&png[1..4], b"PNG");
@@ -404,7 +384,332 @@ fn dask_swarm_matches_aem_montecarlo() {
             stat_close(&format!("{m}.{f}"), &a[f], &b[f]);
         }
     }
+}
+
+/// `dask_workers.json`: worker address -> the members it ran.
+fn members_by_worker(dir: &Path) -> BTreeMap<String, Vec<usize>> {
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("dask_workers.json"))
+            .expect("swarm_dask.py writes dask_workers.json"),
+    )
+    .unwrap();
+    serde_json::from_value(v["members_by_worker"].clone()).unwrap()
+}
+
+#[test]
+fn dask_swarm_matches_aem_montecarlo() {
+    let Some(py) = setup(
+        "dask_swarm_matches_aem_montecarlo",
+        "fmpy, dask.distributed",
+    ) else {
+        return;
+    };
+    let dir = scratch("swarm");
+    let system = mission_system(&dir, Some(3600.0));
+    let (d1, d2) = (dir.join("aem"), dir.join("dask"));
+    aem_montecarlo(&system, &d1);
+    let t0 = Instant::now();
+    let o = Command::new(&py)
+        .arg(workspace().join("examples/swarm_dask.py"))
+        .arg("--system")
+        .arg(&system)
+        .args(["--members", "4", "--workers", "2", "--seed", "7", "--out"])
+        .arg(&d2)
+        .env("AEM_FMU_DIR", fmu_dir())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "swarm_dask.py failed:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let t_dask = t0.elapsed().as_secs_f64();
+    compare_campaigns(&d1, &d2);
+    let placement = members_by_worker(&d2);
+    let ran: usize = placement.values().map(Vec::len).sum();
+    assert_eq!(ran, 4, "every member has a worker: {placement:?}");
+    assert!(
+        placement.keys().all(|w| w.starts_with("tcp://127.0.0.1:")),
+        "LocalCluster workers are local: {placement:?}"
+    );
     eprintln!(
         "Dask swarm (4 members, 2 workers, 3600 s): {t_dask:.1} s, identical to aem montecarlo"
     );
+}
+
+// ------------------------------------------------------------------ a cluster of hosts
+
+/// Network "hosts" for a Dask cluster: network namespaces, each with its own interface and
+/// address on a private bridge, `NET.1` being this (the client's) namespace and host k
+/// `NET.(k + 2)`. Nothing reaches another host through loopback. Processes started on a host
+/// are killed, and the namespaces and the bridge removed, on drop (also when a test panics).
+struct NetLab {
+    tag: String,
+    net: String,
+    hosts: usize,
+    children: Vec<std::process::Child>,
+}
+
+fn ip(args: &[&str]) -> Result<(), String> {
+    let o = Command::new("ip")
+        .args(args)
+        .output()
+        .map_err(|e| format!("ip {}: {e} (package iproute2)", args.join(" ")))?;
+    if o.status.success() {
+        Ok(())
+    } else {
+        Err(format!(
+            "ip {}: {}",
+            args.join(" "),
+            String::from_utf8_lossy(&o.stderr).trim()
+        ))
+    }
+}
+
+impl NetLab {
+    fn new(hosts: usize) -> Result<NetLab, String> {
+        let pid = std::process::id();
+        let mut lab = NetLab {
+            tag: format!("{}", pid % 10_000),
+            net: format!("10.213.{}", pid % 250 + 1),
+            hosts: 0,
+            children: Vec::new(),
+        };
+        let bridge = lab.bridge();
+        ip(&["link", "add", &bridge, "type", "bridge"])?;
+        lab.hosts = usize::MAX; // the bridge exists: drop removes it
+        ip(&["addr", "add", &format!("{}.1/24", lab.net), "dev", &bridge])?;
+        ip(&["link", "set", &bridge, "up"])?;
+        lab.hosts = 0;
+        for k in 0..hosts {
+            let (ns, veth) = (lab.ns(k), format!("aemv{}h{k}", lab.tag));
+            ip(&["netns", "add", &ns])?;
+            lab.hosts = k + 1;
+            ip(&[
+                "link", "add", &veth, "type", "veth", "peer", "name", "eth0", "netns", &ns,
+            ])?;
+            ip(&["link", "set", &veth, "master", &bridge, "up"])?;
+            let addr = format!("{}/24", lab.addr(k));
+            for cmd in [
+                vec!["addr", "add", addr.as_str(), "dev", "eth0"],
+                vec!["link", "set", "eth0", "up"],
+                vec!["link", "set", "lo", "up"],
+            ] {
+                let mut a = vec!["netns", "exec", ns.as_str(), "ip"];
+                a.extend(cmd);
+                ip(&a)?;
+            }
+        }
+        Ok(lab)
+    }
+
+    fn bridge(&self) -> String {
+        format!("aembr{}", self.tag)
+    }
+
+    fn ns(&self, k: usize) -> String {
+        format!("aem{}-h{k}", self.tag)
+    }
+
+    fn addr(&self, k: usize) -> String {
+        format!("{}.{}", self.net, k + 2)
+    }
+
+    /// Starts `program args` on host k, in `cwd`, with output to `cwd/log.txt`.
+    fn spawn(&mut self, k: usize, program: &Path, args: &[&str], cwd: &Path) {
+        std::fs::create_dir_all(cwd).unwrap();
+        let log = std::fs::File::create(cwd.join("log.txt")).unwrap();
+        use std::os::unix::process::CommandExt;
+        let child = Command::new("ip")
+            .args(["netns", "exec", &self.ns(k)])
+            .process_group(0)
+            .arg(program)
+            .args(args)
+            .current_dir(cwd)
+            .env_remove("AEM_FMU_DIR")
+            .stdout(log.try_clone().unwrap())
+            .stderr(log)
+            .spawn()
+            .unwrap();
+        self.children.push(child);
+    }
+}
+
+impl Drop for NetLab {
+    fn drop(&mut self) {
+        // Each child leads its own process group: the Dask nanny's worker process goes too.
+        let groups: Vec<String> = self
+            .children
+            .iter()
+            .map(|c| format!("-{}", c.id()))
+            .collect();
+        let signal_all = |sig: &str| {
+            for g in &groups {
+                let _ = Command::new("kill").args([sig, "--", g]).output();
+            }
+        };
+        signal_all("-TERM");
+        let t0 = Instant::now();
+        while t0.elapsed().as_secs_f64() < 10.0
+            && self
+                .children
+                .iter_mut()
+                .any(|c| matches!(c.try_wait(), Ok(None)))
+        {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        signal_all("-KILL");
+        for c in &mut self.children {
+            let _ = c.wait();
+        }
+        if self.hosts == usize::MAX {
+            self.hosts = 0;
+        }
+        for k in 0..self.hosts {
+            let _ = ip(&["link", "del", &format!("aemv{}h{k}", self.tag)]);
+            let _ = ip(&["netns", "del", &self.ns(k)]);
+        }
+        let _ = ip(&["link", "del", &self.bridge()]);
+    }
+}
+
+/// A Dask cluster over three hosts (a scheduler and two single-threaded workers, each in its
+/// own network namespace, reached only over the bridge), used through `--scheduler` from a
+/// fourth: the members run on both remote workers, which have neither the FMU folder nor the
+/// repository as working directory, and the results equal `aem montecarlo`'s. Too few workers
+/// within `--timeout` is refused with the counts.
+#[test]
+fn dask_swarm_on_a_cluster_of_network_hosts() {
+    let Some(py) = setup(
+        "dask_swarm_on_a_cluster_of_network_hosts",
+        "fmpy, dask.distributed",
+    ) else {
+        return;
+    };
+    let lab = NetLab::new(3);
+    let mut lab = match lab {
+        Ok(lab) => lab,
+        Err(e) => {
+            let msg = format!("network namespaces for the cluster hosts: {e} (needs root and iproute2; scripts/setup.sh installs iproute2)");
+            if required() {
+                panic!("AEM_REQUIRE_FMPY=1 but {msg}");
+            }
+            eprintln!("SKIPPED dask_swarm_on_a_cluster_of_network_hosts: {msg}");
+            return;
+        }
+    };
+    let dir = scratch("cluster");
+    let system = mission_system(&dir, Some(3600.0));
+    let (d1, d2) = (dir.join("aem"), dir.join("dask"));
+    let scheduler = format!("tcp://{}:8786", lab.addr(0));
+    let host0 = lab.addr(0);
+    lab.spawn(
+        0,
+        &py,
+        &[
+            "-m",
+            "distributed.cli.dask_scheduler",
+            "--host",
+            &host0,
+            "--port",
+            "8786",
+            "--no-dashboard",
+        ],
+        &dir.join("host0"),
+    );
+    for k in 1..3 {
+        let (host, local) = (lab.addr(k), dir.join(format!("host{k}")));
+        let local_s = local.join("dask").display().to_string();
+        lab.spawn(
+            k,
+            &py,
+            &[
+                "-m",
+                "distributed.cli.dask_worker",
+                &scheduler,
+                "--host",
+                &host,
+                "--nworkers",
+                "1",
+                "--nthreads",
+                "1",
+                "--no-dashboard",
+                "--local-directory",
+                &local_s,
+            ],
+            &local,
+        );
+    }
+    let swarm = |workers: &str, timeout: &str, out: &Path| {
+        Command::new(&py)
+            .arg(workspace().join("examples/swarm_dask.py"))
+            .arg("--system")
+            .arg(&system)
+            .args([
+                "--scheduler",
+                &scheduler,
+                "--workers",
+                workers,
+                "--timeout",
+                timeout,
+            ])
+            .args(["--members", "4", "--seed", "7", "--out"])
+            .arg(out)
+            .env("AEM_FMU_DIR", fmu_dir())
+            .output()
+            .unwrap()
+    };
+
+    // More workers than the cluster has: refused after the timeout, naming both counts.
+    let o = swarm("3", "5", &dir.join("refused"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "too few workers:\n{err}");
+    assert!(
+        err.contains(&format!("--scheduler {scheduler}"))
+            && err.contains("workers after 5 s, --workers asks for 3"),
+        "{err}"
+    );
+    assert!(!dir.join("refused/members.csv").exists());
+
+    aem_montecarlo(&system, &d1);
+    let o = swarm("2", "120", &d2);
+    assert!(
+        o.status.success(),
+        "swarm_dask.py --scheduler failed:\n{}\n{}\nscheduler log:\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr),
+        std::fs::read_to_string(dir.join("host0/log.txt")).unwrap_or_default()
+    );
+    compare_campaigns(&d1, &d2);
+    let placement = members_by_worker(&d2);
+    let hosts: Vec<String> = placement
+        .keys()
+        .map(|w| {
+            let h = w
+                .strip_prefix("tcp://")
+                .and_then(|r| r.rsplit_once(':'))
+                .map(|(h, _)| h);
+            h.unwrap_or_else(|| panic!("worker address {w}"))
+                .to_string()
+        })
+        .collect();
+    assert_eq!(
+        hosts,
+        vec![lab.addr(1), lab.addr(2)],
+        "both remote hosts ran members: {placement:?}"
+    );
+    assert_eq!(
+        placement.values().map(Vec::len).sum::<usize>(),
+        4,
+        "{placement:?}"
+    );
+    // Each worker process registered at the scheduler over the bridge.
+    for k in 1..3 {
+        let log = std::fs::read_to_string(dir.join(format!("host{k}/log.txt"))).unwrap();
+        assert!(
+            log.contains(&scheduler),
+            "host{k} registered at the scheduler:\n{log}"
+        );
+    }
 }
