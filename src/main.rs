@@ -252,7 +252,9 @@ fn verify(
     generate: bool,
 ) -> Result<bool, String> {
     use aem::verify;
-    let target = target.clone().unwrap_or_else(aem::system::fmu_dir);
+    // Relative to the working directory, not to each case's system file.
+    let target = std::path::absolute(target.clone().unwrap_or_else(aem::system::fmu_dir))
+        .map_err(|e| format!("verify: the FMU path: {e}"))?;
     let bench = benchmarks
         .clone()
         .unwrap_or_else(|| aem::mission::repo_root().join("tests/benchmarks"));

@@ -201,6 +201,42 @@ struct Link {
     ty: VarType,
 }
 
+/// Consecutive connections (in the system file's order) of one type from one FMU to another:
+/// one fmi2Get* and one fmi2Set* call carry them all. The values are the same as link by link:
+/// a set on `to` cannot change an output of `from` (`from != to`) read later in the group.
+#[derive(Debug, Clone)]
+struct LinkGroup {
+    from: usize,
+    to: usize,
+    ty: VarType,
+    from_vrs: Vec<u32>,
+    to_vrs: Vec<u32>,
+}
+
+fn group_links(links: &[Link]) -> Vec<LinkGroup> {
+    let mut groups: Vec<LinkGroup> = Vec::new();
+    for l in links {
+        let ty = match l.ty {
+            VarType::Enumeration => VarType::Integer,
+            t => t,
+        };
+        match groups.last_mut() {
+            Some(g) if g.from == l.from.0 && g.to == l.to.0 && g.ty == ty && g.from != g.to => {
+                g.from_vrs.push(l.from.1);
+                g.to_vrs.push(l.to.1);
+            }
+            _ => groups.push(LinkGroup {
+                from: l.from.0,
+                to: l.to.0,
+                ty,
+                from_vrs: vec![l.from.1],
+                to_vrs: vec![l.to.1],
+            }),
+        }
+    }
+    groups
+}
+
 #[derive(Debug, Clone)]
 enum Metric {
     Final(usize, VarInfo),
@@ -249,8 +285,11 @@ pub type Overrides = BTreeMap<String, BTreeMap<String, ParamValue>>;
 pub struct Prepared {
     pub system: SystemFile,
     pub units: Vec<Unit>,
-    links: Vec<Link>,
+    links: Vec<LinkGroup>,
     metrics: Vec<(String, Metric)>,
+    /// For each metric in name order (the order of `RunOutcome::metrics`), its index in
+    /// `metrics`.
+    metric_by_name: Vec<usize>,
 }
 
 /// Loads every FMU of the system and checks names, types and causalities.
@@ -403,11 +442,14 @@ pub fn prepare(system: SystemFile, system_dir: &Path) -> Result<Prepared, Master
         };
         metrics.push((name.clone(), m));
     }
+    let mut metric_by_name: Vec<usize> = (0..metrics.len()).collect();
+    metric_by_name.sort_by(|&a, &b| metrics[a].0.cmp(&metrics[b].0));
     Ok(Prepared {
         system,
         units,
-        links,
+        links: group_links(&links),
         metrics,
+        metric_by_name,
     })
 }
 
@@ -444,32 +486,28 @@ fn fmi_call<T>(unit: &str, call: &str, r: Result<T, Fmi2Error>) -> Result<T, Mas
 }
 
 fn get_scalar(live: &mut Live, unit: &str, v: &VarInfo) -> Result<f64, MasterError> {
+    // The call is named only when it failed: this runs several times per step.
+    let named = |r: Result<_, Fmi2Error>, f: &str| {
+        r.map_err(|e| MasterError {
+            call: format!("{unit}: {f}({})", v.name),
+            message: format!("returned {e}"),
+            log: take_log(),
+        })
+    };
     match v.ty {
         VarType::Real => {
             let mut x = [0.0];
-            fmi_call(
-                unit,
-                &format!("fmi2GetReal({})", v.name),
-                live.inst.get_real(&[v.vr], &mut x),
-            )?;
+            named(live.inst.get_real(&[v.vr], &mut x), "fmi2GetReal")?;
             Ok(x[0])
         }
         VarType::Integer | VarType::Enumeration => {
             let mut x = [0];
-            fmi_call(
-                unit,
-                &format!("fmi2GetInteger({})", v.name),
-                live.inst.get_integer(&[v.vr], &mut x),
-            )?;
+            named(live.inst.get_integer(&[v.vr], &mut x), "fmi2GetInteger")?;
             Ok(x[0] as f64)
         }
         VarType::Boolean => {
             let mut x = [0];
-            fmi_call(
-                unit,
-                &format!("fmi2GetBoolean({})", v.name),
-                live.inst.get_boolean(&[v.vr], &mut x),
-            )?;
+            named(live.inst.get_boolean(&[v.vr], &mut x), "fmi2GetBoolean")?;
             Ok((x[0] != 0) as i32 as f64)
         }
         VarType::String => Err(MasterError {
@@ -644,43 +682,43 @@ impl Prepared {
         Ok(lives)
     }
 
-    fn propagate(&self, lives: &mut [Live]) -> Result<(), MasterError> {
-        for l in &self.links {
-            let (fu, fvr) = l.from;
-            let (tu, tvr) = l.to;
-            let (src, dst) = (&self.units[fu].name, &self.units[tu].name);
-            match l.ty {
+    fn propagate(
+        &self,
+        lives: &mut [Live],
+        reals: &mut Vec<f64>,
+        ints: &mut Vec<i32>,
+    ) -> Result<(), MasterError> {
+        for g in &self.links {
+            let (src, dst) = (&self.units[g.from].name, &self.units[g.to].name);
+            let n = g.from_vrs.len();
+            // One fmi2Get* from the source, one fmi2Set* into the target, through `buf`.
+            macro_rules! pass {
+                ($buf:expr, $zero:expr, $get:ident, $set:ident, $gname:literal, $sname:literal) => {{
+                    $buf.resize(n, $zero);
+                    fmi_call(src, $gname, lives[g.from].inst.$get(&g.from_vrs, $buf))?;
+                    fmi_call(dst, $sname, lives[g.to].inst.$set(&g.to_vrs, $buf))?;
+                }};
+            }
+            match g.ty {
                 VarType::Real => {
-                    let mut x = [0.0];
-                    fmi_call(src, "fmi2GetReal", lives[fu].inst.get_real(&[fvr], &mut x))?;
-                    fmi_call(dst, "fmi2SetReal", lives[tu].inst.set_real(&[tvr], &x))?;
+                    pass!(reals, 0.0, get_real, set_real, "fmi2GetReal", "fmi2SetReal")
                 }
-                VarType::Integer | VarType::Enumeration => {
-                    let mut x = [0];
-                    fmi_call(
-                        src,
-                        "fmi2GetInteger",
-                        lives[fu].inst.get_integer(&[fvr], &mut x),
-                    )?;
-                    fmi_call(
-                        dst,
-                        "fmi2SetInteger",
-                        lives[tu].inst.set_integer(&[tvr], &x),
-                    )?;
-                }
-                VarType::Boolean => {
-                    let mut x = [0];
-                    fmi_call(
-                        src,
-                        "fmi2GetBoolean",
-                        lives[fu].inst.get_boolean(&[fvr], &mut x),
-                    )?;
-                    fmi_call(
-                        dst,
-                        "fmi2SetBoolean",
-                        lives[tu].inst.set_boolean(&[tvr], &x),
-                    )?;
-                }
+                VarType::Integer | VarType::Enumeration => pass!(
+                    ints,
+                    0,
+                    get_integer,
+                    set_integer,
+                    "fmi2GetInteger",
+                    "fmi2SetInteger"
+                ),
+                VarType::Boolean => pass!(
+                    ints,
+                    0,
+                    get_boolean,
+                    set_boolean,
+                    "fmi2GetBoolean",
+                    "fmi2SetBoolean"
+                ),
                 VarType::String => unreachable!("refused in prepare"),
             }
         }
@@ -734,8 +772,9 @@ impl Prepared {
         out: &mut RunOutcome,
         cond_prev: &mut [bool],
     ) -> Result<(), MasterError> {
-        for (k, (name, m)) in self.metrics.iter().enumerate() {
-            let slot = out.metrics.get_mut(name).expect("every metric has a slot");
+        debug_assert_eq!(out.metrics.len(), self.metrics.len());
+        for (slot, &k) in out.metrics.values_mut().zip(&self.metric_by_name) {
+            let m = &self.metrics[k].1;
             match m {
                 Metric::Final(u, v) => {
                     *slot = Some(get_scalar(&mut lives[*u], &self.units[*u].name, v)?)
@@ -798,6 +837,7 @@ impl Prepared {
             self.write_row(*w, exp.start_time, &mut lives)?;
         }
         let mut cond_prev = vec![false; self.metrics.len()];
+        let (mut reals, mut ints) = (Vec::new(), Vec::new());
         self.update_metrics(exp.start_time, &mut lives, out, &mut cond_prev)?;
         let span = exp.stop_time - exp.start_time;
         let ratio = span / exp.step_size;
@@ -815,7 +855,7 @@ impl Prepared {
                 exp.start_time + (n + 1) as f64 * exp.step_size
             };
             let h = t_next - t;
-            self.propagate(&mut lives)?;
+            self.propagate(&mut lives, &mut reals, &mut ints)?;
             for (u, live) in self.units.iter().zip(lives.iter_mut()) {
                 match live.inst.do_step(t, h, true) {
                     Ok(_) => {}
@@ -887,4 +927,49 @@ pub fn run_file(
     let dir = path.parent().unwrap_or(Path::new("."));
     let prepared = prepare(system, dir)?;
     Ok(prepared.run(csv, progress))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn link(from: (usize, u32), to: (usize, u32), ty: VarType) -> Link {
+        Link { from, to, ty }
+    }
+
+    /// Consecutive links of one type between one pair of FMUs share a call; a change of pair or
+    /// type, or a link back into the same FMU, starts a new group; the order is kept.
+    #[test]
+    fn links_are_grouped_by_consecutive_pairs() {
+        let links = [
+            link((0, 1), (1, 10), VarType::Real),
+            link((0, 2), (1, 11), VarType::Real),
+            link((0, 3), (2, 20), VarType::Boolean),
+            link((1, 4), (2, 21), VarType::Real),
+            link((0, 5), (1, 12), VarType::Real),
+            link((2, 6), (2, 22), VarType::Real),
+            link((2, 7), (2, 23), VarType::Real),
+            link((0, 8), (2, 24), VarType::Enumeration),
+            link((0, 9), (2, 25), VarType::Integer),
+        ];
+        let g = group_links(&links);
+        let shape: Vec<(usize, usize, Vec<u32>, Vec<u32>)> = g
+            .iter()
+            .map(|g| (g.from, g.to, g.from_vrs.clone(), g.to_vrs.clone()))
+            .collect();
+        assert_eq!(
+            shape,
+            vec![
+                (0, 1, vec![1, 2], vec![10, 11]),
+                (0, 2, vec![3], vec![20]),
+                (1, 2, vec![4], vec![21]),
+                (0, 1, vec![5], vec![12]),
+                (2, 2, vec![6], vec![22]),
+                (2, 2, vec![7], vec![23]),
+                (0, 2, vec![8, 9], vec![24, 25]),
+            ]
+        );
+        assert_eq!(g[1].ty, VarType::Boolean);
+        assert_eq!(g[6].ty, VarType::Integer);
+    }
 }

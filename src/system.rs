@@ -245,12 +245,15 @@ impl SystemFile {
 
 /// The folder holding the packaged FMUs: `$AEM_FMU_DIR`, else `$CARGO_TARGET_DIR/fmu`, else
 /// `target/fmu` of this repository.
+/// A relative variable is taken relative to the working directory (as the shell would), not
+/// to a system file's folder.
 pub fn fmu_dir() -> PathBuf {
+    let from_cwd = |d: String| std::path::absolute(&d).unwrap_or_else(|_| PathBuf::from(d));
     if let Ok(d) = std::env::var("AEM_FMU_DIR") {
-        return PathBuf::from(d);
+        return from_cwd(d);
     }
     if let Ok(d) = std::env::var("CARGO_TARGET_DIR") {
-        return PathBuf::from(d).join("fmu");
+        return from_cwd(d).join("fmu");
     }
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
         .join("target")

@@ -25,6 +25,16 @@ fn require_fmus() {
     }
 }
 
+fn assert_success(o: &std::process::Output) -> String {
+    let stdout = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    stdout
+}
+
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("aem-verify-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
@@ -53,12 +63,7 @@ fn every_benchmark_case_passes_and_junit_is_written() {
         .arg(&junit)
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let stdout = assert_success(&o);
     for case in [
         "ard_earth",
         "chipsat_earth",
@@ -132,6 +137,27 @@ fn a_single_fmu_runs_only_its_own_cases() {
         stdout.contains("power_analytic")
             && !stdout.contains("chipsat_venus")
             && !stdout.contains("venus_mission"),
+        "{stdout}"
+    );
+}
+
+/// A relative FMU path is relative to the working directory (it used to be joined to each
+/// case's folder, so every case failed with "FMU file ... does not exist").
+#[test]
+fn a_relative_fmu_path_is_taken_from_the_working_directory() {
+    require_fmus();
+    let dir = fmu_dir();
+    let (parent, name) = (dir.parent().unwrap(), dir.file_name().unwrap());
+    let o = aem()
+        .arg("verify")
+        .arg(Path::new(name).join("ChipSatPower.fmu"))
+        .current_dir(parent)
+        .env_remove("AEM_FMU_DIR")
+        .output()
+        .unwrap();
+    let stdout = assert_success(&o);
+    assert!(
+        stdout.contains("power_analytic") && stdout.contains(" 0 failed"),
         "{stdout}"
     );
 }

@@ -615,6 +615,19 @@ impl ThermalModel {
         Ok(())
     }
 
+    fn chip_rate_interpolated(&mut self, t: f64) -> Result<f64, ThermalError> {
+        let m = self.n_nodes();
+        let mut buf = [0.0; 16];
+        if m + 2 <= buf.len() {
+            self.cvode.dky(t, 1, &mut buf[..m + 2])?;
+            Ok(buf[m - 1])
+        } else {
+            let mut v = vec![0.0; m + 2];
+            self.cvode.dky(t, 1, &mut v)?;
+            Ok(v[m - 1])
+        }
+    }
+
     fn chip_rate(&mut self) -> f64 {
         let y = self.cvode.state().to_vec();
         let mut yd = vec![0.0; y.len()];
@@ -658,7 +671,9 @@ impl ThermalModel {
             self.heat_load_J_m2 += q * (t - t_prev);
             let tc = self.cvode.state()[m - 1];
             self.peak_chip_temperature_K = self.peak_chip_temperature_K.max(tc);
-            let d = self.chip_rate();
+            // The chip's rate at the step's end from CVODE's interpolating polynomial: no
+            // extra RHS evaluation.
+            let d = self.chip_rate_interpolated(t)?;
             if d_prev > 0.0 && d < 0.0 {
                 self.refine_peak(t_prev, t)?;
             }

@@ -470,8 +470,15 @@ impl Sim {
         self.phys
             .set_inputs(inputs_from_store(s))
             .map_err(model_error)?;
-        self.peak_heat_flux = self.peak_heat_flux.max(self.phys.heat_flux_W_m2());
         Ok(())
+    }
+
+    /// The peak heat flux so far: over the steps taken (`peak_heat_flux`, recorded at each
+    /// doStep with the inputs it holds) and the current inputs. Not recorded at each
+    /// fmi2SetReal: a master that sets the inputs one at a time passes through mixtures of old
+    /// and new inputs (say, the new density with the old speed) that never act on the chip.
+    fn peak_flux(&self) -> f64 {
+        self.peak_heat_flux.max(self.phys.heat_flux_W_m2())
     }
 
     fn write_outputs(&self, s: &mut Values) {
@@ -491,7 +498,7 @@ impl Sim {
             vr::ENERGY_BALANCE_RESIDUAL,
             p.energy_balance_residual_J_m2(),
         );
-        s.set_real(vr::PEAK_HEAT_FLUX, self.peak_heat_flux);
+        s.set_real(vr::PEAK_HEAT_FLUX, self.peak_flux());
         s.set_real(vr::RADIATED_FLUX, p.radiated_flux_W_m2());
         s.set_real(vr::CONVECTIVE_FLUX, p.convective_flux_W_m2());
         s.set_real(
@@ -576,6 +583,7 @@ impl Model for ChipSatThermal {
             .as_mut()
             .ok_or_else(|| ModelError::error("ChipSatThermal: not initialized"))?;
         sim.apply_inputs(s)?;
+        sim.peak_heat_flux = sim.peak_flux();
         let target = (t + h - sim.start_time).max(sim.phys.time_s());
         let was_over = sim.phys.chip_over_limit();
         let out = sim.phys.advance_to(target).map_err(model_error)?;

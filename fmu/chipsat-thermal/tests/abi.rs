@@ -123,6 +123,29 @@ fn heat_load_is_the_integral_of_the_heat_flux_with_changing_inputs() {
     assert_eq!(fmu.real(vr::PEAK_HEAT_FLUX), peak);
 }
 
+/// Inputs set one at a time pass through mixtures that never act on the chip: here the new
+/// density with the old speed, 10x the flux of either step. The peak counts only the fluxes
+/// held over steps (and the current one).
+#[test]
+fn peak_heat_flux_ignores_the_mixtures_of_one_at_a_time_sets() {
+    let fmu = Fmu::instantiate();
+    fmu.init();
+    set_free_molecular(&fmu, 1e-6, 1000.0, 250.0);
+    let q1 = fmu.real(vr::HEAT_FLUX);
+    assert!(rel(q1, 500.0) < 1e-14);
+    assert_eq!(fmu.step(0.0, 1.0), OK);
+    assert_eq!(fmu.set_real(vr::DENSITY, 1e-5), OK);
+    let mixture = fmu.real(vr::HEAT_FLUX);
+    assert!(rel(mixture, 5000.0) < 1e-14);
+    assert_eq!(fmu.set_real(vr::VELOCITY, 400.0), OK);
+    let q2 = fmu.real(vr::HEAT_FLUX);
+    assert!(rel(q2, 320.0) < 1e-14);
+    assert_eq!(fmu.real(vr::PEAK_HEAT_FLUX), q1);
+    assert_eq!(fmu.step(1.0, 1.0), OK);
+    assert_eq!(fmu.real(vr::PEAK_HEAT_FLUX), q1);
+    assert!(rel(fmu.real(vr::HEAT_LOAD), q1 + q2) < 1e-12);
+}
+
 #[test]
 fn step_size_does_not_change_the_answer() {
     // unchanged inputs carry the integrator across steps; many small steps

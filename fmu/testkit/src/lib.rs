@@ -270,6 +270,9 @@ impl Fmu {
         assert!(!s.is_null());
         s
     }
+    // `s` is an opaque FMU-state handle that this harness only passes on: callers give it
+    // handles from `get_state`/`deserialize` of this FMU (or null), which the FMU checks.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn set_state(&self, s: sys::fmi2FMUstate) -> u32 {
         call!(self.set_fmu_state(s))
     }
@@ -277,6 +280,9 @@ impl Fmu {
         assert_eq!(call!(self.free_fmu_state(&mut s)), OK);
         assert!(s.is_null());
     }
+    // `s` is an opaque FMU-state handle that this harness only passes on: callers give it
+    // handles from `get_state`/`deserialize` of this FMU (or null), which the FMU checks.
+    #[allow(clippy::not_unsafe_ptr_arg_deref)]
     pub fn serialize(&self, s: sys::fmi2FMUstate) -> Vec<u8> {
         let mut n = 0usize;
         assert_eq!(call!(self.serialized_size(s, &mut n)), OK);
