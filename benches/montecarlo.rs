@@ -3,8 +3,12 @@
 //! threads, and the memory per concurrent member.
 //!
 //! Each configuration runs in a child process of this binary so that its peak resident memory
-//! (VmHWM) is its own. Run: `cargo bench --bench montecarlo` (needs `cargo xtask fmu` first).
-//! Environment: AEM_BENCH_MEMBERS (default 8), AEM_BENCH_ROUNDS (alternating rounds, default 5).
+//! (VmHWM) is its own. A third configuration is the machine's own ceiling: two independent
+//! child processes with one worker and half the members each, side by side (members per second
+//! = all members / the slower one's wall time). Run: `cargo bench --bench montecarlo` (needs
+//! `cargo xtask fmu` first). Environment: AEM_BENCH_MEMBERS (default 24: 12 per worker, so that
+//! the last member's tail, when one worker idles, is a small part of the run), AEM_BENCH_ROUNDS
+//! (rounds of the three configurations in turn, default 5).
 
 use std::process::Command;
 use std::time::Instant;
@@ -51,7 +55,7 @@ fn main() {
     let members: usize = std::env::var("AEM_BENCH_MEMBERS")
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(8);
+        .unwrap_or(24);
     if let Ok(j) = std::env::var("AEM_BENCH_CHILD_JOBS") {
         child(j.parse().unwrap(), members);
         return;
@@ -61,45 +65,61 @@ fn main() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(5);
-    // The two configurations alternate, so that slow phases of a shared host hit both alike;
-    // the medians are compared.
-    let mut rates = [Vec::new(), Vec::new()];
+    // The configurations take turns, so that slow phases of a shared host hit them alike; the
+    // medians are compared.
+    let spawn = |jobs: usize, members: usize| {
+        Command::new(&exe)
+            .env("AEM_BENCH_CHILD_JOBS", jobs.to_string())
+            .env("AEM_BENCH_MEMBERS", members.to_string())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap()
+    };
+    let result = |child: std::process::Child| -> (f64, f64) {
+        let out = child.wait_with_output().unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        let line = text
+            .lines()
+            .find(|l| l.starts_with("RESULT"))
+            .unwrap_or_else(|| panic!("child failed: {}", String::from_utf8_lossy(&out.stderr)));
+        println!("{line}");
+        let field = |k: &str| {
+            line.split_whitespace()
+                .find_map(|f| f.strip_prefix(k))
+                .unwrap()
+                .parse::<f64>()
+                .unwrap()
+        };
+        (field("wall_s="), field("vm_hwm_kib="))
+    };
+    let mut rates = [Vec::new(), Vec::new(), Vec::new()];
     let mut hwm = [Vec::new(), Vec::new()];
     for _ in 0..rounds {
         for (k, jobs) in [1usize, 2].into_iter().enumerate() {
-            let out = Command::new(&exe)
-                .env("AEM_BENCH_CHILD_JOBS", jobs.to_string())
-                .env("AEM_BENCH_MEMBERS", members.to_string())
-                .output()
-                .unwrap();
-            let text = String::from_utf8_lossy(&out.stdout);
-            let line = text
-                .lines()
-                .find(|l| l.starts_with("RESULT"))
-                .unwrap_or_else(|| {
-                    panic!("child failed: {}", String::from_utf8_lossy(&out.stderr))
-                });
-            println!("{line}");
-            let field = |k: &str| {
-                line.split_whitespace()
-                    .find_map(|f| f.strip_prefix(k))
-                    .unwrap()
-                    .parse::<f64>()
-                    .unwrap()
-            };
-            rates[k].push(field("members_per_s="));
-            hwm[k].push(field("vm_hwm_kib="));
+            let (wall, kib) = result(spawn(jobs, members));
+            rates[k].push(members as f64 / wall);
+            hwm[k].push(kib);
         }
+        let (a, b) = (spawn(1, members / 2), spawn(1, members - members / 2));
+        let (wa, _) = result(a);
+        let (wb, _) = result(b);
+        rates[2].push(members as f64 / wa.max(wb));
     }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(|a, b| a.partial_cmp(b).unwrap());
         v[v.len() / 2]
     };
-    let (r1, r2) = (median(&mut rates[0]), median(&mut rates[1]));
+    let (r1, r2, rp) = (
+        median(&mut rates[0]),
+        median(&mut rates[1]),
+        median(&mut rates[2]),
+    );
     let (m1, m2) = (median(&mut hwm[0]), median(&mut hwm[1]));
     println!(
-        "median members/s: 1 worker {r1:.4}, 2 workers {r2:.4}; speed-up {:.3}",
-        r2 / r1
+        "median members/s: 1 worker {r1:.4}, 2 workers {r2:.4}, 2 independent processes {rp:.4}; speed-up {:.3} (the machine's: {:.3})",
+        r2 / r1,
+        rp / r1
     );
     println!("median peak RSS: 1 worker {:.1} MiB, 2 workers {:.1} MiB; per extra concurrent member {:.2} MiB", m1 / 1024.0, m2 / 1024.0, (m2 - m1) / 1024.0);
 }

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{704eabe1-f01e-c5f0-3992-c45dd349c200}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{045c0894-7bc0-2a0e-8aef-a525a53ea9fd}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -130,13 +130,13 @@
     <ScalarVariable name="melting_temperature" valueReference="29" description="Silicon melting point" causality="parameter" variability="fixed">
       <Real start="1687.0" unit="K" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="rtol" valueReference="30" description="CVODE relative tolerance, in (0, 0.1)" causality="parameter" variability="fixed">
+    <ScalarVariable name="rtol" valueReference="30" description="Integrator relative tolerance, in (0, 0.1)" causality="parameter" variability="fixed">
       <Real start="1e-8" unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="atol_temperature" valueReference="31" description="CVODE absolute tolerance on temperatures (&gt; 0)" causality="parameter" variability="fixed">
+    <ScalarVariable name="atol_temperature" valueReference="31" description="Integrator absolute tolerance on temperatures (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="1e-6" unit="K"/>
     </ScalarVariable>
-    <ScalarVariable name="atol_energy" valueReference="32" description="CVODE absolute tolerance on the energy accumulators (&gt; 0)" causality="parameter" variability="fixed">
+    <ScalarVariable name="atol_energy" valueReference="32" description="Integrator absolute tolerance on the energy accumulators (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="0.001" unit="J/m2"/>
     </ScalarVariable>
     <ScalarVariable name="heat_flux" valueReference="40" description="Absorbed aerodynamic heat flux on the windward face (constant over a step)" causality="output" variability="continuous">

@@ -13,6 +13,7 @@ pub mod atmosphere;
 pub mod cvode;
 pub mod entry;
 pub mod planet;
+pub mod rosenbrock;
 
 pub use aero::{Regime, TransitionalModel};
 pub use atmosphere::{AtmState, Atmosphere, AtmosphereError, BuiltinAtmosphere};

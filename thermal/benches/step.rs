@@ -1,7 +1,7 @@
 //! The thermal model on the co-simulation grid: the default Venus descent's entry outputs
 //! (aem-model, 1 s grid) replayed as held inputs, one `set_inputs` + `advance_to` per second,
 //! as the ChipSatThermal FMU does in the mission. Prints the time per step (median of repeated
-//! runs) and CVODE's work per step. Run: `cargo bench -p aem-thermal --bench step`; the figures
+//! runs) and the integrator's work per step. Run: `cargo bench -p aem-thermal --bench step`; the figures
 //! go into BENCHMARKS.md. AEM_BENCH_STEPS (default 30000, the entry pulse and the first 8 h),
 //! AEM_BENCH_REPS (default 5), AEM_RTOL and AEM_ATOL (the model's rtol and
 //! atol_temperature_K; defaults 1e-8 and 1e-6 K).
@@ -59,17 +59,16 @@ fn main() {
     times.sort_by(|a, b| a.partial_cmp(b).unwrap());
     let th = last.unwrap();
     let s = th.solver_stats();
-    let per = |x: i64| x as f64 / n as f64;
+    let per = |x: u64| x as f64 / n as f64;
     println!(
-        "thermal, {n} steps of 1 s: {:.3} us/step (median of {reps}; {:.3}-{:.3}); per step: {:.2} CVODE steps, {:.2} RHS evals, {:.2} Jacobian setups, {:.3} error-test fails; restarts {}",
+        "thermal, {n} steps of 1 s: {:.3} us/step (median of {reps}; {:.3}-{:.3}); per step: {:.2} internal steps, {:.2} RHS evals, {:.2} Jacobians, {:.3} rejected steps",
         times[reps / 2] / n as f64 * 1e6,
         times[0] / n as f64 * 1e6,
         times[reps - 1] / n as f64 * 1e6,
         per(s.steps),
         per(s.rhs_evals),
-        per(s.lin_setups),
-        per(s.err_test_fails),
-        th.restarts()
+        per(s.jacobians),
+        per(s.rejected),
     );
     println!(
         "peak chip temperature {:.4} K, heat load {:.6e} J/m2, energy residual {:.3e} J/m2",

@@ -1,5 +1,6 @@
 //! Heating and thermal response of a ChipSat (silicon chip with an optional aerogel shield)
-//! entering a planetary atmosphere. Pure physics, per unit face area, integrated with CVODE.
+//! entering a planetary atmosphere. Pure physics, per unit face area, integrated with the
+//! one-step Rosenbrock method of `aem_model::rosenbrock` (no restart when the inputs change).
 //!
 //! See `README.md` in this crate for the model, equations, parameters and choices.
 #![forbid(unsafe_code)]
@@ -9,9 +10,7 @@ pub mod gas;
 pub mod heating;
 pub mod silicon;
 
-use aem_model::cvode::{
-    Cvode, CvodeError, CvodeOptions, OdeSystem, RhsResult, SolverStats, StepEvent,
-};
+use aem_model::rosenbrock::{hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats};
 use serde::{Deserialize, Serialize};
 
 pub use gas::{Gas, GasModel, GasProperties};
@@ -81,11 +80,11 @@ pub struct ThermalConfig {
     pub temperature_limit_K: f64,
     /// Silicon melting point, K. Default 1687.
     pub melting_temperature_K: f64,
-    /// CVODE relative tolerance. Default 1e-8.
+    /// Integrator relative tolerance. Default 1e-8.
     pub rtol: f64,
-    /// CVODE absolute tolerance on temperatures, K. Default 1e-6.
+    /// Integrator absolute tolerance on temperatures, K. Default 1e-6.
     pub atol_temperature_K: f64,
-    /// CVODE absolute tolerance on energy accumulators, J/m^2. Default 1e-3.
+    /// Integrator absolute tolerance on energy accumulators, J/m^2. Default 1e-3.
     pub atol_energy_J_m2: f64,
 }
 
@@ -140,9 +139,12 @@ pub enum ThermalError {
     /// A snapshot does not fit this model.
     #[error("restore: {0}")]
     Restore(String),
-    /// CVODE failed.
+    /// The integrator failed.
     #[error("thermal integrator: {0}")]
-    Solver(#[from] CvodeError),
+    Solver(#[from] Ros3Error),
+    /// The right-hand side is not defined at the current state (a temperature <= 0 or NaN).
+    #[error("thermal model: the state is outside the model's domain: {0}")]
+    Domain(String),
 }
 
 fn param_err(parameter: &'static str, message: String) -> ThermalError {
@@ -349,8 +351,6 @@ struct Network {
     k_sg: f64,
     extinction: f64,
     eps_sigma: f64,
-    t_limit: f64,
-    t_melt: f64,
 }
 
 impl Network {
@@ -371,8 +371,6 @@ impl Network {
                 k_sg: c.aerogel_conductivity_W_mK,
                 extinction: c.aerogel_extinction_1_m,
                 eps_sigma: c.emissivity * STEFAN_BOLTZMANN,
-                t_limit: c.temperature_limit_K,
-                t_melt: c.melting_temperature_K,
             }
         } else {
             Network {
@@ -383,8 +381,6 @@ impl Network {
                 k_sg: c.aerogel_conductivity_W_mK,
                 extinction: c.aerogel_extinction_1_m,
                 eps_sigma: c.emissivity * STEFAN_BOLTZMANN,
-                t_limit: c.temperature_limit_K,
-                t_melt: c.melting_temperature_K,
             }
         }
     }
@@ -466,24 +462,14 @@ impl ThermalSystem {
     }
 }
 
-impl OdeSystem for ThermalSystem {
-    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> RhsResult {
-        if self.derivatives(y, ydot) {
-            RhsResult::Ok
-        } else {
-            RhsResult::Recoverable
-        }
+impl OneStepSystem for ThermalSystem {
+    fn rhs(&mut self, y: &[f64], ydot: &mut [f64]) -> bool {
+        self.derivatives(y, ydot)
     }
 
-    fn n_roots(&self) -> usize {
-        2
-    }
-
-    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> RhsResult {
-        let tc = y[self.net.n_nodes - 1];
-        g[0] = tc - self.net.t_limit;
-        g[1] = tc - self.net.t_melt;
-        RhsResult::Ok
+    /// The radiated and convected energies are quadratures of the node temperatures.
+    fn coupled_states(&self) -> usize {
+        self.net.n_nodes
     }
 }
 
@@ -511,6 +497,9 @@ pub struct ThermalSnapshot {
     pub chip_over_limit: bool,
     pub melted: bool,
     pub melt_time_s: Option<f64>,
+    /// The integrator's next step size, s (0: estimate it).
+    #[serde(default)]
+    pub next_step_s: f64,
 }
 
 /// Heating and thermal response model. See the crate README.
@@ -518,16 +507,22 @@ pub struct ThermalModel {
     config: ThermalConfig,
     gas: GasModel,
     inputs: ThermalInputs,
-    cvode: Cvode<ThermalSystem>,
+    sys: ThermalSystem,
+    solver: Ros3,
+    time_s: f64,
+    /// Node temperatures, then radiated and convected energy per area.
+    y: Vec<f64>,
+    /// f(y) with the current inputs.
+    f: Vec<f64>,
+    /// The state and rate at the start of the last internal step (for interpolation).
+    y_prev: Vec<f64>,
+    f_prev: Vec<f64>,
     heat_load_J_m2: f64,
     peak_chip_temperature_K: f64,
     chip_over_limit: bool,
     melted: bool,
     melt_time_s: Option<f64>,
     initial_enthalpy_J_m2: f64,
-    needs_reinit: bool,
-    stats_before_reinit: SolverStats,
-    restarts: u64,
 }
 
 fn compute_drive(c: &ThermalConfig, gas: &GasModel, i: &ThermalInputs) -> Drive {
@@ -567,82 +562,78 @@ impl ThermalModel {
         let m = net.n_nodes;
         let inputs = ThermalInputs::vacuum(config.initial_temperature_K);
         let drive = compute_drive(&config, &gas, &inputs);
-        let mut y0 = vec![config.initial_temperature_K; m];
-        y0.extend_from_slice(&[0.0, 0.0]);
-        let initial_enthalpy_J_m2 = net.total_enthalpy(&y0[..m]);
-        let mut opts = CvodeOptions::new(m + 2, config.rtol, config.atol_temperature_K);
+        let mut y = vec![config.initial_temperature_K; m];
+        y.extend_from_slice(&[0.0, 0.0]);
+        let initial_enthalpy_J_m2 = net.total_enthalpy(&y[..m]);
+        let mut opts = Ros3Options::new(m + 2, config.rtol, config.atol_temperature_K);
         opts.atol[m] = config.atol_energy_J_m2;
         opts.atol[m + 1] = config.atol_energy_J_m2;
-        let cvode = Cvode::new(ThermalSystem { net, drive }, 0.0, &y0, &opts)?;
+        let solver = Ros3::new(m + 2, opts).map_err(ThermalError::Domain)?;
         let t0 = config.initial_temperature_K;
-        Ok(ThermalModel {
+        let mut model = ThermalModel {
             chip_over_limit: t0 > config.temperature_limit_K,
             config,
             gas,
             inputs,
-            cvode,
+            sys: ThermalSystem { net, drive },
+            solver,
+            time_s: 0.0,
+            f: vec![0.0; m + 2],
+            y_prev: y.clone(),
+            f_prev: vec![0.0; m + 2],
+            y,
             heat_load_J_m2: 0.0,
             peak_chip_temperature_K: t0,
             melted: false,
             melt_time_s: None,
             initial_enthalpy_J_m2,
-            needs_reinit: false,
-            stats_before_reinit: SolverStats::default(),
-            restarts: 0,
-        })
+        };
+        model.update_rate()?;
+        Ok(model)
     }
 
-    /// Sets the inputs for the next step. A change restarts the integrator (reinit) from the
-    /// current state at the next [`ThermalModel::advance_to`].
+    /// f(y) for the current inputs.
+    fn update_rate(&mut self) -> Result<(), ThermalError> {
+        if self.sys.derivatives(&self.y, &mut self.f) {
+            Ok(())
+        } else {
+            Err(ThermalError::Domain(format!(
+                "node temperatures {:?} K",
+                &self.y[..self.n_nodes()]
+            )))
+        }
+    }
+
+    /// Sets the inputs for the next step (held until the next call). The one-step integrator
+    /// carries its step size across the change: nothing restarts.
     pub fn set_inputs(&mut self, inputs: ThermalInputs) -> Result<(), ThermalError> {
         inputs.validate()?;
         if inputs != self.inputs {
             self.inputs = inputs;
-            let d = compute_drive(&self.config, &self.gas, &inputs);
-            self.cvode.system_mut().drive = d;
-            self.needs_reinit = true;
+            self.sys.drive = compute_drive(&self.config, &self.gas, &inputs);
+            self.update_rate()?;
         }
         Ok(())
     }
 
-    fn reinit_here(&mut self) -> Result<(), ThermalError> {
-        self.stats_before_reinit = self.stats_before_reinit + self.cvode.stats();
-        let t = self.cvode.time();
-        let y = self.cvode.state().to_vec();
-        self.cvode.reinit(t, &y)?;
-        self.needs_reinit = false;
-        self.restarts += 1;
-        Ok(())
-    }
-
-    fn chip_rate_interpolated(&mut self, t: f64) -> Result<f64, ThermalError> {
-        let m = self.n_nodes();
-        let mut buf = [0.0; 16];
-        if m + 2 <= buf.len() {
-            self.cvode.dky(t, 1, &mut buf[..m + 2])?;
-            Ok(buf[m - 1])
-        } else {
-            let mut v = vec![0.0; m + 2];
-            self.cvode.dky(t, 1, &mut v)?;
-            Ok(v[m - 1])
-        }
-    }
-
-    fn chip_rate(&mut self) -> f64 {
-        let y = self.cvode.state().to_vec();
-        let mut yd = vec![0.0; y.len()];
-        let m = self.n_nodes();
-        if self.cvode.system().derivatives(&y, &mut yd) {
-            yd[m - 1]
-        } else {
-            0.0
-        }
+    /// The chip temperature on the last internal step's interpolant, and its rate.
+    fn chip_at(&self, t0: f64, t1: f64, t: f64) -> (f64, f64) {
+        let c = self.n_nodes() - 1;
+        hermite(
+            t0,
+            t1,
+            self.y_prev[c],
+            self.y[c],
+            self.f_prev[c],
+            self.f[c],
+            t,
+        )
     }
 
     /// Integrates to `t_s` with the inputs held. Locates limit and melting crossings exactly and
     /// tracks the peak chip temperature (including maxima inside internal steps).
     pub fn advance_to(&mut self, t_s: f64) -> Result<ThermalOutcome, ThermalError> {
-        let t_now = self.cvode.time();
+        let t_now = self.time_s;
         if !t_s.is_finite() || t_s < t_now {
             return Err(ThermalError::TimeBackwards {
                 requested_s: t_s,
@@ -657,112 +648,117 @@ impl ThermalModel {
         if t_s == t_now {
             return Ok(out);
         }
-        if self.needs_reinit {
-            self.reinit_here()?;
-        }
-        let m = self.n_nodes();
-        self.cvode.set_stop_time(t_s)?;
-        let q = self.cvode.system().drive.q_aero_W_m2;
-        let mut t_prev = t_now;
-        let mut d_prev = self.chip_rate();
-        loop {
-            let ev = self.cvode.step(t_s)?;
-            let t = ev.time();
-            self.heat_load_J_m2 += q * (t - t_prev);
-            let tc = self.cvode.state()[m - 1];
-            self.peak_chip_temperature_K = self.peak_chip_temperature_K.max(tc);
-            // The chip's rate at the step's end from CVODE's interpolating polynomial: no
-            // extra RHS evaluation.
-            let d = self.chip_rate_interpolated(t)?;
-            if d_prev > 0.0 && d < 0.0 {
-                self.refine_peak(t_prev, t)?;
+        let c = self.n_nodes() - 1;
+        let q = self.sys.drive.q_aero_W_m2;
+        let (t_limit, t_melt) = (
+            self.config.temperature_limit_K,
+            self.config.melting_temperature_K,
+        );
+        while self.time_s < t_s {
+            let t0 = self.time_s;
+            self.y_prev.copy_from_slice(&self.y);
+            self.f_prev.copy_from_slice(&self.f);
+            self.solver.step(
+                &mut self.sys,
+                &mut self.time_s,
+                &mut self.y,
+                &mut self.f,
+                t_s,
+            )?;
+            let t1 = self.time_s;
+            self.heat_load_J_m2 += q * (t1 - t0);
+            let (tc0, tc1) = (self.y_prev[c], self.y[c]);
+            self.peak_chip_temperature_K = self.peak_chip_temperature_K.max(tc1);
+            if self.f_prev[c] > 0.0 && self.f[c] < 0.0 {
+                self.refine_peak(t0, t1);
             }
-            if let StepEvent::Root(_) = ev {
-                let info = self.cvode.root_info().to_vec();
-                if info[0] != 0 {
-                    out.limit_crossings += 1;
-                    self.chip_over_limit = info[0] > 0;
-                }
-                if info[1] > 0 && !self.melted {
-                    self.melted = true;
-                    self.melt_time_s = Some(t);
-                    out.melted_in_step = true;
-                }
+            let over = tc1 > t_limit;
+            if over != self.chip_over_limit {
+                out.limit_crossings += 1;
+                self.chip_over_limit = over;
             }
-            t_prev = t;
-            d_prev = d;
-            if matches!(ev, StepEvent::StopTime(_)) || t >= t_s {
-                break;
+            if !self.melted && tc0 < t_melt && tc1 >= t_melt {
+                self.melted = true;
+                self.melt_time_s = Some(self.crossing(t0, t1, t_melt));
+                out.melted_in_step = true;
             }
         }
-        if !self.melted && self.peak_chip_temperature_K >= self.config.melting_temperature_K {
+        if !self.melted && self.peak_chip_temperature_K >= t_melt {
             self.melted = true;
-            self.melt_time_s = Some(self.cvode.time());
+            self.melt_time_s = Some(self.time_s);
             out.melted_in_step = true;
         }
-        out.time_s = self.cvode.time();
+        out.time_s = self.time_s;
         Ok(out)
     }
 
-    /// Golden-section search for an interior maximum of the chip temperature in the last
-    /// internal step, on CVODE's interpolating polynomial.
-    fn refine_peak(&mut self, t_a: f64, t_b: f64) -> Result<(), ThermalError> {
-        let m = self.n_nodes();
-        let h = self.cvode.last_step().abs();
-        let mut a = t_a.max(t_b - h);
-        let mut b = t_b;
-        if b <= a {
-            return Ok(());
+    /// When the chip temperature crosses `level` upwards in the last internal step
+    /// (bisection on the interpolant).
+    fn crossing(&self, t0: f64, t1: f64, level: f64) -> f64 {
+        let (mut a, mut b) = (t0, t1);
+        for _ in 0..200 {
+            let mid = 0.5 * (a + b);
+            if mid <= a || mid >= b {
+                break;
+            }
+            if self.chip_at(t0, t1, mid).0 < level {
+                a = mid;
+            } else {
+                b = mid;
+            }
         }
-        let mut buf = vec![0.0; m + 2];
+        b
+    }
+
+    /// Golden-section search for an interior maximum of the chip temperature in the last
+    /// internal step, on its interpolant.
+    fn refine_peak(&mut self, t_a: f64, t_b: f64) {
+        let (mut a, mut b) = (t_a, t_b);
         let g = 0.5 * (5f64.sqrt() - 1.0);
-        let mut f = |t: f64, cv: &mut Cvode<ThermalSystem>| -> Result<f64, ThermalError> {
-            cv.dky(t, 0, &mut buf)?;
-            Ok(buf[m - 1])
-        };
+        let f = |t: f64| self.chip_at(t_a, t_b, t).0;
         let mut x1 = b - g * (b - a);
         let mut x2 = a + g * (b - a);
-        let mut f1 = f(x1, &mut self.cvode)?;
-        let mut f2 = f(x2, &mut self.cvode)?;
-        for _ in 0..60 {
+        let mut f1 = f(x1);
+        let mut f2 = f(x2);
+        for _ in 0..80 {
             if f1 > f2 {
                 b = x2;
                 x2 = x1;
                 f2 = f1;
                 x1 = b - g * (b - a);
-                f1 = f(x1, &mut self.cvode)?;
+                f1 = f(x1);
             } else {
                 a = x1;
                 x1 = x2;
                 f1 = f2;
                 x2 = a + g * (b - a);
-                f2 = f(x2, &mut self.cvode)?;
+                f2 = f(x2);
             }
             if (b - a) <= 1e-12 * b.abs().max(1.0) {
                 break;
             }
         }
         self.peak_chip_temperature_K = self.peak_chip_temperature_K.max(f1.max(f2));
-        Ok(())
     }
 
-    /// The full model state. Restarts the integrator at the current state at the next advance, so
-    /// that continuing and restoring follow the same path.
-    pub fn snapshot(&mut self) -> ThermalSnapshot {
-        self.needs_reinit = true;
+    /// The full model state. The integrator is one-step: the state is the time, the states and
+    /// the next step size, so continuing and restoring follow the same path.
+    pub fn snapshot(&self) -> ThermalSnapshot {
         ThermalSnapshot {
-            time_s: self.cvode.time(),
-            states: self.cvode.state().to_vec(),
+            time_s: self.time_s,
+            states: self.y.clone(),
             inputs: self.inputs,
             heat_load_J_m2: self.heat_load_J_m2,
             peak_chip_temperature_K: self.peak_chip_temperature_K,
             chip_over_limit: self.chip_over_limit,
             melted: self.melted,
             melt_time_s: self.melt_time_s,
+            next_step_s: self.solver.next_step(),
         }
     }
 
     /// Restores a state taken with [`ThermalModel::snapshot`] (of a model with the same config).
+    /// On an error the model is unchanged.
     pub fn restore(&mut self, s: &ThermalSnapshot) -> Result<(), ThermalError> {
         let n = self.n_nodes() + 2;
         if s.states.len() != n {
@@ -771,24 +767,38 @@ impl ThermalModel {
                 s.states.len()
             )));
         }
-        if !s.time_s.is_finite() || s.states.iter().any(|v| !v.is_finite()) {
+        if !s.time_s.is_finite()
+            || s.states.iter().any(|v| !v.is_finite())
+            || !(s.next_step_s.is_finite() && s.next_step_s >= 0.0)
+        {
             return Err(ThermalError::Restore(
-                "snapshot time or state is not finite".into(),
+                "snapshot time, state or step size is not finite".into(),
             ));
         }
         s.inputs.validate()?;
+        let drive = compute_drive(&self.config, &self.gas, &s.inputs);
+        let mut f = vec![0.0; n];
+        let sys = ThermalSystem {
+            net: self.sys.net.clone(),
+            drive,
+        };
+        if !sys.derivatives(&s.states, &mut f) {
+            return Err(ThermalError::Restore(format!(
+                "snapshot node temperatures {:?} K are outside the model's domain",
+                &s.states[..n - 2]
+            )));
+        }
+        self.sys = sys;
         self.inputs = s.inputs;
-        let d = compute_drive(&self.config, &self.gas, &s.inputs);
-        self.cvode.system_mut().drive = d;
+        self.time_s = s.time_s;
+        self.y.copy_from_slice(&s.states);
+        self.f = f;
         self.heat_load_J_m2 = s.heat_load_J_m2;
         self.peak_chip_temperature_K = s.peak_chip_temperature_K;
         self.chip_over_limit = s.chip_over_limit;
         self.melted = s.melted;
         self.melt_time_s = s.melt_time_s;
-        self.stats_before_reinit = self.stats_before_reinit + self.cvode.stats();
-        self.cvode.reinit(s.time_s, &s.states)?;
-        self.needs_reinit = false;
-        self.restarts += 1;
+        self.solver.set_next_step(s.next_step_s);
         Ok(())
     }
 
@@ -801,47 +811,47 @@ impl ThermalModel {
         &self.inputs
     }
     pub fn time_s(&self) -> f64 {
-        self.cvode.time()
+        self.time_s
     }
     /// Number of temperature nodes (aerogel vertices + chip; 1 for a bare chip).
     pub fn n_nodes(&self) -> usize {
-        self.cvode.system().net.n_nodes
+        self.sys.net.n_nodes
     }
     /// Absorbed aerodynamic heat flux on the windward face, W/m^2 (constant over a step).
     pub fn heat_flux_W_m2(&self) -> f64 {
-        self.cvode.system().drive.q_aero_W_m2
+        self.sys.drive.q_aero_W_m2
     }
     /// Flow regime of the current inputs.
     pub fn flow_regime(&self) -> FlowRegime {
-        self.cvode.system().drive.regime
+        self.sys.drive.regime
     }
     /// Convective heat-transfer coefficient on each face, W/(m^2 K).
     pub fn heat_transfer_coefficient_W_m2K(&self) -> f64 {
-        self.cvode.system().drive.h_W_m2K
+        self.sys.drive.h_W_m2K
     }
     /// Radiative sink temperature in use, K.
     pub fn sink_temperature_K(&self) -> f64 {
-        self.cvode.system().drive.sink_temperature_K
+        self.sys.drive.sink_temperature_K
     }
     /// Net convective flux from the gas into the body (both faces), W/m^2 (positive = heating).
     pub fn convective_flux_W_m2(&self) -> f64 {
-        -self.cvode.system().surface_losses(self.cvode.state()).1
+        -self.sys.surface_losses(&self.y).1
     }
     /// Net radiated flux from both faces, W/m^2 (positive = cooling).
     pub fn radiated_flux_W_m2(&self) -> f64 {
-        self.cvode.system().surface_losses(self.cvode.state()).0
+        self.sys.surface_losses(&self.y).0
     }
     /// Windward surface temperature, K (the chip temperature for a bare chip).
     pub fn surface_temperature_K(&self) -> f64 {
-        self.cvode.state()[0]
+        self.y[0]
     }
     /// Chip temperature, K.
     pub fn chip_temperature_K(&self) -> f64 {
-        self.cvode.state()[self.n_nodes() - 1]
+        self.y[self.n_nodes() - 1]
     }
     /// All node temperatures, windward surface first, chip last, K.
     pub fn node_temperatures_K(&self) -> &[f64] {
-        &self.cvode.state()[..self.n_nodes()]
+        &self.y[..self.n_nodes()]
     }
     /// Time integral of the absorbed heat flux, J/m^2 (exact: the flux is constant per step).
     pub fn heat_load_J_m2(&self) -> f64 {
@@ -869,20 +879,16 @@ impl ThermalModel {
     }
     /// Energy radiated away per area (net of sink back-radiation), J/m^2.
     pub fn radiated_energy_J_m2(&self) -> f64 {
-        self.cvode.state()[self.n_nodes()]
+        self.y[self.n_nodes()]
     }
     /// Energy lost to the gas by convection per area, J/m^2 (negative when the gas heats the body).
     pub fn convected_energy_J_m2(&self) -> f64 {
-        self.cvode.state()[self.n_nodes() + 1]
+        self.y[self.n_nodes() + 1]
     }
     /// Heat stored since t = 0 per area, J/m^2 (exact enthalpy of the node temperatures).
     pub fn stored_energy_J_m2(&self) -> f64 {
         let m = self.n_nodes();
-        self.cvode
-            .system()
-            .net
-            .total_enthalpy(&self.cvode.state()[..m])
-            - self.initial_enthalpy_J_m2
+        self.sys.net.total_enthalpy(&self.y[..m]) - self.initial_enthalpy_J_m2
     }
     /// absorbed - radiated - convected - stored, J/m^2 (0 up to integration error).
     pub fn energy_balance_residual_J_m2(&self) -> f64 {
@@ -891,13 +897,9 @@ impl ThermalModel {
             - self.convected_energy_J_m2()
             - self.stored_energy_J_m2()
     }
-    /// Number of integrator restarts (input changes, snapshots, restores) so far.
-    pub fn restarts(&self) -> u64 {
-        self.restarts
-    }
-    /// Cumulative CVODE statistics (summed over restarts).
-    pub fn solver_stats(&self) -> SolverStats {
-        self.stats_before_reinit + self.cvode.stats()
+    /// Cumulative integrator statistics.
+    pub fn solver_stats(&self) -> Ros3Stats {
+        self.solver.stats()
     }
 }
 

@@ -44,11 +44,18 @@ fn bare_chip_reaches_radiative_equilibrium_and_heat_load_is_q_t() {
         for k in 1..=100 {
             m.advance_to(k as f64 * 2.0).unwrap();
         }
-        assert_eq!(
-            m.restarts(),
-            1,
-            "unchanged inputs must not restart the integrator"
+        // The step size carries over the calls: 100 calls cost at most the one-call run's
+        // steps plus one landing step per call.
+        let steps = m.solver_stats().steps;
+        let mut one = ThermalModel::new(m.config().clone()).unwrap();
+        one.set_inputs(inp).unwrap();
+        one.advance_to(200.0).unwrap();
+        let single = one.solver_stats().steps;
+        assert!(
+            steps <= single + 100,
+            "{steps} steps in 100 calls, {single} in one"
         );
+        assert!((one.chip_temperature_K() - m.chip_temperature_K()).abs() < 1e-6 * 1000.0);
         let eps = 0.8;
         let t_eq = (q / (2.0 * eps * STEFAN_BOLTZMANN) + sink.powi(4)).powf(0.25);
         let tc = m.chip_temperature_K();

@@ -15,7 +15,6 @@ use aem_thermal::{
     ThermalSnapshot,
 };
 use serde::{Deserialize, Serialize};
-use std::cell::RefCell;
 
 /// Pinned value references. Never renumber or reuse one.
 pub mod vr {
@@ -260,11 +259,11 @@ static VARIABLES: &[Variable] = &[
         .min(0.0)
         .describe("Silicon melting point"),
     Variable::fixed_real("rtol", vr::RTOL, "1", 1e-8)
-        .describe("CVODE relative tolerance, in (0, 0.1)"),
+        .describe("Integrator relative tolerance, in (0, 0.1)"),
     Variable::fixed_real("atol_temperature", vr::ATOL_TEMPERATURE, "K", 1e-6)
-        .describe("CVODE absolute tolerance on temperatures (> 0)"),
+        .describe("Integrator absolute tolerance on temperatures (> 0)"),
     Variable::fixed_real("atol_energy", vr::ATOL_ENERGY, "J/m2", 1e-3)
-        .describe("CVODE absolute tolerance on the energy accumulators (> 0)"),
+        .describe("Integrator absolute tolerance on the energy accumulators (> 0)"),
     // ----- outputs -----
     Variable::real_output("heat_flux", vr::HEAT_FLUX, "W/m2")
         .describe("Absorbed aerodynamic heat flux on the windward face (constant over a step)"),
@@ -526,13 +525,13 @@ struct Saved {
     snapshot: ThermalSnapshot,
 }
 
-/// The ChipSatThermal model. The simulation sits in a `RefCell` because
-/// taking a physics snapshot (`fmi2GetFMUstate`, `&self`) restarts the
-/// integrator at the current state, so that continuing and restoring follow
-/// the same path (bit-identical).
+/// The ChipSatThermal model: the simulation exists from
+/// fmi2ExitInitializationMode on. Its integrator is one-step, so a snapshot
+/// (`fmi2GetFMUstate`) is a plain copy and continuing and restoring follow the
+/// same path (bit-identical).
 #[derive(Default)]
 pub struct ChipSatThermal {
-    sim: RefCell<Option<Sim>>,
+    sim: Option<Sim>,
 }
 
 impl Model for ChipSatThermal {
@@ -566,7 +565,7 @@ impl Model for ChipSatThermal {
             sim.phys.heat_flux_W_m2(),
             setup.start_time
         ));
-        *self.sim.get_mut() = Some(sim);
+        self.sim = Some(sim);
         Ok(())
     }
 
@@ -579,7 +578,6 @@ impl Model for ChipSatThermal {
     ) -> Result<StepOutcome, ModelError> {
         let sim = self
             .sim
-            .get_mut()
             .as_mut()
             .ok_or_else(|| ModelError::error("ChipSatThermal: not initialized"))?;
         sim.apply_inputs(s)?;
@@ -617,7 +615,7 @@ impl Model for ChipSatThermal {
     ) -> Result<(), ModelError> {
         // Inputs apply from the current communication point; the outputs with
         // direct feedthrough (heat_flux, fluxes, regime...) follow at once.
-        if let Some(sim) = self.sim.get_mut().as_mut() {
+        if let Some(sim) = self.sim.as_mut() {
             sim.apply_inputs(s)?;
             sim.write_outputs(s);
         }
@@ -625,8 +623,7 @@ impl Model for ChipSatThermal {
     }
 
     fn save_state(&self) -> Vec<u8> {
-        let mut cell = self.sim.borrow_mut();
-        let saved = cell.as_mut().map(|sim| Saved {
+        let saved = self.sim.as_ref().map(|sim| Saved {
             start_time: sim.start_time,
             peak_heat_flux: sim.peak_heat_flux,
             limit_crossings: sim.limit_crossings,
@@ -653,7 +650,7 @@ impl Model for ChipSatThermal {
                 })
             }
         };
-        *self.sim.get_mut() = sim;
+        self.sim = sim;
         Ok(())
     }
 }
