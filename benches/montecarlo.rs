@@ -8,9 +8,13 @@
 //! = all members / the slower one's wall time). Run: `cargo bench --bench montecarlo` (needs
 //! `cargo xtask fmu` first). Environment: AEM_BENCH_MEMBERS (default 24: 12 per worker, so that
 //! the last member's tail, when one worker idles, is a small part of the run), AEM_BENCH_ROUNDS
-//! (rounds of the three configurations in turn, default 5).
+//! (rounds of the configurations in turn, default 5). Memory per concurrent member: the peak
+//! RSS of 8 members on 8 threads at once minus that of 1 worker, over 7.
 
 use std::process::Command;
+
+/// Worker threads (and members) of the memory configuration.
+const MEMORY_JOBS: usize = 8;
 use std::time::Instant;
 
 use aem::campaign::{draw_members, resolve_param, run_all, Distribution};
@@ -94,7 +98,7 @@ fn main() {
         (field("wall_s="), field("vm_hwm_kib="))
     };
     let mut rates = [Vec::new(), Vec::new(), Vec::new()];
-    let mut hwm = [Vec::new(), Vec::new()];
+    let mut hwm = [Vec::new(), Vec::new(), Vec::new()];
     for _ in 0..rounds {
         for (k, jobs) in [1usize, 2].into_iter().enumerate() {
             let (wall, kib) = result(spawn(jobs, members));
@@ -105,6 +109,11 @@ fn main() {
         let (wa, _) = result(a);
         let (wb, _) = result(b);
         rates[2].push(members as f64 / wa.max(wb));
+        // Memory: 8 members at once on 8 worker threads (oversubscribed; only the memory
+        // counts) against the 1-worker run: the peak-RSS difference per extra live member
+        // (its FMU instances, integrator memory, thread stack and allocator arena).
+        let (_, kib8) = result(spawn(MEMORY_JOBS, MEMORY_JOBS));
+        hwm[2].push(kib8);
     }
     let median = |v: &mut Vec<f64>| {
         v.sort_by(|a, b| a.partial_cmp(b).unwrap());
@@ -115,11 +124,21 @@ fn main() {
         median(&mut rates[1]),
         median(&mut rates[2]),
     );
-    let (m1, m2) = (median(&mut hwm[0]), median(&mut hwm[1]));
+    let (m1, m2, m8) = (
+        median(&mut hwm[0]),
+        median(&mut hwm[1]),
+        median(&mut hwm[2]),
+    );
     println!(
         "median members/s: 1 worker {r1:.4}, 2 workers {r2:.4}, 2 independent processes {rp:.4}; speed-up {:.3} (the machine's: {:.3})",
         r2 / r1,
         rp / r1
     );
-    println!("median peak RSS: 1 worker {:.1} MiB, 2 workers {:.1} MiB; per extra concurrent member {:.2} MiB", m1 / 1024.0, m2 / 1024.0, (m2 - m1) / 1024.0);
+    println!(
+        "median peak RSS: 1 worker {:.1} MiB, 2 workers {:.1} MiB, {MEMORY_JOBS} workers {:.1} MiB; per extra concurrent member {:.3} MiB",
+        m1 / 1024.0,
+        m2 / 1024.0,
+        m8 / 1024.0,
+        (m8 - m1) / 1024.0 / (MEMORY_JOBS - 1) as f64
+    );
 }

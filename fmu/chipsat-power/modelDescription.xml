@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{41fe4189-64f5-78f6-6646-9cc3f91664aa}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{b0b894e5-3bea-5de9-585a-587498aed1e9}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatPower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -130,13 +130,13 @@
     <ScalarVariable name="leakage_doubling" valueReference="28" description="Leakage doubles every this many kelvin (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="10.0" unit="K" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="rtol" valueReference="29" description="CVODE relative tolerance, in (0, 0.1)" causality="parameter" variability="fixed">
+    <ScalarVariable name="rtol" valueReference="29" description="Integrator relative tolerance, in (0, 0.1)" causality="parameter" variability="fixed">
       <Real start="1e-10" unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="atol_charge" valueReference="30" description="CVODE absolute tolerance on the charge (&gt; 0)" causality="parameter" variability="fixed">
+    <ScalarVariable name="atol_charge" valueReference="30" description="Integrator absolute tolerance on the charge (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="1e-16" unit="C"/>
     </ScalarVariable>
-    <ScalarVariable name="atol_energy" valueReference="31" description="CVODE absolute tolerance on the loss accumulators (&gt; 0)" causality="parameter" variability="fixed">
+    <ScalarVariable name="atol_energy" valueReference="31" description="Integrator absolute tolerance on the loss accumulators (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="1e-16" unit="J"/>
     </ScalarVariable>
     <ScalarVariable name="voltage" valueReference="40" description="Capacitor (open-circuit) voltage" causality="output" variability="continuous">

@@ -1,13 +1,13 @@
 //! Supercapacitor energy store and payload loads of a ChipSat. Pure physics, integrated with
-//! CVODE; brown-out is located exactly inside a step as a root.
+//! the one-step Rosenbrock method of `aem_model::rosenbrock` (no restart when the inputs
+//! change); brown-out, restart and the charging limit are located inside a step as roots on
+//! the step's interpolant.
 //!
 //! See `README.md` in this crate for the model, equations, parameters and choices.
 #![forbid(unsafe_code)]
 #![allow(non_snake_case)]
 
-use aem_model::cvode::{
-    Cvode, CvodeError, CvodeOptions, OdeSystem, RhsResult, SolverStats, StepEvent,
-};
+use aem_model::rosenbrock::{hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the power model. Every field has a default (see [`Default`]).
@@ -54,11 +54,11 @@ pub struct PowerConfig {
     pub esr_temp_coeff_1_K: f64,
     /// Leakage doubles every this many kelvin: G = G0 2^((T - T_ref)/dT). Default 10.
     pub leakage_doubling_K: f64,
-    /// CVODE relative tolerance. Default 1e-10.
+    /// Integrator relative tolerance. Default 1e-10.
     pub rtol: f64,
-    /// CVODE absolute tolerance on the charge, C. Default 1e-16.
+    /// Integrator absolute tolerance on the charge, C. Default 1e-16.
     pub atol_charge_C: f64,
-    /// CVODE absolute tolerance on the loss accumulators, J. Default 1e-16.
+    /// Integrator absolute tolerance on the loss accumulators, J. Default 1e-16.
     pub atol_energy_J: f64,
 }
 
@@ -115,9 +115,12 @@ pub enum PowerError {
     /// A snapshot does not fit this model.
     #[error("restore: {0}")]
     Restore(String),
-    /// CVODE failed.
+    /// The integrator failed.
     #[error("power integrator: {0}")]
-    Solver(#[from] CvodeError),
+    Solver(#[from] Ros3Error),
+    /// The right-hand side is not defined at the current state.
+    #[error("power model: the state is outside the model's domain: {0}")]
+    Domain(String),
 }
 
 fn require(name: &'static str, v: f64, ok: bool, what: &str) -> Result<(), PowerError> {
@@ -354,7 +357,7 @@ impl PowerSystem {
         }
         let p = self.load_W - self.harvest_W;
         let disc = v * v - 4.0 * self.esr_ohm * p;
-        // Stable (high-voltage) branch; the continuous extension past disc = 0 lets CVODE step
+        // Stable (high-voltage) branch; the continuous extension past disc = 0 lets the integrator step
         // over the collapse point while the root finder locates it.
         let den = v + disc.max(0.0).sqrt();
         let i = if p == 0.0 { 0.0 } else { 2.0 * p / den };
@@ -379,13 +382,13 @@ impl PowerSystem {
     }
 }
 
-impl OdeSystem for PowerSystem {
-    fn rhs(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> RhsResult {
+impl PowerSystem {
+    fn derivatives(&self, y: &[f64], ydot: &mut [f64]) -> bool {
         let op = self.operating_point(y[0]);
         if !op.current_A.is_finite()
             || op.capacitor_voltage_V <= 0.0 && self.load_W > self.harvest_W
         {
-            return RhsResult::Recoverable;
+            return false;
         }
         ydot[0] = if self.float {
             0.0
@@ -394,33 +397,56 @@ impl OdeSystem for PowerSystem {
         };
         ydot[1] = op.current_A * op.current_A * self.esr_ohm;
         ydot[2] = op.leakage_current_A * op.capacitor_voltage_V;
-        RhsResult::Ok
+        true
     }
 
-    fn n_roots(&self) -> usize {
-        4
-    }
-
-    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> RhsResult {
-        let op = self.operating_point(y[0]);
+    /// The mode-switch functions of the charge, with the direction of the crossing that
+    /// counts: brown-out (terminal voltage at min_voltage; the load's collapse point), the
+    /// charging limit, the restart voltage.
+    fn roots(&self, q: f64) -> [f64; 4] {
+        let op = self.operating_point(q);
         let drawing = self.alive && self.load_W > self.harvest_W && !self.float;
-        g[0] = if drawing {
-            op.terminal_voltage_V - self.min_voltage_V
-        } else {
-            1.0
-        };
-        g[1] = if drawing { op.discriminant_V2 } else { 1.0 };
-        g[2] = if !self.float && self.harvest_W > 0.0 {
-            op.capacitor_voltage_V - self.max_voltage_V
-        } else {
-            -1.0
-        };
-        g[3] = if !self.alive && self.allow_restart {
-            op.capacitor_voltage_V - self.restart_voltage_V
-        } else {
-            -1.0
-        };
-        RhsResult::Ok
+        [
+            if drawing {
+                op.terminal_voltage_V - self.min_voltage_V
+            } else {
+                1.0
+            },
+            if drawing { op.discriminant_V2 } else { 1.0 },
+            if !self.float && self.harvest_W > 0.0 {
+                op.capacitor_voltage_V - self.max_voltage_V
+            } else {
+                -1.0
+            },
+            if !self.alive && self.allow_restart {
+                op.capacitor_voltage_V - self.restart_voltage_V
+            } else {
+                -1.0
+            },
+        ]
+    }
+}
+
+/// Directions of the root crossings that switch a mode: falling for the two brown-out
+/// conditions, rising for the charging limit and the restart.
+const ROOT_DIRECTIONS: [f64; 4] = [-1.0, -1.0, 1.0, 1.0];
+
+fn crossed(dir: f64, g0: f64, g1: f64) -> bool {
+    if dir < 0.0 {
+        g0 > 0.0 && g1 <= 0.0
+    } else {
+        g0 < 0.0 && g1 >= 0.0
+    }
+}
+
+impl OneStepSystem for PowerSystem {
+    fn rhs(&mut self, y: &[f64], ydot: &mut [f64]) -> bool {
+        self.derivatives(y, ydot)
+    }
+
+    /// The ESR and leakage losses are quadratures of the charge.
+    fn coupled_states(&self) -> usize {
+        1
     }
 }
 
@@ -454,13 +480,21 @@ pub struct PowerSnapshot {
     /// A brown-out / restart caused by the last set_inputs, not yet reported by advance_to.
     pub pending_brownout: bool,
     pub pending_restart: bool,
+    /// The integrator's next step size, s (0: estimate it).
+    #[serde(default)]
+    pub next_step_s: f64,
 }
 
 /// Supercapacitor + loads model. See the crate README.
 pub struct PowerModel {
     config: PowerConfig,
     inputs: PowerInputs,
-    cvode: Cvode<PowerSystem>,
+    sys: PowerSystem,
+    solver: Ros3,
+    time_s: f64,
+    /// [charge C, ESR loss J, leakage loss J] and its rate with the current modes.
+    y: [f64; 3],
+    f: [f64; 3],
     brownout_time_s: f64,
     brownout_count: u32,
     energy_delivered_J: f64,
@@ -469,11 +503,8 @@ pub struct PowerModel {
     bits_transmitted: f64,
     payload_on_time_s: f64,
     initial_energy_J: f64,
-    needs_reinit: bool,
     pending_brownout: bool,
     pending_restart: bool,
-    restarts: u64,
-    stats_before_reinit: SolverStats,
 }
 
 /// Maximum number of mode switches (brown-out, float, restart) inside one advance_to.
@@ -503,15 +534,18 @@ impl PowerModel {
             float: false,
         };
         let q0 = c * config.initial_voltage_V;
-        let mut opts = CvodeOptions::new(3, config.rtol, config.atol_energy_J);
+        let mut opts = Ros3Options::new(3, config.rtol, config.atol_energy_J);
         opts.atol[0] = config.atol_charge_C;
-        opts.root_directions = vec![-1, -1, 1, 1];
-        let cvode = Cvode::new(sys, 0.0, &[q0, 0.0, 0.0], &opts)?;
+        let solver = Ros3::new(3, opts).map_err(PowerError::Domain)?;
         let mut m = PowerModel {
             initial_energy_J: 0.5 * q0 * q0 / c,
             config,
             inputs,
-            cvode,
+            sys,
+            solver,
+            time_s: 0.0,
+            y: [q0, 0.0, 0.0],
+            f: [0.0; 3],
             brownout_time_s: 0.0,
             brownout_count: 0,
             energy_delivered_J: 0.0,
@@ -519,15 +553,26 @@ impl PowerModel {
             derating_energy_J: 0.0,
             bits_transmitted: 0.0,
             payload_on_time_s: 0.0,
-            needs_reinit: false,
             pending_brownout: false,
             pending_restart: false,
-            restarts: 0,
-            stats_before_reinit: SolverStats::default(),
         };
         let (b, _) = m.apply_modes(0.0);
         m.pending_brownout = b;
+        m.update_rate()?;
         Ok(m)
+    }
+
+    /// f(y) for the current modes and inputs.
+    fn update_rate(&mut self) -> Result<(), PowerError> {
+        if self.sys.derivatives(&self.y, &mut self.f) {
+            Ok(())
+        } else {
+            Err(PowerError::Domain(format!(
+                "charge {} C, voltage {} V",
+                self.y[0],
+                self.y[0] / self.sys.capacitance_F
+            )))
+        }
     }
 
     fn load_power_for(&self, alive: bool) -> f64 {
@@ -544,23 +589,23 @@ impl PowerModel {
     /// to brown-out / restart / float mode where the current state demands it. Returns whether a
     /// brown-out (first element) or restart (second) happened.
     fn apply_modes(&mut self, t: f64) -> (bool, bool) {
-        let q = self.cvode.state()[0];
+        let q = self.y[0];
         let mut browned = false;
         let mut restarted = false;
-        let alive = self.cvode.system().alive;
+        let alive = self.sys.alive;
         let harvest = self.inputs.harvest_power_W;
         {
             let load = self.load_power_for(alive);
-            let s = self.cvode.system_mut();
+            let s = &mut self.sys;
             s.load_W = load;
             s.harvest_W = harvest;
         }
         // Restart if allowed and charged enough.
         if !alive && self.config.allow_restart {
-            let v = q / self.cvode.system().capacitance_F;
+            let v = q / self.sys.capacitance_F;
             if v >= self.config.restart_voltage_V * (1.0 - 1e-9) {
                 let load = self.load_power_for(true);
-                let s = self.cvode.system_mut();
+                let s = &mut self.sys;
                 s.alive = true;
                 s.load_W = load;
                 restarted = true;
@@ -568,7 +613,7 @@ impl PowerModel {
         }
         // Float at the charging limit if the harvester can hold it.
         {
-            let s = self.cvode.system_mut();
+            let s = &mut self.sys;
             let v = q / s.capacitance_F;
             s.float = false;
             if harvest > 0.0 && v >= s.max_voltage_V * (1.0 - 1e-9) {
@@ -579,7 +624,7 @@ impl PowerModel {
             }
         }
         // Brown-out if the load cannot be supplied from here.
-        let s = self.cvode.system();
+        let s = &self.sys;
         if s.alive && !s.float && s.load_W > s.harvest_W {
             let op = s.operating_point(q);
             if op.discriminant_V2 < 0.0 || op.terminal_voltage_V < s.min_voltage_V {
@@ -591,7 +636,7 @@ impl PowerModel {
     }
 
     fn brown_out(&mut self, t: f64) {
-        let s = self.cvode.system_mut();
+        let s = &mut self.sys;
         s.alive = false;
         s.load_W = 0.0;
         if self.brownout_count == 0 {
@@ -600,8 +645,8 @@ impl PowerModel {
         self.brownout_count += 1;
     }
 
-    /// Sets the inputs for the next step. A change restarts the integrator (reinit) from the
-    /// current state at the next [`PowerModel::advance_to`]. A capacitance change (derating)
+    /// Sets the inputs for the next step (held until the next call; the one-step integrator
+    /// carries its step size across the change). A capacitance change (derating)
     /// conserves the charge; the resulting change of stored energy is booked in
     /// [`PowerModel::derating_energy_J`].
     pub fn set_inputs(&mut self, inputs: PowerInputs) -> Result<(), PowerError> {
@@ -609,36 +654,25 @@ impl PowerModel {
         if inputs == self.inputs {
             return Ok(());
         }
-        let q = self.cvode.state()[0];
+        let q = self.y[0];
         let (c, r, g) = self.config.derated(inputs.chip_temperature_K);
-        let c_old = self.cvode.system().capacitance_F;
+        let c_old = self.sys.capacitance_F;
         self.derating_energy_J += 0.5 * q * q * (1.0 / c - 1.0 / c_old);
         {
-            let s = self.cvode.system_mut();
+            let s = &mut self.sys;
             s.capacitance_F = c;
             s.esr_ohm = r;
             s.leak_S = g;
         }
         self.inputs = inputs;
-        let (b, r) = self.apply_modes(self.cvode.time());
+        let (b, r) = self.apply_modes(self.time_s);
         self.pending_brownout |= b;
         self.pending_restart |= r;
-        self.needs_reinit = true;
-        Ok(())
-    }
-
-    fn reinit_here(&mut self) -> Result<(), PowerError> {
-        self.stats_before_reinit = self.stats_before_reinit + self.cvode.stats();
-        let t = self.cvode.time();
-        let y = self.cvode.state().to_vec();
-        self.cvode.reinit(t, &y)?;
-        self.needs_reinit = false;
-        self.restarts += 1;
-        Ok(())
+        self.update_rate()
     }
 
     fn accumulate(&mut self, dt: f64, q_start: f64) {
-        let s = self.cvode.system();
+        let s = &self.sys;
         self.energy_delivered_J += s.load_W * dt;
         // Harvest used is constant over a segment: in float mode the state is constant.
         self.energy_harvested_J += s.harvest_used_W(q_start) * dt;
@@ -650,9 +684,10 @@ impl PowerModel {
     }
 
     /// Integrates to `t_s` with the inputs held, locating brown-out, restart and the charging
-    /// limit exactly.
+    /// limit inside the internal steps (bisection on the step's cubic Hermite interpolant; the
+    /// state there is interpolated and the integration goes on from it in the new mode).
     pub fn advance_to(&mut self, t_s: f64) -> Result<PowerOutcome, PowerError> {
-        let t_now = self.cvode.time();
+        let t_now = self.time_s;
         if !t_s.is_finite() || t_s < t_now {
             return Err(PowerError::TimeBackwards {
                 requested_s: t_s,
@@ -669,52 +704,84 @@ impl PowerModel {
         }
         out.brownout_in_step = std::mem::take(&mut self.pending_brownout);
         out.restart_in_step = std::mem::take(&mut self.pending_restart);
-        if self.needs_reinit {
-            self.reinit_here()?;
-        }
-        self.cvode.set_stop_time(t_s)?;
         let mut events = 0;
-        loop {
-            let t0 = self.cvode.time();
-            let q0 = self.cvode.state()[0];
-            let ev = self.cvode.advance(t_s)?;
-            let t = ev.time();
-            self.accumulate(t - t0, q0);
-            match ev {
-                StepEvent::Root(_) => {
-                    events += 1;
-                    if events > MAX_EVENTS_PER_STEP {
-                        return Err(PowerError::TooManyEvents(MAX_EVENTS_PER_STEP));
-                    }
-                    let info = self.cvode.root_info().to_vec();
-                    if info[0] != 0 || info[1] != 0 {
-                        self.brown_out(t);
-                        out.brownout_in_step = true;
-                    }
-                    let (b, r) = self.apply_modes(t);
-                    out.brownout_in_step |= b;
-                    out.restart_in_step |= r;
-                    self.reinit_here()?;
-                    self.cvode.set_stop_time(t_s)?;
-                    if t >= t_s {
+        while self.time_s < t_s {
+            let (t0, y0, f0) = (self.time_s, self.y, self.f);
+            let g0 = self.sys.roots(y0[0]);
+            self.solver.step(
+                &mut self.sys,
+                &mut self.time_s,
+                &mut self.y,
+                &mut self.f,
+                t_s,
+            )?;
+            let t1 = self.time_s;
+            let g1 = self.sys.roots(self.y[0]);
+            let hit: Vec<usize> = (0..4)
+                .filter(|&i| crossed(ROOT_DIRECTIONS[i], g0[i], g1[i]))
+                .collect();
+            if hit.is_empty() {
+                self.accumulate(t1 - t0, y0[0]);
+                continue;
+            }
+            // The earliest crossing: bisection on the interpolated charge.
+            let (y1, f1) = (self.y, self.f);
+            let at = |t: f64, k: usize| hermite(t0, t1, y0[k], y1[k], f0[k], f1[k], t).0;
+            let mut t_event = t1;
+            let mut first = Vec::new();
+            for &i in &hit {
+                let (mut a, mut b) = (t0, t1);
+                for _ in 0..200 {
+                    let mid = 0.5 * (a + b);
+                    if mid <= a || mid >= b {
                         break;
                     }
+                    let g = self.sys.roots(at(mid, 0))[i];
+                    if crossed(ROOT_DIRECTIONS[i], g0[i], g) {
+                        b = mid;
+                    } else {
+                        a = mid;
+                    }
                 }
-                _ => break,
+                if b < t_event {
+                    t_event = b;
+                    first.clear();
+                }
+                if b == t_event {
+                    first.push(i);
+                }
             }
+            events += 1;
+            if events > MAX_EVENTS_PER_STEP {
+                return Err(PowerError::TooManyEvents(MAX_EVENTS_PER_STEP));
+            }
+            if t_event < t1 {
+                self.time_s = t_event;
+                for k in 0..3 {
+                    self.y[k] = at(t_event, k);
+                }
+            }
+            self.accumulate(self.time_s - t0, y0[0]);
+            if first.iter().any(|&i| i <= 1) {
+                self.brown_out(self.time_s);
+                out.brownout_in_step = true;
+            }
+            let (b, r) = self.apply_modes(self.time_s);
+            out.brownout_in_step |= b;
+            out.restart_in_step |= r;
+            self.update_rate()?;
         }
-        out.time_s = self.cvode.time();
+        out.time_s = self.time_s;
         Ok(out)
     }
 
-    /// The full model state. Restarts the integrator at the current state at the next advance, so
-    /// that continuing and restoring follow the same path.
-    pub fn snapshot(&mut self) -> PowerSnapshot {
-        self.needs_reinit = true;
-        let s = self.cvode.system();
+    /// The full model state: with the one-step integrator (time, states, next step size),
+    /// continuing and restoring follow the same path.
+    pub fn snapshot(&self) -> PowerSnapshot {
+        let s = &self.sys;
         PowerSnapshot {
-            time_s: self.cvode.time(),
-            states: self.cvode.state().to_vec(),
+            time_s: self.time_s,
+            states: self.y.to_vec(),
             inputs: self.inputs,
             alive: s.alive,
             float: s.float,
@@ -727,6 +794,7 @@ impl PowerModel {
             payload_on_time_s: self.payload_on_time_s,
             pending_brownout: self.pending_brownout,
             pending_restart: self.pending_restart,
+            next_step_s: self.solver.next_step(),
         }
     }
 
@@ -738,25 +806,43 @@ impl PowerModel {
                 snap.states.len()
             )));
         }
-        if !snap.time_s.is_finite() || snap.states.iter().any(|v| !v.is_finite()) {
+        if !snap.time_s.is_finite()
+            || snap.states.iter().any(|v| !v.is_finite())
+            || !(snap.next_step_s.is_finite() && snap.next_step_s >= 0.0)
+        {
             return Err(PowerError::Restore(
-                "snapshot time or state is not finite".into(),
+                "snapshot time, state or step size is not finite".into(),
             ));
         }
         snap.inputs.validate()?;
-        self.inputs = snap.inputs;
         let (c, r, g) = self.config.derated(snap.inputs.chip_temperature_K);
-        let load = self.load_power_for(snap.alive);
+        let mut sys = self.sys.clone();
+        let mut f = [0.0; 3];
         {
-            let s = self.cvode.system_mut();
+            let s = &mut sys;
             s.capacitance_F = c;
             s.esr_ohm = r;
             s.leak_S = g;
             s.alive = snap.alive;
             s.float = snap.float;
-            s.load_W = load;
+            s.load_W = 0.0;
             s.harvest_W = snap.inputs.harvest_power_W;
         }
+        // The load follows the restored inputs (payload_enable) and aliveness.
+        let inputs_before = std::mem::replace(&mut self.inputs, snap.inputs);
+        sys.load_W = self.load_power_for(snap.alive);
+        if !sys.derivatives(&snap.states, &mut f) {
+            self.inputs = inputs_before;
+            return Err(PowerError::Restore(format!(
+                "snapshot charge {} C is outside the model's domain",
+                snap.states[0]
+            )));
+        }
+        self.sys = sys;
+        self.time_s = snap.time_s;
+        self.y.copy_from_slice(&snap.states);
+        self.f = f;
+        self.solver.set_next_step(snap.next_step_s);
         self.brownout_time_s = snap.brownout_time_s;
         self.brownout_count = snap.brownout_count;
         self.energy_delivered_J = snap.energy_delivered_J;
@@ -764,12 +850,8 @@ impl PowerModel {
         self.derating_energy_J = snap.derating_energy_J;
         self.bits_transmitted = snap.bits_transmitted;
         self.payload_on_time_s = snap.payload_on_time_s;
-        self.stats_before_reinit = self.stats_before_reinit + self.cvode.stats();
-        self.cvode.reinit(snap.time_s, &snap.states)?;
-        self.needs_reinit = false;
         self.pending_brownout = snap.pending_brownout;
         self.pending_restart = snap.pending_restart;
-        self.restarts += 1;
         Ok(())
     }
 
@@ -782,15 +864,15 @@ impl PowerModel {
         &self.inputs
     }
     pub fn time_s(&self) -> f64 {
-        self.cvode.time()
+        self.time_s
     }
     /// Electrical operating point of the current state.
     pub fn operating_point(&self) -> OperatingPoint {
-        self.cvode.system().operating_point(self.cvode.state()[0])
+        self.sys.operating_point(self.y[0])
     }
     /// Capacitor (open-circuit) voltage, V.
     pub fn voltage_V(&self) -> f64 {
-        self.cvode.state()[0] / self.cvode.system().capacitance_F
+        self.y[0] / self.sys.capacitance_F
     }
     /// Terminal voltage seen by the electronics, V.
     pub fn terminal_voltage_V(&self) -> f64 {
@@ -798,16 +880,16 @@ impl PowerModel {
     }
     /// Charge, C.
     pub fn charge_C(&self) -> f64 {
-        self.cvode.state()[0]
+        self.y[0]
     }
     /// Derated capacitance in use, F.
     pub fn capacitance_F(&self) -> f64 {
-        self.cvode.system().capacitance_F
+        self.sys.capacitance_F
     }
     /// Stored energy 1/2 C v^2, J.
     pub fn stored_energy_J(&self) -> f64 {
-        let q = self.cvode.state()[0];
-        0.5 * q * q / self.cvode.system().capacitance_F
+        let q = self.y[0];
+        0.5 * q * q / self.sys.capacitance_F
     }
     /// Usable-energy fraction (v^2 - Vmin^2) / (V0^2 - Vmin^2), clamped to [0, 1].
     pub fn state_of_charge(&self) -> f64 {
@@ -817,7 +899,7 @@ impl PowerModel {
     }
     /// The chip is browned out now (loads off).
     pub fn brownout(&self) -> bool {
-        !self.cvode.system().alive
+        !self.sys.alive
     }
     /// Time of the first brown-out, s; 0 if none yet (see [`PowerModel::brownout_count`]).
     pub fn brownout_time_s(&self) -> f64 {
@@ -829,11 +911,11 @@ impl PowerModel {
     }
     /// The harvester holds the capacitor at max_voltage_V.
     pub fn at_charge_limit(&self) -> bool {
-        self.cvode.system().float
+        self.sys.float
     }
     /// Present load power at the terminals, W.
     pub fn load_power_W(&self) -> f64 {
-        self.cvode.system().load_W
+        self.sys.load_W
     }
     /// Energy delivered to the loads, J.
     pub fn energy_delivered_J(&self) -> f64 {
@@ -845,11 +927,11 @@ impl PowerModel {
     }
     /// Energy dissipated in the ESR, J.
     pub fn esr_loss_J(&self) -> f64 {
-        self.cvode.state()[1]
+        self.y[1]
     }
     /// Energy lost to leakage, J.
     pub fn leakage_loss_J(&self) -> f64 {
-        self.cvode.state()[2]
+        self.y[2]
     }
     /// Change of stored energy caused by capacitance derating at constant charge, J.
     pub fn derating_energy_J(&self) -> f64 {
@@ -871,13 +953,9 @@ impl PowerModel {
             - self.esr_loss_J()
             - self.leakage_loss_J()
     }
-    /// Number of integrator restarts so far.
-    pub fn restarts(&self) -> u64 {
-        self.restarts
-    }
-    /// Cumulative CVODE statistics (summed over restarts).
-    pub fn solver_stats(&self) -> SolverStats {
-        self.stats_before_reinit + self.cvode.stats()
+    /// Cumulative integrator statistics.
+    pub fn solver_stats(&self) -> Ros3Stats {
+        self.solver.stats()
     }
 }
 

@@ -174,10 +174,14 @@ fn leakage_only_decays_exponentially() {
         "{} vs {v_ref}",
         m.voltage_V()
     );
-    assert_eq!(
-        m.restarts(),
-        0,
-        "no input change: the integrator is carried across calls"
+    // The step size carries over the calls: 20 calls cost at most the one-call run's steps
+    // plus one landing step per call.
+    let mut one = PowerModel::new(m.config().clone()).unwrap();
+    one.advance_to(100.0).unwrap();
+    let (steps, single) = (m.solver_stats().steps, one.solver_stats().steps);
+    assert!(
+        steps <= single + 20,
+        "{steps} steps in 20 calls, {single} in one"
     );
     let e_leak = 0.5 * c * (2.7f64.powi(2) - v_ref * v_ref);
     assert!((m.leakage_loss_J() - e_leak).abs() < 1e-8 * e_leak);

@@ -2,7 +2,8 @@
 //! (micro-supercapacitor with ESR and leakage) and its loads, a thin wrapper
 //! of [`aem_power`] on the `aem-fmu` layer.
 //!
-//! Brown-out is located exactly inside a step by the physics (CVODE root),
+//! Brown-out is located inside a step by the physics (a root on the step's
+//! interpolant),
 //! logged in category `logEvents`; the simulation continues with every load
 //! off (`fmi2OK`). See `README.md` in this crate.
 
@@ -12,7 +13,6 @@ use aem_fmu::{
 };
 use aem_power::{PowerConfig, PowerError, PowerInputs, PowerModel, PowerSnapshot};
 use serde::{Deserialize, Serialize};
-use std::cell::RefCell;
 
 /// Pinned value references. Never renumber or reuse one.
 pub mod vr {
@@ -226,11 +226,11 @@ static VARIABLES: &[Variable] = &[
     Variable::fixed_real("leakage_doubling", vr::LEAKAGE_DOUBLING, "K", 10.0)
         .min(0.0)
         .describe("Leakage doubles every this many kelvin (> 0)"),
-    Variable::fixed_real("rtol", vr::RTOL, "1", 1e-10).describe("CVODE relative tolerance, in (0, 0.1)"),
+    Variable::fixed_real("rtol", vr::RTOL, "1", 1e-10).describe("Integrator relative tolerance, in (0, 0.1)"),
     Variable::fixed_real("atol_charge", vr::ATOL_CHARGE, "C", 1e-16)
-        .describe("CVODE absolute tolerance on the charge (> 0)"),
+        .describe("Integrator absolute tolerance on the charge (> 0)"),
     Variable::fixed_real("atol_energy", vr::ATOL_ENERGY, "J", 1e-16)
-        .describe("CVODE absolute tolerance on the loss accumulators (> 0)"),
+        .describe("Integrator absolute tolerance on the loss accumulators (> 0)"),
     // ----- outputs -----
     Variable::real_output("voltage", vr::VOLTAGE, "V").describe("Capacitor (open-circuit) voltage"),
     Variable::real_output("terminal_voltage", vr::TERMINAL_VOLTAGE, "V")
@@ -458,12 +458,13 @@ struct Saved {
     snapshot: PowerSnapshot,
 }
 
-/// The ChipSatPower model. The simulation sits in a `RefCell` because taking
-/// a physics snapshot (`fmi2GetFMUstate`, `&self`) restarts the integrator at
-/// the current state, so that continuing and restoring follow the same path.
+/// The ChipSatPower model: the simulation exists from
+/// fmi2ExitInitializationMode on. Its integrator is one-step, so a snapshot
+/// (`fmi2GetFMUstate`) is a plain copy and continuing and restoring follow the
+/// same path (bit-identical).
 #[derive(Default)]
 pub struct ChipSatPower {
-    sim: RefCell<Option<Sim>>,
+    sim: Option<Sim>,
 }
 
 impl Model for ChipSatPower {
@@ -500,7 +501,7 @@ impl Model for ChipSatPower {
             setup.start_time
         ));
         sim.log_events(log, before, false, &format!("at t = {}", setup.start_time));
-        *self.sim.get_mut() = Some(sim);
+        self.sim = Some(sim);
         Ok(())
     }
 
@@ -513,7 +514,6 @@ impl Model for ChipSatPower {
     ) -> Result<StepOutcome, ModelError> {
         let sim = self
             .sim
-            .get_mut()
             .as_mut()
             .ok_or_else(|| ModelError::error("ChipSatPower: not initialized"))?;
         let before = sim.phys.brownout_count();
@@ -538,7 +538,7 @@ impl Model for ChipSatPower {
         // Inputs apply from the current communication point; the outputs
         // depending on them (load_power, terminal_voltage...) follow at once.
         // Switching on a load that cannot be supplied browns out right here.
-        if let Some(sim) = self.sim.get_mut().as_mut() {
+        if let Some(sim) = self.sim.as_mut() {
             let before = sim.phys.brownout_count();
             sim.phys
                 .set_inputs(inputs_from_store(s))
@@ -551,8 +551,7 @@ impl Model for ChipSatPower {
     }
 
     fn save_state(&self) -> Vec<u8> {
-        let mut cell = self.sim.borrow_mut();
-        let saved = cell.as_mut().map(|sim| Saved {
+        let saved = self.sim.as_ref().map(|sim| Saved {
             start_time: sim.start_time,
             snapshot: sim.phys.snapshot(),
         });
@@ -575,7 +574,7 @@ impl Model for ChipSatPower {
                 })
             }
         };
-        *self.sim.get_mut() = sim;
+        self.sim = sim;
         Ok(())
     }
 }
