@@ -623,6 +623,18 @@ mod tests {
         }
     }
 
+    /// The work on the radiative-cooling problem, pinned: a change of the step control or
+    /// the coefficients shows here first (update the numbers only for an intended change).
+    #[test]
+    fn solver_statistics_snapshot() {
+        let c = 0.8 * 5.670374419e-8 * 2.0 / 41.0;
+        let (_, st) = integrate(&mut Cooling { c }, &[1000.0], 600.0, 1e-9, 1e-9);
+        let got = (st.steps, st.rejected, st.rhs_evals, st.jacobians);
+        // steps, rejected attempts, RHS evaluations (Jacobian 1 + stage 1 + end point 1 per
+        // step, + 1 per rejection), Jacobians (one per step).
+        assert_eq!(got, (1878, 2, 5636, 1878));
+    }
+
     /// A step that leaves the domain (T < 0 from a too-large first step) is retried smaller;
     /// an impossible one is an error naming the cause, not a panic.
     #[test]
