@@ -692,11 +692,32 @@ mod tests {
         check(11_000.0, 216.77, 2.2700e4, 3.6480e-1, None, 1e-3);
         check(20_000.0, 216.65, 5.5293e3, 8.8910e-2, None, 1e-3);
         check(86_000.0, 186.87, 3.7338e-1, 6.958e-6, None, 1e-3);
-        // 500 km: the exospheric temperature is exact; the tabulated density and pressure (from
-        // the `ussa1976` package's integration of the standard's equations) sit within 7 % of
-        // the printed table's 5.215e-13 kg/m³ and 3.0236e-7 Pa.
-        check(500_000.0, 999.24, 3.0236e-7, 5.215e-13, None, 0.07);
+        // Above 86 km, the printed levels (the data file is scaled onto them: the `ussa1976`
+        // package it was computed with drifts to +6.7 % at 500 km; scripts/ussa1976_table1.py).
+        check(100_000.0, 195.08, 3.2011e-2, 5.604e-7, None, 1e-4);
+        check(120_000.0, 360.00, 2.5382e-3, 2.222e-8, None, 1e-4);
+        check(150_000.0, 634.39, 4.5422e-4, 2.076e-9, None, 1e-4);
+        check(200_000.0, 854.56, 8.4736e-5, 2.541e-10, None, 1e-4);
+        check(300_000.0, 976.01, 8.7704e-6, 1.916e-11, None, 1e-4);
+        check(500_000.0, 999.24, 3.0236e-7, 5.215e-13, None, 1e-4);
+        check(1_000_000.0, 1000.0, 7.5138e-9, 3.561e-15, None, 1e-4);
         assert!(rel(atm.at(500_000.0).unwrap().temperature_K, 999.24) < 1e-5);
+        // The mean molecular weight M = R* / (p / (rho T)), tabulated by the standard apart
+        // from p and rho (R* = 8314.32 J/(kmol K)): a check of the scaled pair's consistency.
+        for (h_km, m) in [
+            (150.0, 24.10),
+            (200.0, 21.30),
+            (300.0, 17.73),
+            (500.0, 14.33),
+            (1000.0, 3.94),
+        ] {
+            let s = atm.at(h_km * 1e3).unwrap();
+            let m_file = 8314.32 * s.density_kg_m3 * s.temperature_K / s.pressure_Pa;
+            assert!(
+                (m_file - m).abs() < 1e-3 * m,
+                "M at {h_km} km: {m_file}, table {m}"
+            );
+        }
         assert!(rel(atm.at(0.0).unwrap().sound_speed_m_s, 340.294) < 1e-6);
     }
 
