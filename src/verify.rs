@@ -90,7 +90,9 @@ pub struct Check {
     pub variable: String,
     /// Largest |y − y_ref|.
     pub max_error: f64,
-    /// atol + rtol·|y_ref| at the point of the largest error ratio.
+    /// |y − y_ref| at the point of the largest error ratio (error / tolerance).
+    pub worst_error: f64,
+    /// atol + rtol·|y_ref| at that point.
     pub tolerance: f64,
     /// Where the worst point is (x value).
     pub at: f64,
@@ -335,6 +337,7 @@ pub fn compare(case: &str, o: &Options, result: &Table, reference: &Table) -> Ve
                 case: case.into(),
                 variable: c.variable.clone(),
                 max_error: 0.0,
+                worst_error: 0.0,
                 tolerance: c.atol,
                 at: f64::NAN,
                 passed: true,
@@ -378,6 +381,7 @@ pub fn compare(case: &str, o: &Options, result: &Table, reference: &Table) -> Ve
                         .max(if err.is_nan() { f64::INFINITY } else { err });
                 if ratio > worst || check.at.is_nan() || err.is_nan() {
                     worst = if err.is_nan() { f64::INFINITY } else { ratio };
+                    check.worst_error = if err.is_nan() { f64::INFINITY } else { err };
                     check.tolerance = tol;
                     check.at = x;
                 }
@@ -522,6 +526,7 @@ pub fn verify(cases: &[Case], fmu_dir: &Path, available: &[String]) -> Result<Ve
                     case: case.name.clone(),
                     variable: c.variable.clone(),
                     max_error: f64::INFINITY,
+                    worst_error: f64::INFINITY,
                     tolerance: c.atol,
                     at: f64::NAN,
                     passed: false,
@@ -554,15 +559,19 @@ pub fn verify(cases: &[Case], fmu_dir: &Path, available: &[String]) -> Result<Ve
 /// The report table.
 pub fn report(checks: &[Check]) -> String {
     let mut s = format!(
-        "{:<22} {:<34} {:>12} {:>12} {:>6}\n",
-        "case", "variable", "max error", "tolerance", "result"
+        "{:<22} {:<34} {:>12} {:>12} {:>12} {:>6}\n",
+        "case", "variable", "max error", "worst error", "tolerance", "result"
     );
     for c in checks {
+        // The worst point is the one with the largest error / tolerance; its error and its
+        // tolerance side by side (the largest error may be elsewhere, where the tolerance is
+        // larger).
         s += &format!(
-            "{:<22} {:<34} {:>12.4e} {:>12.4e} {:>6}\n",
+            "{:<22} {:<34} {:>12.4e} {:>12.4e} {:>12.4e} {:>6}\n",
             c.case,
             c.variable,
             c.max_error,
+            c.worst_error,
             c.tolerance,
             if c.passed { "pass" } else { "FAIL" }
         );
@@ -601,8 +610,8 @@ pub fn junit(checks: &[Check]) -> String {
         } else {
             let msg = c.failure.clone().unwrap_or_else(|| {
                 format!(
-                    "max error {:e} exceeds tolerance {:e} at {}",
-                    c.max_error, c.tolerance, c.at
+                    "error {:e} exceeds the tolerance {:e} at {} (largest error {:e})",
+                    c.worst_error, c.tolerance, c.at, c.max_error
                 )
             });
             s += &format!(
@@ -656,6 +665,7 @@ mod tests {
         let c = &compare("c", &o, &bad, &reference)[0];
         assert!(!c.passed);
         assert!((c.tolerance - 0.3).abs() < 1e-12 && c.at == 1.0);
+        assert!((c.worst_error - 0.31).abs() < 1e-12, "{c:?}");
         let j = junit(&[c.clone()]);
         assert!(
             j.contains("<testcase classname=\"c\" name=\"y\">") && j.contains("failures=\"1\"")
