@@ -237,6 +237,73 @@ fn group_links(links: &[Link]) -> Vec<LinkGroup> {
     groups
 }
 
+/// The metric variables of one FMU and type, read with one fmi2Get* call after each step into
+/// their value slots.
+#[derive(Debug, Clone)]
+struct ReadGroup {
+    unit: usize,
+    ty: VarType,
+    vrs: Vec<u32>,
+    names: Vec<String>,
+    slots: Vec<usize>,
+}
+
+/// Value slots of every metric variable (deduplicated) and the grouped reads that fill them.
+/// Metric k reads its variables from `slots[k]` (the second for `AtFall` only).
+#[derive(Debug, Clone, Default)]
+struct MetricReads {
+    groups: Vec<ReadGroup>,
+    slots: Vec<[usize; 2]>,
+    n_values: usize,
+}
+
+fn metric_reads(metrics: &[(String, Metric)]) -> MetricReads {
+    let mut r = MetricReads::default();
+    let mut index: HashMap<(usize, u32, u8), usize> = HashMap::new();
+    let mut slot_of = |r: &mut MetricReads, u: usize, v: &VarInfo| -> usize {
+        let ty = match v.ty {
+            VarType::Enumeration => VarType::Integer,
+            t => t,
+        };
+        let key = (u, v.vr, ty as u8);
+        if let Some(&k) = index.get(&key) {
+            return k;
+        }
+        let k = r.n_values;
+        r.n_values += 1;
+        index.insert(key, k);
+        match r.groups.iter_mut().find(|g| g.unit == u && g.ty == ty) {
+            Some(g) => {
+                g.vrs.push(v.vr);
+                g.names.push(v.name.clone());
+                g.slots.push(k);
+            }
+            None => r.groups.push(ReadGroup {
+                unit: u,
+                ty,
+                vrs: vec![v.vr],
+                names: vec![v.name.clone()],
+                slots: vec![k],
+            }),
+        }
+        k
+    };
+    for (_, m) in metrics {
+        let none = usize::MAX;
+        let s = match m {
+            Metric::Final(u, v)
+            | Metric::Max(u, v)
+            | Metric::MaxUntil(_, u, v)
+            | Metric::Min(u, v)
+            | Metric::FirstTrue(u, v) => [slot_of(&mut r, *u, v), none],
+            Metric::Terminated(_) => [none, none],
+            Metric::AtFall(cu, cv, wu, wv) => [slot_of(&mut r, *cu, cv), slot_of(&mut r, *wu, wv)],
+        };
+        r.slots.push(s);
+    }
+    r
+}
+
 #[derive(Debug, Clone)]
 enum Metric {
     Final(usize, VarInfo),
@@ -290,6 +357,7 @@ pub struct Prepared {
     /// For each metric in name order (the order of `RunOutcome::metrics`), its index in
     /// `metrics`.
     metric_by_name: Vec<usize>,
+    reads: MetricReads,
 }
 
 /// Loads every FMU of the system and checks names, types and causalities.
@@ -444,12 +512,14 @@ pub fn prepare(system: SystemFile, system_dir: &Path) -> Result<Prepared, Master
     }
     let mut metric_by_name: Vec<usize> = (0..metrics.len()).collect();
     metric_by_name.sort_by(|&a, &b| metrics[a].0.cmp(&metrics[b].0));
+    let reads = metric_reads(&metrics);
     Ok(Prepared {
         system,
         units,
         links: group_links(&links),
         metrics,
         metric_by_name,
+        reads,
     })
 }
 
@@ -483,39 +553,6 @@ fn fmi_call<T>(unit: &str, call: &str, r: Result<T, Fmi2Error>) -> Result<T, Mas
         message: format!("returned {e}"),
         log: take_log(),
     })
-}
-
-fn get_scalar(live: &mut Live, unit: &str, v: &VarInfo) -> Result<f64, MasterError> {
-    // The call is named only when it failed: this runs several times per step.
-    let named = |r: Result<_, Fmi2Error>, f: &str| {
-        r.map_err(|e| MasterError {
-            call: format!("{unit}: {f}({})", v.name),
-            message: format!("returned {e}"),
-            log: take_log(),
-        })
-    };
-    match v.ty {
-        VarType::Real => {
-            let mut x = [0.0];
-            named(live.inst.get_real(&[v.vr], &mut x), "fmi2GetReal")?;
-            Ok(x[0])
-        }
-        VarType::Integer | VarType::Enumeration => {
-            let mut x = [0];
-            named(live.inst.get_integer(&[v.vr], &mut x), "fmi2GetInteger")?;
-            Ok(x[0] as f64)
-        }
-        VarType::Boolean => {
-            let mut x = [0];
-            named(live.inst.get_boolean(&[v.vr], &mut x), "fmi2GetBoolean")?;
-            Ok((x[0] != 0) as i32 as f64)
-        }
-        VarType::String => Err(MasterError {
-            call: format!("{unit}: {}", v.name),
-            message: "String is not numeric".into(),
-            log: vec![],
-        }),
-    }
 }
 
 impl Prepared {
@@ -765,37 +802,73 @@ impl Prepared {
     }
 
     /// `cond_prev` holds, per metric, the previous value of an `at_fall` condition.
-    fn update_metrics(
+    /// Reads every metric variable (one call per FMU and type) into `values`.
+    fn read_metric_values(
         &self,
-        t: f64,
         lives: &mut [Live],
-        out: &mut RunOutcome,
-        cond_prev: &mut [bool],
+        values: &mut [f64],
+        reals: &mut Vec<f64>,
+        ints: &mut Vec<i32>,
     ) -> Result<(), MasterError> {
+        for g in &self.reads.groups {
+            let inst = &mut lives[g.unit].inst;
+            let n = g.vrs.len();
+            let (call, r) = match g.ty {
+                VarType::Real => {
+                    reals.resize(n, 0.0);
+                    ("fmi2GetReal", inst.get_real(&g.vrs, reals))
+                }
+                VarType::Boolean => {
+                    ints.resize(n, 0);
+                    ("fmi2GetBoolean", inst.get_boolean(&g.vrs, ints))
+                }
+                _ => {
+                    ints.resize(n, 0);
+                    ("fmi2GetInteger", inst.get_integer(&g.vrs, ints))
+                }
+            };
+            r.map_err(|e| MasterError {
+                call: format!(
+                    "{}: {call}({})",
+                    self.units[g.unit].name,
+                    g.names.join(", ")
+                ),
+                message: format!("returned {e}"),
+                log: take_log(),
+            })?;
+            for (i, &k) in g.slots.iter().enumerate() {
+                values[k] = match g.ty {
+                    VarType::Real => reals[i],
+                    VarType::Boolean => (ints[i] != 0) as i32 as f64,
+                    _ => ints[i] as f64,
+                };
+            }
+        }
+        Ok(())
+    }
+
+    fn update_metrics(&self, t: f64, values: &[f64], out: &mut RunOutcome, cond_prev: &mut [bool]) {
         debug_assert_eq!(out.metrics.len(), self.metrics.len());
         for (slot, &k) in out.metrics.values_mut().zip(&self.metric_by_name) {
-            let m = &self.metrics[k].1;
-            match m {
-                Metric::Final(u, v) => {
-                    *slot = Some(get_scalar(&mut lives[*u], &self.units[*u].name, v)?)
-                }
-                Metric::Max(u, v) => {
-                    let x = get_scalar(&mut lives[*u], &self.units[*u].name, v)?;
+            let [a, b] = self.reads.slots[k];
+            match &self.metrics[k].1 {
+                Metric::Final(..) => *slot = Some(values[a]),
+                Metric::Max(..) => {
+                    let x = values[a];
                     *slot = Some(slot.map_or(x, |s| s.max(x)));
                 }
-                Metric::MaxUntil(until, u, v) => {
+                Metric::MaxUntil(until, ..) => {
                     if t <= *until {
-                        let x = get_scalar(&mut lives[*u], &self.units[*u].name, v)?;
+                        let x = values[a];
                         *slot = Some(slot.map_or(x, |s| s.max(x)));
                     }
                 }
-                Metric::Min(u, v) => {
-                    let x = get_scalar(&mut lives[*u], &self.units[*u].name, v)?;
+                Metric::Min(..) => {
+                    let x = values[a];
                     *slot = Some(slot.map_or(x, |s| s.min(x)));
                 }
-                Metric::FirstTrue(u, v) => {
-                    if slot.is_none() && get_scalar(&mut lives[*u], &self.units[*u].name, v)? != 0.0
-                    {
+                Metric::FirstTrue(..) => {
+                    if slot.is_none() && values[a] != 0.0 {
                         *slot = Some(t);
                     }
                 }
@@ -806,16 +879,15 @@ impl Prepared {
                         }
                     }
                 }
-                Metric::AtFall(cu, cv, wu, wv) => {
-                    let c = get_scalar(&mut lives[*cu], &self.units[*cu].name, cv)? != 0.0;
+                Metric::AtFall(..) => {
+                    let c = values[a] != 0.0;
                     if slot.is_none() && cond_prev[k] && !c {
-                        *slot = Some(get_scalar(&mut lives[*wu], &self.units[*wu].name, wv)?);
+                        *slot = Some(values[b]);
                     }
                     cond_prev[k] = c;
                 }
             }
         }
-        Ok(())
     }
 
     fn run_inner(
@@ -838,7 +910,9 @@ impl Prepared {
         }
         let mut cond_prev = vec![false; self.metrics.len()];
         let (mut reals, mut ints) = (Vec::new(), Vec::new());
-        self.update_metrics(exp.start_time, &mut lives, out, &mut cond_prev)?;
+        let mut values = vec![0.0; self.reads.n_values];
+        self.read_metric_values(&mut lives, &mut values, &mut reals, &mut ints)?;
+        self.update_metrics(exp.start_time, &values, out, &mut cond_prev);
         let span = exp.stop_time - exp.start_time;
         let ratio = span / exp.step_size;
         let n_steps = if (ratio - ratio.round()).abs() < 1e-9 * ratio.max(1.0) {
@@ -893,7 +967,8 @@ impl Prepared {
             }
             out.steps = n + 1;
             out.final_time = t_next;
-            self.update_metrics(t_next, &mut lives, out, &mut cond_prev)?;
+            self.read_metric_values(&mut lives, &mut values, &mut reals, &mut ints)?;
+            self.update_metrics(t_next, &values, out, &mut cond_prev);
             let last = n + 1 == n_steps || out.terminated_by.is_some();
             if let Some(w) = csv.as_mut() {
                 if self.system.writes_row(n + 1, t_next) || last {
