@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{dccd2d74-ae7f-76e7-bb13-546a3c2d6eee}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{39967f66-5154-bd85-f5ea-944984b3c311}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -84,6 +84,12 @@
     </ScalarVariable>
     <ScalarVariable name="cd_continuum" valueReference="16" description="Flat plate continuum drag coefficient (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="1.28" unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="shield_thickness" valueReference="17" description="Flat plate: thickness of a heat shield (aerogel) on the face (&gt;= 0; 0 = bare chip); adds shield_density * shield_thickness per area to the mass (set it with ChipSatThermal's aerogel_thickness)" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="shield_density" valueReference="18" description="Flat plate: density of the heat shield (&gt;= 0; silica aerogel 100, as ChipSatThermal's aerogel_density)" causality="parameter" variability="fixed">
+      <Real start="100.0" unit="kg/m3" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="mass" valueReference="20" description="fixed_coefficients only: vehicle mass (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="2800.0" unit="kg"/>
@@ -193,7 +199,7 @@
     <ScalarVariable name="kn01_altitude" valueReference="126" description="Altitude of the first downward Kn = 0.1 crossing; -1 until it happens" causality="output" variability="discrete">
       <Real unit="m"/>
     </ScalarVariable>
-    <ScalarVariable name="vehicle_mass" valueReference="200" description="Mass of the vehicle (flat plate: material_density * side_length^2 * thickness)" causality="calculatedParameter" variability="fixed">
+    <ScalarVariable name="vehicle_mass" valueReference="200" description="Mass of the vehicle (flat plate: (material_density * thickness + shield_density * shield_thickness) * side_length^2)" causality="calculatedParameter" variability="fixed">
       <Real unit="kg"/>
     </ScalarVariable>
     <ScalarVariable name="vehicle_reference_area" valueReference="201" description="Reference area of the vehicle (flat plate: side_length^2)" causality="calculatedParameter" variability="fixed">
@@ -202,35 +208,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-    </Outputs>
-    <InitialUnknowns>
-      <Unknown index="25"/>
-      <Unknown index="26"/>
       <Unknown index="27"/>
       <Unknown index="28"/>
       <Unknown index="29"/>
@@ -256,6 +233,35 @@
       <Unknown index="49"/>
       <Unknown index="50"/>
       <Unknown index="51"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="27"/>
+      <Unknown index="28"/>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

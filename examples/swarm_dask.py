@@ -354,6 +354,14 @@ def main(argv=None) -> int:
         # there when the first task is unpickled.
         client.upload_file(str(HERE / "venus_mission_fmpy.py"), load=False)
         [fmus_f] = client.scatter([fmus], broadcast=True)
+        # Every worker holds the FMUs before the members go out: the scheduler then spreads
+        # them by load, instead of keeping them near the first copies of their input.
+        client.replicate([fmus_f])
+        holders = set(client.who_has([fmus_f]).get(fmus_f.key, ()))
+        missing = set(client.scheduler_info().get("workers", {})) - holders
+        if missing:
+            print(f"swarm_dask.py: the FMUs are not yet on {len(missing)} worker(s); "
+                  "they will be copied on demand", file=sys.stderr)
         futures = [client.submit(vm.run_member, system, fmus_f, overrides_for(params, v), pure=False)
                    for v in runs]
         index = {f.key: i for i, f in enumerate(futures)}

@@ -66,6 +66,9 @@ pub enum VehicleSection {
         eta_n: f64,
         #[serde(default = "one")]
         eta_t: f64,
+        /// Areal mass of a heat shield on the face, kg/m² (aerogel density × thickness; 0 bare).
+        #[serde(default)]
+        shield_areal_mass_kg_m2: f64,
     },
     FixedCoefficients {
         mass_kg: f64,
@@ -233,6 +236,7 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, String> {
             angle_of_attack_deg,
             eta_n,
             eta_t,
+            shield_areal_mass_kg_m2,
         } => Vehicle::FlatPlate {
             side_length_m: *side_length_m,
             thickness_m: *thickness_m,
@@ -240,6 +244,7 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, String> {
             angle_of_attack_rad: angle_of_attack_deg.to_radians(),
             eta_n: *eta_n,
             eta_t: *eta_t,
+            shield_areal_mass_kg_m2: *shield_areal_mass_kg_m2,
         },
         VehicleSection::FixedCoefficients {
             mass_kg,

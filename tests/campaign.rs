@@ -90,10 +90,27 @@ fn grid_sweep_has_one_row_per_combination() {
         rows.iter().all(|r| r.last().unwrap().is_empty()),
         "no run failed"
     );
-    // Edge-on plates fall faster through the band: useful time grows with the angle.
-    let iu = header.iter().position(|h| h == "useful_time_s").unwrap();
-    let u: Vec<f64> = rows.iter().map(|r| r[iu].parse().unwrap()).collect();
-    assert!(u[0] < u[2] && u[3] < u[5], "{u:?}");
+    // The free-molecular drag grows with the angle of attack: the peak load (in the rarefied
+    // upper atmosphere) grows from 0.8 rad to face on. In the band the flow is continuum,
+    // where C_D = 1.28 for any angle: the useful time does not depend on it.
+    let col = |name: &str| -> Vec<f64> {
+        let i = header.iter().position(|h| h == name).unwrap();
+        rows.iter().map(|r| r[i].parse().unwrap()).collect()
+    };
+    let g = col("peak_acceleration_load");
+    assert!(
+        g[0] < g[1] && g[1] < g[2] && g[3] < g[4] && g[4] < g[5],
+        "{g:?}"
+    );
+    assert!(g[2] / g[0] > 1.2 && g[5] / g[3] > 1.2, "{g:?}");
+    let u = col("useful_time_s");
+    for k in [0, 3] {
+        for j in 1..3 {
+            assert!((u[k + j] - u[k]).abs() < 1e-6 * u[k], "{u:?}");
+        }
+    }
+    // Four times thicker: half the useful time (the thickness^-1/2 law).
+    assert!((u[3] / u[0] - 0.5).abs() < 0.01, "{u:?}");
     // An unknown parameter is refused before anything runs, naming it.
     let o = aem()
         .args(["sweep", "--param", "thicknes=1e-5", "--out"])

@@ -386,6 +386,47 @@ fn venus_descent_on_a_60_s_grid_matches_the_library_and_ends_at_impact() {
     assert_eq!(before, fmu_row(&mut inst));
 }
 
+/// shield_thickness x shield_density is added to the mass per area: vehicle_mass and the
+/// descent follow the library's shielded plate; a negative thickness is refused at the set.
+#[test]
+fn a_heat_shield_adds_its_mass() {
+    let imp = import();
+    let name = "shield";
+    let p = Params {
+        reals: vec![(vr::SHIELD_THICKNESS, 2e-3), (vr::SHIELD_DENSITY, 120.0)],
+        ..Params::default()
+    };
+    let mut inst = started(&imp, name, &p);
+    let mut m = [0.0];
+    Common::get_real(&mut inst, &[vr::VEHICLE_MASS], &mut m).unwrap();
+    let areal = 2330.0 * 25e-6 + 120.0 * 2e-3;
+    assert!(close(m[0], areal * 1e-4, 1e-15), "{m:?}");
+    let mut cfg = EntryConfig::chipsat_venus();
+    if let Vehicle::FlatPlate {
+        shield_areal_mass_kg_m2,
+        ..
+    } = &mut cfg.vehicle
+    {
+        *shield_areal_mass_kg_m2 = 120.0 * 2e-3;
+    }
+    let mut sim = EntrySim::new(&cfg).unwrap();
+    sim.advance_to(3600.0).unwrap();
+    inst.do_step(0.0, 3600.0, true).unwrap();
+    assert_rows_close(
+        "t = 3600 s",
+        3600.0,
+        &fmu_row(&mut inst),
+        &lib_row(&sim),
+        1e-9,
+    );
+
+    let mut bad = instantiate(&imp, "shield-bad");
+    Common::setup_experiment(&mut bad, None, 0.0, None).unwrap();
+    <_ as Common>::enter_initialization_mode(&mut bad).unwrap();
+    assert!(Common::set_real(&mut bad, &[vr::SHIELD_THICKNESS], &[-1e-3]).is_err());
+    assert_logged("shield-bad", &["shield_thickness"]);
+}
+
 #[test]
 fn one_60_and_3600_s_communication_steps_agree() {
     let imp = import();

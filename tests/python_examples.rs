@@ -576,7 +576,7 @@ impl Drop for NetLab {
 
 /// A Dask cluster over three hosts (a scheduler and two single-threaded workers, each in its
 /// own network namespace, reached only over the bridge), used through `--scheduler` from a
-/// fourth: the members run on both remote workers, which have neither the FMU folder nor the
+/// fourth: the members run on the remote workers, which have neither the FMU folder nor the
 /// repository as working directory, and the results equal `aem montecarlo`'s. Too few workers
 /// within `--timeout` is refused with the counts.
 #[test]
@@ -683,21 +683,26 @@ fn dask_swarm_on_a_cluster_of_network_hosts() {
     );
     compare_campaigns(&d1, &d2);
     let placement = members_by_worker(&d2);
-    let hosts: Vec<String> = placement
-        .keys()
-        .map(|w| {
-            let h = w
-                .strip_prefix("tcp://")
-                .and_then(|r| r.rsplit_once(':'))
-                .map(|(h, _)| h);
-            h.unwrap_or_else(|| panic!("worker address {w}"))
-                .to_string()
-        })
-        .collect();
+    // Every member ran on a worker of a remote host (which host takes how many is the
+    // scheduler's choice: with members this short one worker may take them all).
+    let remote = [lab.addr(1), lab.addr(2)];
+    for w in placement.keys() {
+        let host = w
+            .strip_prefix("tcp://")
+            .and_then(|r| r.rsplit_once(':'))
+            .map(|(h, _)| h.to_string())
+            .unwrap_or_else(|| panic!("worker address {w}"));
+        assert!(
+            remote.contains(&host),
+            "member ran on {w}, not on a remote host: {placement:?}"
+        );
+    }
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d2.join("dask_workers.json")).unwrap())
+            .unwrap();
     assert_eq!(
-        hosts,
-        vec![lab.addr(1), lab.addr(2)],
-        "both remote hosts ran members: {placement:?}"
+        summary["workers"], 2,
+        "both remote workers were in the cluster"
     );
     assert_eq!(
         placement.values().map(Vec::len).sum::<usize>(),

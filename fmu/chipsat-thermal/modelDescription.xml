@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{045c0894-7bc0-2a0e-8aef-a525a53ea9fd}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{4469a875-9ecc-cdae-e627-7d63e4167dd9}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -94,7 +94,7 @@
     <ScalarVariable name="chip_density" valueReference="17" description="Silicon density (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="2330.0" unit="kg/m3" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="aerogel_thickness" valueReference="18" description="Aerogel shield thickness on the windward face (0 = bare chip)" causality="parameter" variability="fixed">
+    <ScalarVariable name="aerogel_thickness" valueReference="18" description="Aerogel shield thickness on the windward face (0 = bare chip; set ChipSatEntry's shield_thickness to the same value for the shield's mass)" causality="parameter" variability="fixed">
       <Real start="0.0" unit="m" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="aerogel_nodes" valueReference="19" description="Conduction elements through the aerogel (1 = lumped)" causality="parameter" variability="fixed">

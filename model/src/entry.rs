@@ -39,7 +39,9 @@ use crate::planet::Planet;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Vehicle {
     /// A square flat plate (ChipSat): the side length is also the characteristic length of Kn;
-    /// mass = ρ_m L² t, reference area = L² (face area).
+    /// mass = (ρ_m t + m_s) L², with m_s the areal mass of a heat shield on the face (an aerogel
+    /// layer: its density times its thickness; 0 for a bare chip), reference area = L² (face
+    /// area). The shield's thickness is not an aerodynamic dimension.
     FlatPlate {
         side_length_m: f64,
         thickness_m: f64,
@@ -47,6 +49,8 @@ pub enum Vehicle {
         angle_of_attack_rad: f64,
         eta_n: f64,
         eta_t: f64,
+        #[serde(default)]
+        shield_areal_mass_kg_m2: f64,
     },
     /// A body with constant coefficients in every regime (the ARD verification case). Its
     /// characteristic length for Kn is the diameter of a disc of the reference area.
@@ -66,8 +70,13 @@ impl Vehicle {
                 side_length_m,
                 thickness_m,
                 material_density_kg_m3,
+                shield_areal_mass_kg_m2,
                 ..
-            } => material_density_kg_m3 * side_length_m * side_length_m * thickness_m,
+            } => {
+                // The plate's term as it always was (a bare plate's mass is bit-identical).
+                material_density_kg_m3 * side_length_m * side_length_m * thickness_m
+                    + shield_areal_mass_kg_m2 * side_length_m * side_length_m
+            }
             Vehicle::FixedCoefficients { mass_kg, .. } => *mass_kg,
         }
     }
@@ -132,6 +141,7 @@ impl EntryConfig {
                 angle_of_attack_rad: std::f64::consts::FRAC_PI_2,
                 eta_n: 1.0,
                 eta_t: 1.0,
+                shield_areal_mass_kg_m2: 0.0,
             },
             cd_continuum: 1.28,
             transitional: TransitionalModel::LinearAltitude,
@@ -208,7 +218,14 @@ impl EntryConfig {
                 angle_of_attack_rad,
                 eta_n,
                 eta_t,
+                shield_areal_mass_kg_m2,
             } => {
+                check(
+                    "shield_areal_mass",
+                    *shield_areal_mass_kg_m2,
+                    *shield_areal_mass_kg_m2 >= 0.0,
+                    ">= 0",
+                )?;
                 check("side_length", *side_length_m, *side_length_m > 0.0, "> 0")?;
                 check("thickness", *thickness_m, *thickness_m > 0.0, "> 0")?;
                 check(

@@ -290,3 +290,57 @@ fn venus_descent_solver_statistics_are_pinned() {
     let (_, stats) = simulate(&EntryConfig::chipsat_venus(), 1e6, None, |_| {}).unwrap();
     assert_eq!((stats.steps, stats.rhs_evals), (3964, 6432), "{stats:?}");
 }
+
+/// A heat shield adds its areal mass m_s: the dynamics sees only (ρ t + m_s) per area, so a
+/// shielded plate flies exactly like a bare one of density ρ + m_s / t; and it is heavier
+/// than the bare chip, so it falls faster and decelerates lower.
+#[test]
+fn a_heat_shield_adds_its_areal_mass() {
+    let m_s = 0.1; // 1 mm of 100 kg/m3 aerogel
+    let mut shielded = EntryConfig::chipsat_venus();
+    if let Vehicle::FlatPlate {
+        shield_areal_mass_kg_m2,
+        ..
+    } = &mut shielded.vehicle
+    {
+        *shield_areal_mass_kg_m2 = m_s;
+    }
+    let mut dense = EntryConfig::chipsat_venus();
+    if let Vehicle::FlatPlate {
+        material_density_kg_m3,
+        thickness_m,
+        ..
+    } = &mut dense.vehicle
+    {
+        *material_density_kg_m3 += m_s / *thickness_m;
+    }
+    assert!(
+        (shielded.vehicle.mass_kg() - (2330.0 * 25e-6 + m_s) * 1e-4).abs() < 1e-18,
+        "{}",
+        shielded.vehicle.mass_kg()
+    );
+    let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+    let (a, _) = simulate(&shielded, 400_000.0, None, |_| {}).unwrap();
+    let (b, _) = simulate(&dense, 400_000.0, None, |_| {}).unwrap();
+    let (bare, _) = simulate(&EntryConfig::chipsat_venus(), 400_000.0, None, |_| {}).unwrap();
+    let (ta, tb) = (a.time_to_ground_s.unwrap(), b.time_to_ground_s.unwrap());
+    assert!(rel(ta, tb) < 1e-9, "{ta} vs {tb}");
+    assert!(
+        rel(
+            a.peak_acceleration_altitude_m,
+            b.peak_acceleration_altitude_m
+        ) < 1e-9
+    );
+    assert!(ta < bare.time_to_ground_s.unwrap());
+    assert!(a.peak_acceleration_altitude_m < bare.peak_acceleration_altitude_m);
+    // A negative areal mass is refused by name.
+    if let Vehicle::FlatPlate {
+        shield_areal_mass_kg_m2,
+        ..
+    } = &mut shielded.vehicle
+    {
+        *shield_areal_mass_kg_m2 = -1.0;
+    }
+    let e = EntrySim::new(&shielded).err().expect("refused").to_string();
+    assert!(e.contains("shield_areal_mass"), "{e}");
+}

@@ -54,6 +54,8 @@ pub mod vr {
     pub const ETA_N: u32 = 14;
     pub const ETA_T: u32 = 15;
     pub const CD_CONTINUUM: u32 = 16;
+    pub const SHIELD_THICKNESS: u32 = 17;
+    pub const SHIELD_DENSITY: u32 = 18;
     // Fixed coefficients
     pub const MASS: u32 = 20;
     pub const REFERENCE_AREA: u32 = 21;
@@ -230,6 +232,12 @@ static VARIABLES: &[Variable] = &[
         .describe("Tangential momentum accommodation coefficient, in [0, 1]"),
     par_real("cd_continuum", vr::CD_CONTINUUM, 1.28, "1")
         .describe("Flat plate continuum drag coefficient (> 0)"),
+    par_real("shield_thickness", vr::SHIELD_THICKNESS, 0.0, "m")
+        .min(0.0)
+        .describe("Flat plate: thickness of a heat shield (aerogel) on the face (>= 0; 0 = bare chip); adds shield_density * shield_thickness per area to the mass (set it with ChipSatThermal's aerogel_thickness)"),
+    par_real("shield_density", vr::SHIELD_DENSITY, 100.0, "kg/m3")
+        .min(0.0)
+        .describe("Flat plate: density of the heat shield (>= 0; silica aerogel 100, as ChipSatThermal's aerogel_density)"),
     par_real("mass", vr::MASS, 2800.0, "kg")
         .describe("fixed_coefficients only: vehicle mass (> 0)"),
     par_real("reference_area", vr::REFERENCE_AREA, ARD_AREA_M2, "m2")
@@ -304,7 +312,7 @@ static VARIABLES: &[Variable] = &[
         .calculated_parameter()
         .fixed()
         .unit("kg")
-        .describe("Mass of the vehicle (flat plate: material_density * side_length^2 * thickness)"),
+        .describe("Mass of the vehicle (flat plate: (material_density * thickness + shield_density * shield_thickness) * side_length^2)"),
     Variable::real("vehicle_reference_area", vr::VEHICLE_REFERENCE_AREA)
         .calculated_parameter()
         .fixed()
@@ -345,9 +353,11 @@ const KEY_STRINGS: [u32; 5] = [
     vr::SHAPE,
     vr::TRANSITIONAL_MODEL,
 ];
-const KEY_REALS: [u32; 16] = [
+const KEY_REALS: [u32; 18] = [
     vr::SIDE_LENGTH,
     vr::THICKNESS,
+    vr::SHIELD_THICKNESS,
+    vr::SHIELD_DENSITY,
     vr::MATERIAL_DENSITY,
     vr::ANGLE_OF_ATTACK,
     vr::ETA_N,
@@ -462,6 +472,8 @@ pub fn config_from_values(s: &Values, t0: f64, rtol: f64) -> Result<EntryConfig,
             angle_of_attack_rad: s.real(vr::ANGLE_OF_ATTACK),
             eta_n: s.real(vr::ETA_N),
             eta_t: s.real(vr::ETA_T),
+            // Both are >= 0 (their `min`, enforced by fmi2SetReal).
+            shield_areal_mass_kg_m2: s.real(vr::SHIELD_DENSITY) * s.real(vr::SHIELD_THICKNESS),
         },
         "fixed_coefficients" => Vehicle::FixedCoefficients {
             mass_kg: s.real(vr::MASS),

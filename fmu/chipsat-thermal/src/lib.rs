@@ -205,7 +205,7 @@ static VARIABLES: &[Variable] = &[
         .describe("Silicon density (> 0)"),
     Variable::fixed_real("aerogel_thickness", vr::AEROGEL_THICKNESS, "m", 0.0)
         .min(0.0)
-        .describe("Aerogel shield thickness on the windward face (0 = bare chip)"),
+        .describe("Aerogel shield thickness on the windward face (0 = bare chip; set ChipSatEntry's shield_thickness to the same value for the shield's mass)"),
     Variable::integer("aerogel_nodes", vr::AEROGEL_NODES)
         .parameter()
         .fixed()
