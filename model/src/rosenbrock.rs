@@ -506,6 +506,24 @@ pub fn hermite(t0: f64, t1: f64, y0: f64, y1: f64, f0: f64, f1: f64, t: f64) -> 
     (value, d00 * y0 + d10 * f0 + d01 * y1 + d11 * f1)
 }
 
+/// The first time in [t0, t1] at which `reached` holds, by bisection to the resolution of f64,
+/// for a condition false at t0 and true at t1 (an event located on a step's interpolant).
+pub fn first_time(t0: f64, t1: f64, reached: impl Fn(f64) -> bool) -> f64 {
+    let (mut a, mut b) = (t0, t1);
+    for _ in 0..200 {
+        let mid = 0.5 * (a + b);
+        if mid <= a || mid >= b {
+            break;
+        }
+        if reached(mid) {
+            b = mid;
+        } else {
+            a = mid;
+        }
+    }
+    b
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -718,6 +736,15 @@ mod tests {
         assert!(Ros3::new(1, Ros3Options::new(2, 1e-6, 1e-9)).is_err());
         assert!(Ros3::new(1, Ros3Options::new(1, 0.0, 1e-9)).is_err());
         assert!(Ros3::new(1, Ros3Options::new(1, 1e-6, f64::NAN)).is_err());
+    }
+
+    #[test]
+    fn first_time_bisects_to_the_crossing() {
+        let t = first_time(0.0, 2.0, |t| t * t >= 2.0);
+        assert!((t - 2f64.sqrt()).abs() < 1e-15 && t * t >= 2.0, "{t}");
+        // True from t0 on: the bisection closes in on t0; true only at t1: t1.
+        assert!(first_time(0.0, 1.0, |_| true) < 1e-50);
+        assert_eq!(first_time(0.0, 1.0, |t| t >= 1.0), 1.0);
     }
 
     #[test]

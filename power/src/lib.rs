@@ -7,7 +7,9 @@
 #![forbid(unsafe_code)]
 #![allow(non_snake_case)]
 
-use aem_model::rosenbrock::{hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats};
+use aem_model::rosenbrock::{
+    first_time, hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats,
+};
 use serde::{Deserialize, Serialize};
 
 /// Parameters of the power model. Every field has a default (see [`Default`]).
@@ -730,19 +732,9 @@ impl PowerModel {
             let mut t_event = t1;
             let mut first = Vec::new();
             for &i in &hit {
-                let (mut a, mut b) = (t0, t1);
-                for _ in 0..200 {
-                    let mid = 0.5 * (a + b);
-                    if mid <= a || mid >= b {
-                        break;
-                    }
-                    let g = self.sys.roots(at(mid, 0))[i];
-                    if crossed(ROOT_DIRECTIONS[i], g0[i], g) {
-                        b = mid;
-                    } else {
-                        a = mid;
-                    }
-                }
+                let b = first_time(t0, t1, |t| {
+                    crossed(ROOT_DIRECTIONS[i], g0[i], self.sys.roots(at(t, 0))[i])
+                });
                 if b < t_event {
                     t_event = b;
                     first.clear();

@@ -10,7 +10,9 @@ pub mod gas;
 pub mod heating;
 pub mod silicon;
 
-use aem_model::rosenbrock::{hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats};
+use aem_model::rosenbrock::{
+    first_time, hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats,
+};
 use serde::{Deserialize, Serialize};
 
 pub use gas::{Gas, GasModel, GasProperties};
@@ -695,19 +697,7 @@ impl ThermalModel {
     /// When the chip temperature crosses `level` upwards in the last internal step
     /// (bisection on the interpolant).
     fn crossing(&self, t0: f64, t1: f64, level: f64) -> f64 {
-        let (mut a, mut b) = (t0, t1);
-        for _ in 0..200 {
-            let mid = 0.5 * (a + b);
-            if mid <= a || mid >= b {
-                break;
-            }
-            if self.chip_at(t0, t1, mid).0 < level {
-                a = mid;
-            } else {
-                b = mid;
-            }
-        }
-        b
+        first_time(t0, t1, |t| self.chip_at(t0, t1, t).0 >= level)
     }
 
     /// Golden-section search for an interior maximum of the chip temperature in the last
