@@ -37,6 +37,16 @@ pub enum VarType {
     Enumeration,
 }
 
+impl VarType {
+    /// The type of the fmi2Get*/fmi2Set* call that carries it (an Enumeration is an Integer).
+    fn call_type(self) -> VarType {
+        match self {
+            VarType::Enumeration => VarType::Integer,
+            t => t,
+        }
+    }
+}
+
 impl fmt::Display for VarType {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let s = match self {
@@ -216,10 +226,7 @@ struct LinkGroup {
 fn group_links(links: &[Link]) -> Vec<LinkGroup> {
     let mut groups: Vec<LinkGroup> = Vec::new();
     for l in links {
-        let ty = match l.ty {
-            VarType::Enumeration => VarType::Integer,
-            t => t,
-        };
+        let ty = l.ty.call_type();
         match groups.last_mut() {
             Some(g) if g.from == l.from.0 && g.to == l.to.0 && g.ty == ty && g.from != g.to => {
                 g.from_vrs.push(l.from.1);
@@ -261,10 +268,7 @@ fn metric_reads(metrics: &[(String, Metric)]) -> MetricReads {
     let mut r = MetricReads::default();
     let mut index: HashMap<(usize, u32, u8), usize> = HashMap::new();
     let mut slot_of = |r: &mut MetricReads, u: usize, v: &VarInfo| -> usize {
-        let ty = match v.ty {
-            VarType::Enumeration => VarType::Integer,
-            t => t,
-        };
+        let ty = v.ty.call_type();
         let key = (u, v.vr, ty as u8);
         if let Some(&k) = index.get(&key) {
             return k;
