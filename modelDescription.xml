@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{39967f66-5154-bd85-f5ea-944984b3c311}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{49c8852b-b28b-364c-c863-bba86d53dc68}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
       <BaseUnit/>
@@ -10,12 +10,16 @@
     </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
+      <DisplayUnit name="km" factor="0.001"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+      <DisplayUnit name="um" factor="1000000.0"/>
     </Unit>
     <Unit name="m/s">
       <BaseUnit m="1" s="-1"/>
     </Unit>
     <Unit name="rad">
       <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="kg">
       <BaseUnit kg="1"/>
@@ -34,8 +38,26 @@
     </Unit>
     <Unit name="K">
       <BaseUnit K="1"/>
+      <DisplayUnit name="degC" offset="-273.15"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Angle">
+      <Real quantity="Angle" unit="rad" displayUnit="deg"/>
+    </SimpleType>
+    <SimpleType name="Altitude">
+      <Real quantity="Length" unit="m" displayUnit="km"/>
+    </SimpleType>
+    <SimpleType name="Length">
+      <Real quantity="Length" unit="m" displayUnit="mm"/>
+    </SimpleType>
+    <SimpleType name="Thickness">
+      <Real quantity="Length" unit="m" displayUnit="um"/>
+    </SimpleType>
+    <SimpleType name="Temperature">
+      <Real quantity="ThermodynamicTemperature" unit="K" displayUnit="degC"/>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Log events and informational messages"/>
     <Category name="logStatusWarning" description="Log messages with status fmi2Warning"/>
@@ -44,7 +66,7 @@
     <Category name="logStatusFatal" description="Log messages with status fmi2Fatal"/>
     <Category name="logAll" description="Log everything"/>
   </LogCategories>
-  <DefaultExperiment startTime="0.0" stopTime="300000.0" tolerance="1e-8" stepSize="60.0"/>
+  <DefaultExperiment startTime="0.0" stopTime="1000.0" tolerance="1e-8" stepSize="1.0"/>
   <ModelVariables>
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
       <Real unit="s"/>
@@ -65,76 +87,76 @@
       <String start="linear_altitude"/>
     </ScalarVariable>
     <ScalarVariable name="side_length" valueReference="10" description="Flat plate side length, also the Knudsen length (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="0.01" unit="m"/>
+      <Real declaredType="Length" start="0.01" unit="m" displayUnit="mm" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="thickness" valueReference="11" description="Flat plate thickness (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="2.5e-5" unit="m"/>
+      <Real declaredType="Thickness" start="2.5e-5" unit="m" displayUnit="um" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="material_density" valueReference="12" description="Flat plate material density (&gt; 0; silicon 2330)" causality="parameter" variability="fixed">
-      <Real start="2330.0" unit="kg/m3"/>
+      <Real start="2330.0" unit="kg/m3" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="angle_of_attack" valueReference="13" description="Flat plate angle of attack, in (0, pi/2]; pi/2 = face on" causality="parameter" variability="fixed">
-      <Real start="1.5707963267948966" unit="rad"/>
+      <Real declaredType="Angle" start="1.5707963267948966" unit="rad" displayUnit="deg" min="0.0" max="1.5707963267948966"/>
     </ScalarVariable>
     <ScalarVariable name="eta_n" valueReference="14" description="Normal momentum accommodation coefficient, in [0, 1]" causality="parameter" variability="fixed">
-      <Real start="1.0" unit="1"/>
+      <Real start="1.0" unit="1" min="0.0" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="eta_t" valueReference="15" description="Tangential momentum accommodation coefficient, in [0, 1]" causality="parameter" variability="fixed">
-      <Real start="1.0" unit="1"/>
+      <Real start="1.0" unit="1" min="0.0" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="cd_continuum" valueReference="16" description="Flat plate continuum drag coefficient (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="1.28" unit="1"/>
+      <Real start="1.28" unit="1" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="shield_thickness" valueReference="17" description="Flat plate: thickness of a heat shield (aerogel) on the face (&gt;= 0; 0 = bare chip); adds shield_density * shield_thickness per area to the mass (set it with ChipSatThermal's aerogel_thickness)" causality="parameter" variability="fixed">
-      <Real start="0.0" unit="m" min="0.0"/>
+      <Real declaredType="Thickness" start="0.0" unit="m" displayUnit="um" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="shield_density" valueReference="18" description="Flat plate: density of the heat shield (&gt;= 0; silica aerogel 100, as ChipSatThermal's aerogel_density)" causality="parameter" variability="fixed">
       <Real start="100.0" unit="kg/m3" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="mass" valueReference="20" description="fixed_coefficients only: vehicle mass (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="2800.0" unit="kg"/>
+      <Real start="2800.0" unit="kg" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="reference_area" valueReference="21" description="fixed_coefficients only: reference area (&gt; 0; Kn length = diameter of a disc of this area)" causality="parameter" variability="fixed">
-      <Real start="6.157521601035994" unit="m2"/>
+      <Real start="6.157521601035994" unit="m2" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="cd" valueReference="22" description="fixed_coefficients only: drag coefficient (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="1.0" unit="1"/>
+      <Real start="1.0" unit="1" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="cl" valueReference="23" description="fixed_coefficients only: lift coefficient" causality="parameter" variability="fixed">
       <Real start="0.0" unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="h0" valueReference="30" description="Initial altitude (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="150000.0" unit="m"/>
+      <Real declaredType="Altitude" start="150000.0" unit="m" displayUnit="km" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="v0" valueReference="31" description="Initial speed (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="7237.0" unit="m/s"/>
+      <Real start="7237.0" unit="m/s" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="gamma0" valueReference="32" description="Initial flight-path angle, positive below the horizontal, in [-pi/2, pi/2]" causality="parameter" variability="fixed">
-      <Real start="0.0" unit="rad"/>
+      <Real declaredType="Angle" start="0.0" unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966"/>
     </ScalarVariable>
     <ScalarVariable name="band_low" valueReference="33" description="Lower edge of the science altitude band (&gt;= 0)" causality="parameter" variability="fixed">
-      <Real start="47000.0" unit="m"/>
+      <Real declaredType="Altitude" start="47000.0" unit="m" displayUnit="km" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="band_high" valueReference="34" description="Upper edge of the science altitude band (&gt; band_low)" causality="parameter" variability="fixed">
-      <Real start="51000.0" unit="m"/>
+      <Real declaredType="Altitude" start="51000.0" unit="m" displayUnit="km" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="rtol" valueReference="35" description="Integrator relative tolerance, in [1e-14, 1e-2]; a tolerance passed by the master in fmi2SetupExperiment takes precedence" causality="parameter" variability="fixed">
-      <Real start="1e-8" unit="1"/>
+      <Real start="1e-8" unit="1" min="1e-14" max="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="density_scale" valueReference="40" description="Factor on the tabulated density (&gt; 0; also scales pressure, divides the mean free path); a change applies from the current communication point" causality="input" variability="continuous">
-      <Real start="1.0" unit="1"/>
+      <Real start="1.0" unit="1" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="altitude" valueReference="100" description="Altitude above the reference radius" causality="output" variability="continuous">
-      <Real unit="m"/>
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
     <ScalarVariable name="velocity" valueReference="101" description="Speed" causality="output" variability="continuous">
       <Real unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="flight_path_angle" valueReference="102" description="Flight-path angle, positive below the horizontal" causality="output" variability="continuous">
-      <Real unit="rad"/>
+      <Real declaredType="Angle" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
     <ScalarVariable name="downrange" valueReference="103" description="Ground track at the reference radius" causality="output" variability="continuous">
-      <Real unit="m"/>
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
     <ScalarVariable name="mach" valueReference="104" description="Mach number" causality="output" variability="continuous">
       <Real unit="1"/>
@@ -164,7 +186,7 @@
       <Real unit="kg/m3"/>
     </ScalarVariable>
     <ScalarVariable name="temperature" valueReference="113" description="Atmospheric temperature" causality="output" variability="continuous">
-      <Real unit="K"/>
+      <Real declaredType="Temperature" unit="K" displayUnit="degC"/>
     </ScalarVariable>
     <ScalarVariable name="pressure" valueReference="114" description="Atmospheric pressure (scaled)" causality="output" variability="continuous">
       <Real unit="Pa"/>
@@ -182,7 +204,7 @@
       <Real unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="peak_acceleration_altitude" valueReference="121" description="Altitude of the peak acceleration load so far" causality="output" variability="continuous">
-      <Real unit="m"/>
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
     <ScalarVariable name="peak_acceleration_time" valueReference="122" description="Time of the peak acceleration load so far" causality="output" variability="continuous">
       <Real unit="s"/>
@@ -191,13 +213,13 @@
       <Real unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="mach1_altitude" valueReference="124" description="Altitude of the first decreasing Mach 1 crossing; -1 until it happens" causality="output" variability="discrete">
-      <Real unit="m"/>
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
     <ScalarVariable name="kn10_altitude" valueReference="125" description="Altitude of the first downward Kn = 10 crossing; -1 until it happens" causality="output" variability="discrete">
-      <Real unit="m"/>
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
     <ScalarVariable name="kn01_altitude" valueReference="126" description="Altitude of the first downward Kn = 0.1 crossing; -1 until it happens" causality="output" variability="discrete">
-      <Real unit="m"/>
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
     <ScalarVariable name="vehicle_mass" valueReference="200" description="Mass of the vehicle (flat plate: (material_density * thickness + shield_density * shield_thickness) * side_length^2)" causality="calculatedParameter" variability="fixed">
       <Real unit="kg"/>
@@ -208,60 +230,60 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
+      <Unknown index="27" dependencies=""/>
+      <Unknown index="28" dependencies=""/>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="32" dependencies=""/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
-      <Unknown index="53"/>
+      <Unknown index="27" dependencies="20"/>
+      <Unknown index="28" dependencies="21"/>
+      <Unknown index="29" dependencies="22"/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies="2 3 4 20 21"/>
+      <Unknown index="32" dependencies="2 3 4 5 7 17 20 26"/>
+      <Unknown index="33" dependencies="2 3 4 5 7 17 20 26"/>
+      <Unknown index="34" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 26"/>
+      <Unknown index="35" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 26"/>
+      <Unknown index="36" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
+      <Unknown index="37" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
+      <Unknown index="38" dependencies="2 3 4 20 21 26"/>
+      <Unknown index="39" dependencies="2 3 4 20 26"/>
+      <Unknown index="40" dependencies="2 3 4 20"/>
+      <Unknown index="41" dependencies="2 3 4 20 26"/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies="20 23 24"/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
+      <Unknown index="46" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
+      <Unknown index="47" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies="5 7 8 9 14 15 16"/>
+      <Unknown index="53" dependencies="5 7 17"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -300,8 +300,19 @@ fn packaged_model_description_is_the_checked_in_one() {
     let dir = imp.archive_path();
     let packaged = std::fs::read_to_string(dir.join("modelDescription.xml")).unwrap();
     let checked_in = std::fs::read_to_string(workspace().join("modelDescription.xml")).unwrap();
+    // The packaged description is the checked-in one plus its generationDateAndTime.
+    let date = packaged
+        .split(" generationDateAndTime=\"")
+        .nth(1)
+        .and_then(|r| r.split('"').next())
+        .expect("the packaged description has a generationDateAndTime");
     assert!(
-        packaged == checked_in,
+        date.len() == 20 && date.ends_with('Z') && date.as_bytes()[10] == b'T',
+        "generationDateAndTime {date:?} is not an xs:dateTime in UTC"
+    );
+    let undated = packaged.replace(&format!(" generationDateAndTime=\"{date}\""), "");
+    assert!(
+        undated == checked_in,
         "{} is stale: run `cargo xtask fmu`",
         fmu_path().display()
     );
@@ -787,11 +798,19 @@ fn every_bad_input_gets_its_status() {
         let mut i = instantiate(&imp, name);
         let r = init(&mut i, &p);
         assert!(matches!(r, Err(Fmi2Error::Error)), "{name}: {r:?}");
-        assert_logged(name, &["fmi2ExitInitializationMode", want]);
+        // Outside the declared [min, max]: refused by fmi2SetReal; inside it but invalid
+        // (an exclusive bound, a relation between parameters, a keyword): at exit.
+        assert!(
+            logged(name, &["fmi2ExitInitializationMode", want])
+                || logged(name, &["fmi2SetReal", want, "is outside"]),
+            "{name}: {:#?}",
+            messages(name)
+        );
     }
 
     // density_scale <= 0 during the simulation
-    for (k, bad) in [0.0, -1.0].into_iter().enumerate() {
+    // (0 is inside the declared min and refused by the model; -1 by the declared min)
+    for (k, (bad, why)) in [(0.0, "> 0"), (-1.0, "is outside")].into_iter().enumerate() {
         let name = format!("ds-step{k}");
         let mut i = started(&imp, &name, &Params::default());
         i.do_step(0.0, 60.0, true).unwrap();
@@ -799,7 +818,7 @@ fn every_bad_input_gets_its_status() {
             Common::set_real(&mut i, &[vr::DENSITY_SCALE], &[bad]),
             Err(Fmi2Error::Error)
         ));
-        assert_logged(&name, &["'density_scale'", "> 0"]);
+        assert_logged(&name, &["'density_scale'", why]);
     }
     let mut i = started(&imp, "ds-nan", &Params::default());
     assert!(matches!(

@@ -42,7 +42,8 @@ fn check(id: &str, param: &str, bad: &str, expected: &str) {
 
 #[test]
 fn entry_errors_reach_a_python_logger_with_their_text() {
-    check("ChipSatEntry", "thickness", "-1", "thickness");
+    // 0 is inside the declared range [0, inf) but not a valid thickness (> 0).
+    check("ChipSatEntry", "thickness", "0", "thickness");
 }
 
 #[test]

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{b0b894e5-3bea-5de9-585a-587498aed1e9}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="ChipSatPower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{727d11e8-f528-16f9-1bc9-a96fb33ee028}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ChipSatPower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
       <BaseUnit/>
@@ -10,6 +10,7 @@
     </Unit>
     <Unit name="K">
       <BaseUnit K="1"/>
+      <DisplayUnit name="degC" offset="-273.15"/>
     </Unit>
     <Unit name="1/K">
       <BaseUnit K="-1"/>
@@ -51,6 +52,11 @@
       <BaseUnit s="-1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Temperature">
+      <Real quantity="ThermodynamicTemperature" unit="K" displayUnit="degC"/>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Log events and informational messages"/>
     <Category name="logStatusWarning" description="Log messages with status fmi2Warning"/>
@@ -59,7 +65,7 @@
     <Category name="logStatusFatal" description="Log messages with status fmi2Fatal"/>
     <Category name="logAll" description="Log everything"/>
   </LogCategories>
-  <DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.001"/>
+  <DefaultExperiment startTime="0.0" stopTime="60.0" stepSize="0.1"/>
   <ModelVariables>
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
       <Real unit="s"/>
@@ -68,7 +74,7 @@
       <Boolean start="false"/>
     </ScalarVariable>
     <ScalarVariable name="chip_temperature" valueReference="2" description="Chip temperature for the derating (&gt; 0; ChipSatThermal.chip_temperature)" causality="input" variability="continuous">
-      <Real start="298.15" unit="K"/>
+      <Real declaredType="Temperature" start="298.15" unit="K" displayUnit="degC" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="harvest_power" valueReference="3" description="Harvested power delivered at the terminals" causality="input" variability="continuous">
       <Real start="0.0" unit="W" min="0.0"/>
@@ -119,7 +125,7 @@
       <Real start="2.2" unit="V" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="reference_temperature" valueReference="25" description="Temperature at which the derating is neutral (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="298.15" unit="K" min="0.0"/>
+      <Real declaredType="Temperature" start="298.15" unit="K" displayUnit="degC" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="capacitance_temp_coeff" valueReference="26" description="C = C0 (1 + a (T - T_ref)), floored at 1 % of C0" causality="parameter" variability="fixed">
       <Real start="0.0" unit="1/K"/>
@@ -131,13 +137,13 @@
       <Real start="10.0" unit="K" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="rtol" valueReference="29" description="Integrator relative tolerance, in (0, 0.1)" causality="parameter" variability="fixed">
-      <Real start="1e-10" unit="1"/>
+      <Real start="1e-10" unit="1" min="0.0" max="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="atol_charge" valueReference="30" description="Integrator absolute tolerance on the charge (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="1e-16" unit="C"/>
+      <Real start="1e-16" unit="C" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="atol_energy" valueReference="31" description="Integrator absolute tolerance on the loss accumulators (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="1e-16" unit="J"/>
+      <Real start="1e-16" unit="J" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="voltage" valueReference="40" description="Capacitor (open-circuit) voltage" causality="output" variability="continuous">
       <Real unit="V"/>
@@ -202,48 +208,48 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
+      <Unknown index="27" dependencies="2 3 4"/>
+      <Unknown index="28" dependencies="2 3 4"/>
+      <Unknown index="29" dependencies="2 3 4"/>
+      <Unknown index="30" dependencies="2 3 4"/>
+      <Unknown index="31" dependencies="2 3 4"/>
+      <Unknown index="32" dependencies="2 3 4"/>
+      <Unknown index="33" dependencies="2 3 4"/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies="2 3 4"/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies="2 3 4"/>
+      <Unknown index="42" dependencies="2 3 4"/>
+      <Unknown index="43" dependencies="2 3 4"/>
+      <Unknown index="44" dependencies="2 3 4"/>
+      <Unknown index="45" dependencies="2 3 4"/>
+      <Unknown index="46" dependencies="2 3 4"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
+      <Unknown index="27" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="28" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="29" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="30" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="31" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="32" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="33" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="42" dependencies="3 5 6 7 8 20 21"/>
+      <Unknown index="43" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="44" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="45" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="46" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{4469a875-9ecc-cdae-e627-7d63e4167dd9}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
-  <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{f326917a-85ee-5dc6-462a-83d7068e4e07}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
       <BaseUnit/>
@@ -10,12 +10,16 @@
     </Unit>
     <Unit name="m">
       <BaseUnit m="1"/>
+      <DisplayUnit name="km" factor="0.001"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+      <DisplayUnit name="um" factor="1000000.0"/>
     </Unit>
     <Unit name="1/m">
       <BaseUnit m="-1"/>
     </Unit>
     <Unit name="K">
       <BaseUnit K="1"/>
+      <DisplayUnit name="degC" offset="-273.15"/>
     </Unit>
     <Unit name="kg/m3">
       <BaseUnit kg="1" m="-3"/>
@@ -42,6 +46,17 @@
       <BaseUnit m="2" s="-2" K="-1"/>
     </Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Length">
+      <Real quantity="Length" unit="m" displayUnit="mm"/>
+    </SimpleType>
+    <SimpleType name="Thickness">
+      <Real quantity="Length" unit="m" displayUnit="um"/>
+    </SimpleType>
+    <SimpleType name="Temperature">
+      <Real quantity="ThermodynamicTemperature" unit="K" displayUnit="degC"/>
+    </SimpleType>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Log events and informational messages"/>
     <Category name="logStatusWarning" description="Log messages with status fmi2Warning"/>
@@ -56,19 +71,19 @@
       <Real unit="s"/>
     </ScalarVariable>
     <ScalarVariable name="density" valueReference="1" description="Ambient gas density" causality="input" variability="continuous">
-      <Real start="0.0" unit="kg/m3" min="0.0"/>
+      <Real start="2.6303071723057904e-7" unit="kg/m3" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="velocity" valueReference="2" description="Speed relative to the gas (sign ignored)" causality="input" variability="continuous">
-      <Real start="0.0" unit="m/s"/>
+      <Real start="4176.1451016167275" unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="temperature" valueReference="3" description="Ambient gas temperature (&gt; 0); the radiative sink when sink_mode = &quot;ambient&quot;" causality="input" variability="continuous">
-      <Real start="300.0" unit="K"/>
+      <Real declaredType="Temperature" start="193.9633451793007" unit="K" displayUnit="degC" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="pressure" valueReference="4" description="Ambient pressure (validated; not used by the present correlations)" causality="input" variability="continuous">
-      <Real start="0.0" unit="Pa" min="0.0"/>
+      <Real start="0.0100050492974617" unit="Pa" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="knudsen" valueReference="5" description="Knudsen number (&gt; 0): free molecular above 10, continuum below 0.1" causality="input" variability="continuous">
-      <Real start="1000000000000.0" unit="1"/>
+      <Real start="55.55695415856577" unit="1" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="gas" valueReference="10" description="Planet / gas: &quot;venus&quot; (CO2, VIRA) or &quot;earth&quot; (air)" causality="parameter" variability="fixed">
       <String start="venus"/>
@@ -77,10 +92,10 @@
       <Real start="1.0" unit="1" min="0.0" max="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="nose_radius" valueReference="12" description="Effective nose radius for Sutton-Graves (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="0.01" unit="m" min="0.0"/>
+      <Real declaredType="Length" start="0.01" unit="m" displayUnit="mm" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="plate_length" valueReference="13" description="Flat-plate length of the convective correlation (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="0.01" unit="m" min="0.0"/>
+      <Real declaredType="Length" start="0.01" unit="m" displayUnit="mm" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="min_nusselt" valueReference="14" description="Still-gas conduction floor of the Nusselt number (8/pi: thin disc)" causality="parameter" variability="fixed">
       <Real start="2.5464790894703255" unit="1" min="0.0"/>
@@ -89,13 +104,13 @@
       <Boolean start="true"/>
     </ScalarVariable>
     <ScalarVariable name="chip_thickness" valueReference="16" description="Silicon chip thickness (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="2.5e-5" unit="m" min="0.0"/>
+      <Real declaredType="Thickness" start="2.5e-5" unit="m" displayUnit="um" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="chip_density" valueReference="17" description="Silicon density (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="2330.0" unit="kg/m3" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="aerogel_thickness" valueReference="18" description="Aerogel shield thickness on the windward face (0 = bare chip; set ChipSatEntry's shield_thickness to the same value for the shield's mass)" causality="parameter" variability="fixed">
-      <Real start="0.0" unit="m" min="0.0"/>
+      <Real declaredType="Thickness" start="0.0" unit="m" displayUnit="um" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="aerogel_nodes" valueReference="19" description="Conduction elements through the aerogel (1 = lumped)" causality="parameter" variability="fixed">
       <Integer start="8" min="1" max="1000"/>
@@ -119,40 +134,40 @@
       <String start="ambient"/>
     </ScalarVariable>
     <ScalarVariable name="sink_temperature" valueReference="26" description="Fixed radiative sink temperature (sink_mode = &quot;fixed&quot;)" causality="parameter" variability="fixed">
-      <Real start="2.725" unit="K" min="0.0"/>
+      <Real declaredType="Temperature" start="2.725" unit="K" displayUnit="degC" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="initial_temperature" valueReference="27" description="Initial temperature of every node (&gt; 0, below melting_temperature)" causality="parameter" variability="fixed">
-      <Real start="300.0" unit="K" min="0.0"/>
+      <Real declaredType="Temperature" start="300.0" unit="K" displayUnit="degC" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="temperature_limit" valueReference="28" description="Electronics temperature limit (125 C)" causality="parameter" variability="fixed">
-      <Real start="398.15" unit="K" min="0.0"/>
+      <Real declaredType="Temperature" start="398.15" unit="K" displayUnit="degC" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="melting_temperature" valueReference="29" description="Silicon melting point" causality="parameter" variability="fixed">
-      <Real start="1687.0" unit="K" min="0.0"/>
+      <Real declaredType="Temperature" start="1687.0" unit="K" displayUnit="degC" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="rtol" valueReference="30" description="Integrator relative tolerance, in (0, 0.1)" causality="parameter" variability="fixed">
-      <Real start="1e-8" unit="1"/>
+      <Real start="1e-8" unit="1" min="0.0" max="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="atol_temperature" valueReference="31" description="Integrator absolute tolerance on temperatures (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="1e-6" unit="K"/>
+      <Real start="1e-6" unit="K" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="atol_energy" valueReference="32" description="Integrator absolute tolerance on the energy accumulators (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="0.001" unit="J/m2"/>
+      <Real start="0.001" unit="J/m2" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="heat_flux" valueReference="40" description="Absorbed aerodynamic heat flux on the windward face (constant over a step)" causality="output" variability="continuous">
+    <ScalarVariable name="heat_flux" valueReference="40" description="Absorbed aerodynamic heat flux on the windward face (held over a step, or following the inputs extrapolated with their derivatives)" causality="output" variability="continuous">
       <Real unit="W/m2"/>
     </ScalarVariable>
     <ScalarVariable name="surface_temperature" valueReference="41" description="Windward surface temperature (= chip temperature for a bare chip)" causality="output" variability="continuous">
-      <Real unit="K"/>
+      <Real declaredType="Temperature" unit="K" displayUnit="degC"/>
     </ScalarVariable>
     <ScalarVariable name="chip_temperature" valueReference="42" description="Chip temperature" causality="output" variability="continuous">
-      <Real unit="K"/>
+      <Real declaredType="Temperature" unit="K" displayUnit="degC"/>
     </ScalarVariable>
     <ScalarVariable name="heat_load" valueReference="43" description="Time integral of heat_flux (exact)" causality="output" variability="continuous">
       <Real unit="J/m2"/>
     </ScalarVariable>
     <ScalarVariable name="peak_chip_temperature" valueReference="44" description="Highest chip temperature so far (internal steps and interior maxima included)" causality="output" variability="continuous">
-      <Real unit="K"/>
+      <Real declaredType="Temperature" unit="K" displayUnit="degC"/>
     </ScalarVariable>
     <ScalarVariable name="chip_over_limit" valueReference="45" description="The chip is above temperature_limit now" causality="output" variability="discrete">
       <Boolean/>
@@ -199,46 +214,46 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
+      <Unknown index="30" dependencies="2 3 4 6"/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="32" dependencies=""/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies="2 3 4 6"/>
+      <Unknown index="43" dependencies="2 3 4 6"/>
+      <Unknown index="44" dependencies="2 3 4 6"/>
+      <Unknown index="45" dependencies="2 3 4 6"/>
+      <Unknown index="46" dependencies="6"/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
+      <Unknown index="30" dependencies="2 3 4 6 7 8 9 10 11 12"/>
+      <Unknown index="31" dependencies="24"/>
+      <Unknown index="32" dependencies="24"/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies="24"/>
+      <Unknown index="35" dependencies="24 25"/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies="2 3 4 6 7 8 9 10 11 12"/>
+      <Unknown index="43" dependencies="4 21 22 23 24"/>
+      <Unknown index="44" dependencies="2 3 4 6 7 10 11 24"/>
+      <Unknown index="45" dependencies="2 3 4 6 7 8 9 10 11 12"/>
+      <Unknown index="46" dependencies="6"/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -551,38 +551,48 @@ pub unsafe fn fmi2GetDirectionalDerivative<M: Model>(
 
 pub unsafe fn fmi2SetRealInputDerivatives<M: Model>(
     c: C,
-    _vr: *const sys::fmi2ValueReference,
-    _nvr: usize,
-    _order: *const sys::fmi2Integer,
-    _value: *const sys::fmi2Real,
+    vr: *const sys::fmi2ValueReference,
+    nvr: usize,
+    order: *const sys::fmi2Integer,
+    value: *const sys::fmi2Real,
 ) -> S {
     const F: &str = "fmi2SetRealInputDerivatives";
     unsafe {
         with::<M>(c, F, |i| {
-            i.unsupported(
-                F,
-                mask::SET_REAL_INPUT_DERIVATIVES,
-                "canInterpolateInputs=\"false\"",
-            )
+            let Some(vrs) = slice(vr, nvr) else {
+                return null_arg(i, F, "vr");
+            };
+            let Some(orders) = slice(order, nvr) else {
+                return null_arg(i, F, "order");
+            };
+            let Some(vals) = slice(value, nvr) else {
+                return null_arg(i, F, "value");
+            };
+            i.set_real_input_derivatives(vrs, orders, vals)
         })
     }
 }
 
 pub unsafe fn fmi2GetRealOutputDerivatives<M: Model>(
     c: C,
-    _vr: *const sys::fmi2ValueReference,
-    _nvr: usize,
-    _order: *const sys::fmi2Integer,
-    _value: *mut sys::fmi2Real,
+    vr: *const sys::fmi2ValueReference,
+    nvr: usize,
+    order: *const sys::fmi2Integer,
+    value: *mut sys::fmi2Real,
 ) -> S {
     const F: &str = "fmi2GetRealOutputDerivatives";
     unsafe {
         with::<M>(c, F, |i| {
-            i.unsupported(
-                F,
-                mask::GET_REAL_OUTPUT_DERIVATIVES,
-                "maxOutputDerivativeOrder=\"0\"",
-            )
+            let Some(vrs) = slice(vr, nvr) else {
+                return null_arg(i, F, "vr");
+            };
+            let Some(orders) = slice(order, nvr) else {
+                return null_arg(i, F, "order");
+            };
+            let Some(out) = slice_mut(value, nvr) else {
+                return null_arg(i, F, "value");
+            };
+            i.get_real_output_derivatives(vrs, orders, out)
         })
     }
 }

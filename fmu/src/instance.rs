@@ -8,7 +8,7 @@ use crate::snapshot::FmuState;
 use crate::state::{check, mask, State};
 use crate::status::Status;
 use crate::store::Values;
-use crate::variable::{Causality, VarType, Variable};
+use crate::variable::{Causality, VarType, Variability, Variable};
 use std::any::Any;
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -42,6 +42,10 @@ pub struct Instance<M: Model> {
     last_successful_time: f64,
     last_step_status: Status,
     time_vr: Option<u32>,
+    /// In Initialization Mode: a parameter or input was set since the model
+    /// last computed the initial values (they are recomputed lazily, at the
+    /// next `fmi2Get*` or at `fmi2ExitInitializationMode`).
+    init_dirty: bool,
 }
 
 fn panic_message(p: &(dyn Any + Send)) -> String {
@@ -116,6 +120,7 @@ impl<M: Model> Instance<M> {
             last_successful_time: 0.0,
             last_step_status: Status::Ok,
             time_vr,
+            init_dirty: true,
         };
         inst.set_time(0.0);
         inst.log.event(&format!(
@@ -248,6 +253,7 @@ impl<M: Model> Instance<M> {
             return s;
         }
         self.state = State::InitializationMode;
+        self.init_dirty = true;
         Status::Ok
     }
 
@@ -256,12 +262,18 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check(mask::EXIT_INITIALIZATION_MODE, F) {
             return s;
         }
-        let setup = self.setup.clone();
-        match self
-            .model
-            .exit_initialization(&setup, &mut self.store, &mut self.log)
-        {
+        // The initial values already computed for an fmi2Get* in
+        // Initialization Mode stand (bit-identical) unless something was set since.
+        let computed = if self.init_dirty {
+            let setup = self.setup.clone();
+            self.model
+                .exit_initialization(&setup, &mut self.store, &mut self.log)
+        } else {
+            Ok(())
+        };
+        match computed {
             Ok(()) => {
+                self.init_dirty = false;
                 self.state = State::StepComplete;
                 self.last_successful_time = self.time;
                 self.log
@@ -293,6 +305,7 @@ impl<M: Model> Instance<M> {
         self.terminated = false;
         self.last_successful_time = 0.0;
         self.last_step_status = Status::Ok;
+        self.init_dirty = true;
         self.set_time(0.0);
         Status::Ok
     }
@@ -316,6 +329,33 @@ impl<M: Model> Instance<M> {
         }
     }
 
+    /// In Initialization Mode, (re)compute every output, calculated parameter
+    /// and local from the current parameters, start values and inputs if
+    /// anything was set since the last computation: the model's own
+    /// initialization, so the values equal those after
+    /// `fmi2ExitInitializationMode`. An invalid value gives `fmi2Error` and a
+    /// log line naming it; the instance stays in Initialization Mode, so a
+    /// master may correct the value and ask again.
+    fn compute_initial_values(&mut self, fname: &str) -> Result<(), Status> {
+        if self.state != State::InitializationMode || !self.init_dirty {
+            return Ok(());
+        }
+        let setup = self.setup.clone();
+        match self
+            .model
+            .exit_initialization(&setup, &mut self.store, &mut self.log)
+        {
+            Ok(()) => {
+                self.init_dirty = false;
+                Ok(())
+            }
+            Err(e) => Err(self.error(&format!(
+                "{fname}: cannot compute the initial values: {}",
+                e.message
+            ))),
+        }
+    }
+
     fn get_common<T: Copy>(
         &mut self,
         fname: &str,
@@ -325,6 +365,9 @@ impl<M: Model> Instance<M> {
         read: impl Fn(&Values, usize) -> T,
     ) -> Status {
         if let Err(s) = self.check(mask::GET, fname) {
+            return s;
+        }
+        if let Err(s) = self.compute_initial_values(fname) {
             return s;
         }
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
@@ -427,6 +470,10 @@ impl<M: Model> Instance<M> {
                 write(&mut self.store, pos, *x);
             }
         }
+        if matches!(self.state, State::Instantiated | State::InitializationMode) && !vrs.is_empty()
+        {
+            self.init_dirty = true;
+        }
         if self.state == State::StepComplete && !vrs.is_empty() {
             if let Err(e) = self.model.on_set(vrs, &mut self.store, &mut self.log) {
                 return self.model_error(fname, e, false);
@@ -475,6 +522,120 @@ impl<M: Model> Instance<M> {
         )
     }
 
+    /// `fmi2SetRealInputDerivatives`: first derivatives of continuous Real
+    /// inputs for the next `fmi2DoStep` (a model with
+    /// `canInterpolateInputs`). Order 1 is used; a higher order is ignored
+    /// with `fmi2Warning`. The derivatives hold until the end of the next
+    /// `fmi2DoStep`, so a master that stops giving them gets held inputs.
+    pub fn set_real_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        vals: &[f64],
+    ) -> Status {
+        const F: &str = "fmi2SetRealInputDerivatives";
+        if !M::INFO.capabilities.can_interpolate_inputs {
+            return self.unsupported(
+                F,
+                mask::SET_REAL_INPUT_DERIVATIVES,
+                "canInterpolateInputs=\"false\"",
+            );
+        }
+        if let Err(s) = self.check(mask::SET_REAL_INPUT_DERIVATIVES, F) {
+            return s;
+        }
+        let mut ignored = Vec::new();
+        let mut writes = Vec::with_capacity(vrs.len());
+        for ((vr, order), x) in vrs.iter().zip(orders).zip(vals) {
+            let (v, pos) = match self.resolve(F, *vr, VarType::Real) {
+                Ok(r) => r,
+                Err(s) => return s,
+            };
+            if v.causality != Causality::Input || v.variability != Variability::Continuous {
+                return self.error(&format!(
+                    "{F}: {} is not a continuous input (causality={}, variability={})",
+                    var_id(v),
+                    v.causality.as_str(),
+                    v.variability.as_str()
+                ));
+            }
+            if *order < 1 {
+                return self.error(&format!(
+                    "{F}: {}: derivative order must be >= 1, got {order}",
+                    var_id(v)
+                ));
+            }
+            if !x.is_finite() {
+                return self.error(&format!(
+                    "{F}: {}: derivative of order {order} must be finite, got {x}",
+                    var_id(v)
+                ));
+            }
+            if *order == 1 {
+                writes.push((pos, *x));
+            } else {
+                ignored.push(format!("{} (order {order})", v.name));
+            }
+        }
+        for (pos, x) in writes {
+            self.store.derivatives[pos] = x;
+        }
+        if ignored.is_empty() {
+            Status::Ok
+        } else {
+            self.log.warning(&format!(
+                "{F}: only first derivatives are used; ignored {}",
+                ignored.join(", ")
+            ));
+            Status::Warning
+        }
+    }
+
+    /// `fmi2GetRealOutputDerivatives` of Real outputs, orders 1 ..=
+    /// `maxOutputDerivativeOrder`, from the model.
+    pub fn get_real_output_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        out: &mut [f64],
+    ) -> Status {
+        const F: &str = "fmi2GetRealOutputDerivatives";
+        let max = M::INFO.capabilities.max_output_derivative_order;
+        if max == 0 {
+            return self.unsupported(
+                F,
+                mask::GET_REAL_OUTPUT_DERIVATIVES,
+                "maxOutputDerivativeOrder=\"0\"",
+            );
+        }
+        if let Err(s) = self.check(mask::GET_REAL_OUTPUT_DERIVATIVES, F) {
+            return s;
+        }
+        for (vr, order) in vrs.iter().zip(orders) {
+            let v = match self.resolve(F, *vr, VarType::Real) {
+                Ok((v, _)) => v,
+                Err(s) => return s,
+            };
+            if v.causality != Causality::Output {
+                return self.error(&format!("{F}: {} is not an output", var_id(v)));
+            }
+            if *order < 1 || *order as i64 > max as i64 {
+                return self.error(&format!(
+                    "{F}: {}: derivative order {order} is outside 1..={max} (maxOutputDerivativeOrder)",
+                    var_id(v)
+                ));
+            }
+        }
+        match self.model.output_derivatives(vrs, orders, &self.store, out) {
+            Ok(()) => Status::Ok,
+            Err(e) => {
+                let msg = format!("{F}: {}", e.message);
+                self.log.error(&msg);
+                Status::Error
+            }
+        }
+    }
+
     /// Report an unsupported call (directional/input/output derivatives).
     pub fn unsupported(&mut self, fname: &str, m: u32, why: &str) -> Status {
         if let Err(s) = self.check(m, fname) {
@@ -506,7 +667,9 @@ impl<M: Model> Instance<M> {
                 self.time
             ));
         }
-        let st = match self.model.do_step(t, h, &mut self.store, &mut self.log) {
+        let result = self.model.do_step(t, h, &mut self.store, &mut self.log);
+        self.store.clear_derivatives();
+        let st = match result {
             Ok(StepOutcome::Complete) => {
                 self.set_time(t + h);
                 self.last_successful_time = self.time;
@@ -661,6 +824,7 @@ impl<M: Model> Instance<M> {
         self.time = s.time;
         self.terminated = s.terminated;
         self.last_successful_time = s.last_successful_time;
+        self.init_dirty = true;
         Status::Ok
     }
 

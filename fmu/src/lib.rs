@@ -35,13 +35,21 @@ pub use snapshot::FmuState;
 pub use status::Status;
 pub use store::Values;
 pub use variable::{
-    BaseUnit, Causality, DefaultExperiment, Initial, ModelInfo, Start, TableError, UnitDef,
-    VarType, Variability, Variable,
+    types, BaseUnit, Capabilities, Causality, DefaultExperiment, DisplayUnit, Initial, ModelInfo,
+    Start, TableError, TypeDef, UnitDef, VarType, Variability, Variable, DEG, DEG_C, KM, MM, UM,
 };
-pub use xml::{check_model_description_file, model_description_xml};
+pub use xml::{
+    check_model_description_file, generation_date_and_time, model_description_xml,
+    model_description_xml_dated,
+};
 
 /// The raw FMI 2.0 types and constants (re-exported `fmi-sys`).
 pub use fmi_sys::fmi2 as sys;
+
+/// `copyright` of every AEM FMU's model description.
+pub const COPYRIGHT: &str = "Copyright (c) 2026 the AEM developers";
+/// `license` of every AEM FMU's model description (the workspace license).
+pub const LICENSE: &str = "MIT";
 
 /// Name and version written as `generationTool`.
 pub const GENERATION_TOOL: &str = concat!("aem-fmu ", env!("CARGO_PKG_VERSION"));

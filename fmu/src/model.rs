@@ -92,9 +92,15 @@ pub trait Model: Sized + 'static {
     /// A fresh, uninitialized model (called by `fmi2Instantiate`).
     fn new() -> Self;
 
-    /// `fmi2ExitInitializationMode`: read parameters and inputs from `store`,
-    /// validate physical ranges, build the simulation and write initial
-    /// outputs (and calculated parameters) into `store`.
+    /// Initialization: read parameters and inputs from `store`, validate
+    /// physical ranges, build the simulation and write the initial outputs
+    /// (and calculated parameters) into `store`.
+    ///
+    /// Called lazily in Initialization Mode: by the first `fmi2Get*` after a
+    /// parameter or input was set (so a master reads real initial values
+    /// there) and by `fmi2ExitInitializationMode` only if something was set
+    /// since. It may therefore run several times and must replace whatever an
+    /// earlier call built; it must not depend on how often it ran.
     fn exit_initialization(
         &mut self,
         setup: &Setup,
@@ -121,6 +127,22 @@ pub trait Model: Sized + 'static {
         _log: &mut Logger,
     ) -> Result<(), ModelError> {
         Ok(())
+    }
+
+    /// `fmi2GetRealOutputDerivatives`: write into `out[i]` the `orders[i]`-th
+    /// time derivative (1 ..= `INFO.capabilities.max_output_derivative_order`,
+    /// checked by the layer) of the Real output `vrs[i]` at the current
+    /// communication point. Only called when the capability is declared.
+    fn output_derivatives(
+        &mut self,
+        _vrs: &[u32],
+        _orders: &[i32],
+        _store: &Values,
+        _out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        Err(ModelError::error(
+            "output derivatives are not implemented by this model",
+        ))
     }
 
     /// Serialize everything that is not in the store (integrator state...).

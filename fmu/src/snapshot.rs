@@ -2,7 +2,8 @@
 //!
 //! Format (little endian): magic `AEMFMUS\0`, format version (u32), GUID
 //! (u32 length + UTF-8), instance state (u8), terminated (u8), time (f64),
-//! last successful time (f64), value counts (4 x u32), reals, integers,
+//! last successful time (f64), value counts (4 x u32), reals, the input
+//! derivatives (one f64 per real), integers,
 //! booleans (u8), strings (u32 length + bytes each), model bytes (u64 length
 //! + bytes), then a SHA-256 of everything before it.
 
@@ -13,7 +14,7 @@ use sha2::{Digest, Sha256};
 use std::ffi::CString;
 
 const MAGIC: &[u8; 8] = b"AEMFMUS\0";
-const FORMAT_VERSION: u32 = 1;
+const FORMAT_VERSION: u32 = 2;
 
 /// An opaque snapshot of one instance.
 #[derive(Debug, Clone, PartialEq)]
@@ -42,7 +43,7 @@ impl FmuState {
         for n in [nr, ni, nb, ns] {
             b.extend_from_slice(&(n as u32).to_le_bytes());
         }
-        for x in &self.values.reals {
+        for x in self.values.reals.iter().chain(&self.values.derivatives) {
             b.extend_from_slice(&x.to_le_bytes());
         }
         for x in &self.values.integers {
@@ -106,7 +107,7 @@ impl FmuState {
                 [nr, ni, nb, ns]
             ));
         }
-        for x in values.reals.iter_mut() {
+        for x in values.reals.iter_mut().chain(values.derivatives.iter_mut()) {
             *x = r.f64()?;
         }
         for x in values.integers.iter_mut() {

@@ -28,6 +28,10 @@ pub struct Values {
     by_vr: Vec<u32>,
     slots: Vec<Slot>,
     pub(crate) reals: Vec<f64>,
+    /// First time derivatives of the Real inputs, set by
+    /// `fmi2SetRealInputDerivatives` for the next `fmi2DoStep` (0 otherwise;
+    /// parallel to `reals`).
+    pub(crate) derivatives: Vec<f64>,
     pub(crate) integers: Vec<i32>,
     pub(crate) booleans: Vec<bool>,
     pub(crate) strings: Vec<CString>,
@@ -43,6 +47,7 @@ impl Values {
             by_vr: vec![NONE; max_vr as usize + 1],
             slots: Vec::with_capacity(info.variables.len()),
             reals: Vec::new(),
+            derivatives: Vec::new(),
             integers: Vec::new(),
             booleans: Vec::new(),
             strings: Vec::new(),
@@ -85,6 +90,7 @@ impl Values {
                 ty: v.ty,
             });
         }
+        s.derivatives = vec![0.0; s.reals.len()];
         s
     }
 
@@ -148,6 +154,38 @@ impl Values {
     pub fn set_real(&mut self, vr: u32, x: f64) {
         let p = self.pos(vr, VarType::Real);
         self.reals[p] = x;
+    }
+    /// The first time derivative of the Real input `vr` that the master gave
+    /// for the current communication step (`fmi2SetRealInputDerivatives`,
+    /// valid from the current communication point until the end of the next
+    /// `fmi2DoStep`), or 0.
+    #[inline]
+    pub fn real_derivative(&self, vr: u32) -> f64 {
+        self.derivatives[self.pos(vr, VarType::Real)]
+    }
+    /// The Real input `vr` extrapolated `dt` past the current communication point with the
+    /// derivative the master gave ([`Values::real_derivative`]): `u + u' dt`, or for a
+    /// quantity that must stay positive (`positive`, with `u > 0`) `u exp(dt u'/u)`, which has
+    /// the same first derivative, is exact for an exponential profile (a density through a
+    /// scale height) and never reaches 0. Without a derivative: exactly the value.
+    #[inline]
+    pub fn real_extrapolated(&self, vr: u32, dt: f64, positive: bool) -> f64 {
+        let p = self.pos(vr, VarType::Real);
+        let (u, du) = (self.reals[p], self.derivatives[p]);
+        if du == 0.0 || dt == 0.0 {
+            u
+        } else if positive && u > 0.0 {
+            u * (dt * du / u).exp()
+        } else if positive {
+            (u + du * dt).max(0.0)
+        } else {
+            u + du * dt
+        }
+    }
+    /// Forget every input derivative (after a step: the next step holds the
+    /// inputs unless the master gives derivatives again).
+    pub(crate) fn clear_derivatives(&mut self) {
+        self.derivatives.iter_mut().for_each(|d| *d = 0.0);
     }
     #[inline]
     pub fn integer(&self, vr: u32) -> i32 {

@@ -132,6 +132,18 @@ pub struct Variable {
     /// Inclusive bounds (Real and Integer only); enforced by `fmi2Set*`.
     pub min: Option<f64>,
     pub max: Option<f64>,
+    /// A [`TypeDef`] of [`ModelInfo::types`] (`declaredType`): its quantity
+    /// and display unit (Real only; its unit must equal [`Variable::unit`]).
+    pub declared_type: Option<&'static str>,
+    /// Value references of the knowns this variable depends on in
+    /// Initialization Mode (`InitialUnknowns` `dependencies`: parameters and
+    /// inputs). `None`: not declared (a master must assume all knowns).
+    pub initial_dependencies: Option<&'static [u32]>,
+    /// Value references of the inputs this output depends on directly at a
+    /// communication point (`Outputs` `dependencies`): an input set there
+    /// changes the output before the next `fmi2DoStep`. `None`: not declared
+    /// (a master must assume all inputs).
+    pub output_dependencies: Option<&'static [u32]>,
 }
 
 impl Variable {
@@ -153,6 +165,9 @@ impl Variable {
             description: "",
             min: None,
             max: None,
+            declared_type: None,
+            initial_dependencies: None,
+            output_dependencies: None,
         }
     }
     pub const fn real(name: &'static str, vr: u32) -> Self {
@@ -272,6 +287,32 @@ impl Variable {
         self.max = Some(m);
         self
     }
+    /// Inclusive bounds `[lo, hi]` (see [`Variable::min`]).
+    pub const fn range(self, lo: f64, hi: f64) -> Self {
+        self.min(lo).max(hi)
+    }
+    /// The `declaredType` (a [`TypeDef`] name of the model).
+    pub const fn declared_type(mut self, t: &'static str) -> Self {
+        self.declared_type = Some(t);
+        self
+    }
+    /// The knowns (parameters and inputs, by value reference) this variable
+    /// depends on in Initialization Mode.
+    pub const fn initial_deps(mut self, vrs: &'static [u32]) -> Self {
+        self.initial_dependencies = Some(vrs);
+        self
+    }
+    /// The inputs (by value reference) this output depends on directly at a
+    /// communication point (`&[]`: none, the output changes only in `fmi2DoStep`).
+    pub const fn output_deps(mut self, vrs: &'static [u32]) -> Self {
+        self.output_dependencies = Some(vrs);
+        self
+    }
+    /// Both dependency lists at once (an output whose value at a
+    /// communication point is a function of the same knowns as initially).
+    pub const fn deps(self, vrs: &'static [u32]) -> Self {
+        self.initial_deps(vrs).output_deps(vrs)
+    }
 
     /// The `initial` in force: the explicit one or the FMI 2.0 default.
     /// `None` for inputs and the independent variable (no `initial` allowed).
@@ -342,11 +383,41 @@ impl BaseUnit {
     };
 }
 
+/// One `DisplayUnit` of a unit: `display = factor * value + offset`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisplayUnit {
+    pub name: &'static str,
+    pub factor: f64,
+    pub offset: f64,
+}
+
+impl DisplayUnit {
+    pub const fn new(name: &'static str, factor: f64, offset: f64) -> Self {
+        DisplayUnit {
+            name,
+            factor,
+            offset,
+        }
+    }
+}
+
+/// Degrees for an angle in rad.
+pub const DEG: DisplayUnit = DisplayUnit::new("deg", 180.0 / std::f64::consts::PI, 0.0);
+/// Kilometres for a length in m.
+pub const KM: DisplayUnit = DisplayUnit::new("km", 1e-3, 0.0);
+/// Millimetres for a length in m.
+pub const MM: DisplayUnit = DisplayUnit::new("mm", 1e3, 0.0);
+/// Micrometres for a length in m.
+pub const UM: DisplayUnit = DisplayUnit::new("um", 1e6, 0.0);
+/// Degrees Celsius for a temperature in K.
+pub const DEG_C: DisplayUnit = DisplayUnit::new("degC", 1.0, -273.15);
+
 /// One `UnitDefinitions/Unit`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UnitDef {
     pub name: &'static str,
     pub base: Option<BaseUnit>,
+    pub display: &'static [DisplayUnit],
 }
 
 impl UnitDef {
@@ -354,8 +425,74 @@ impl UnitDef {
         UnitDef {
             name,
             base: Some(base),
+            display: &[],
         }
     }
+    /// The unit's display units (tools show values in these).
+    pub const fn display(mut self, d: &'static [DisplayUnit]) -> Self {
+        self.display = d;
+        self
+    }
+}
+
+/// One `TypeDefinitions/SimpleType` of type Real: a quantity with its unit
+/// and the display unit tools use by default.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TypeDef {
+    pub name: &'static str,
+    pub quantity: &'static str,
+    pub unit: &'static str,
+    pub display_unit: Option<&'static str>,
+}
+
+impl TypeDef {
+    pub const fn new(
+        name: &'static str,
+        quantity: &'static str,
+        unit: &'static str,
+        display_unit: Option<&'static str>,
+    ) -> Self {
+        TypeDef {
+            name,
+            quantity,
+            unit,
+            display_unit,
+        }
+    }
+}
+
+/// Shared type definitions (use the ones a model needs in [`ModelInfo::types`]).
+pub mod types {
+    use super::TypeDef;
+    /// An angle in rad, shown in degrees.
+    pub const ANGLE: TypeDef = TypeDef::new("Angle", "Angle", "rad", Some("deg"));
+    /// An altitude or distance in m, shown in km.
+    pub const ALTITUDE: TypeDef = TypeDef::new("Altitude", "Length", "m", Some("km"));
+    /// A small length (a side, a radius) in m, shown in mm.
+    pub const LENGTH: TypeDef = TypeDef::new("Length", "Length", "m", Some("mm"));
+    /// A thickness in m, shown in um.
+    pub const THICKNESS: TypeDef = TypeDef::new("Thickness", "Length", "m", Some("um"));
+    /// A thermodynamic temperature in K, shown in degC.
+    pub const TEMPERATURE: TypeDef =
+        TypeDef::new("Temperature", "ThermodynamicTemperature", "K", Some("degC"));
+}
+
+/// Co-Simulation capabilities beyond the ones every AEM FMU has.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Capabilities {
+    /// `canInterpolateInputs`: `fmi2SetRealInputDerivatives` (order 1) on
+    /// continuous Real inputs; the model reads them with [`crate::Values::real_derivative`].
+    pub can_interpolate_inputs: bool,
+    /// `maxOutputDerivativeOrder`: `fmi2GetRealOutputDerivatives` up to this
+    /// order ([`crate::Model::output_derivative`]).
+    pub max_output_derivative_order: u32,
+}
+
+impl Capabilities {
+    pub const NONE: Capabilities = Capabilities {
+        can_interpolate_inputs: false,
+        max_output_derivative_order: 0,
+    };
 }
 
 /// `DefaultExperiment` of the model description.
@@ -376,7 +513,11 @@ pub struct ModelInfo {
     pub description: &'static str,
     pub author: &'static str,
     pub version: &'static str,
+    pub copyright: &'static str,
+    pub license: &'static str,
     pub units: &'static [UnitDef],
+    pub types: &'static [TypeDef],
+    pub capabilities: Capabilities,
     pub variables: &'static [Variable],
     pub default_experiment: Option<DefaultExperiment>,
 }
@@ -436,6 +577,45 @@ impl ModelInfo {
             }
             if !unit_names.insert(u.name) {
                 errs.push(format!("unit {:?} declared twice", u.name));
+            }
+        }
+        for u in self.units {
+            let mut seen = HashSet::new();
+            for d in u.display {
+                if !seen.insert(d.name) || d.name == u.name {
+                    errs.push(format!(
+                        "unit {:?}: display unit {:?} declared twice",
+                        u.name, d.name
+                    ));
+                }
+                if !(d.factor.is_finite() && d.factor != 0.0 && d.offset.is_finite()) {
+                    errs.push(format!(
+                        "unit {:?}: display unit {:?} needs a finite non-zero factor and a finite offset",
+                        u.name, d.name
+                    ));
+                }
+            }
+        }
+        let mut type_names = HashSet::new();
+        for t in self.types {
+            if !type_names.insert(t.name) {
+                errs.push(format!("type {:?} declared twice", t.name));
+            }
+            match self.units.iter().find(|u| u.name == t.unit) {
+                None => errs.push(format!(
+                    "type {:?}: unit {:?} is not declared in the unit definitions",
+                    t.name, t.unit
+                )),
+                Some(u) => {
+                    if let Some(d) = t.display_unit {
+                        if !u.display.iter().any(|x| x.name == d) {
+                            errs.push(format!(
+                                "type {:?}: display unit {d:?} is not a display unit of {:?}",
+                                t.name, t.unit
+                            ));
+                        }
+                    }
+                }
             }
         }
         let mut names = HashSet::new();
@@ -563,6 +743,19 @@ impl ModelInfo {
                 }
                 _ => {}
             }
+            if let Some(tn) = v.declared_type {
+                match self.types.iter().find(|t| t.name == tn) {
+                    None => errs.push(format!("{id}: declared type {tn:?} is not defined")),
+                    Some(t) if v.ty != VarType::Real || v.unit != Some(t.unit) => errs
+                        .push(format!(
+                        "{id}: declared type {tn:?} is a Real in {:?}, the variable a {} in {:?}",
+                        t.unit,
+                        v.ty.as_str(),
+                        v.unit
+                    )),
+                    _ => {}
+                }
+            }
             if (v.min.is_some() || v.max.is_some())
                 && !matches!(v.ty, VarType::Real | VarType::Integer)
             {
@@ -593,6 +786,51 @@ impl ModelInfo {
         }
         if n_independent > 1 {
             errs.push("at most one independent variable is allowed".into());
+        }
+        // Dependencies: knowns only, each at most once.
+        for v in self.variables {
+            let id = format!("variable {:?} (vr={})", v.name, v.vr);
+            let lists = [
+                ("initial", v.initial_dependencies, true),
+                ("output", v.output_dependencies, false),
+            ];
+            for (what, list, params_ok) in lists {
+                let Some(list) = list else { continue };
+                let mut seen = HashSet::new();
+                for d in list {
+                    if !seen.insert(d) {
+                        errs.push(format!("{id}: {what} dependency vr={d} listed twice"));
+                    }
+                    match self.variables.iter().find(|k| k.vr == *d) {
+                        None => errs.push(format!("{id}: {what} dependency vr={d} does not exist")),
+                        Some(k) => {
+                            let known = k.causality == C::Input
+                                || (params_ok
+                                    && k.causality == C::Parameter
+                                    && k.effective_initial() == Some(Initial::Exact));
+                            if !known {
+                                errs.push(format!(
+                                    "{id}: {what} dependency {:?} is not a known ({})",
+                                    k.name,
+                                    if params_ok {
+                                        "an input or an exact parameter"
+                                    } else {
+                                        "an input"
+                                    }
+                                ));
+                            }
+                        }
+                    }
+                }
+            }
+            if v.output_dependencies.is_some() && v.causality != C::Output {
+                errs.push(format!(
+                    "{id}: output dependencies on a variable that is not an output"
+                ));
+            }
+        }
+        if self.capabilities.max_output_derivative_order > 1 {
+            errs.push("maxOutputDerivativeOrder > 1 is not supported by the layer".into());
         }
         if errs.is_empty() {
             Ok(())

@@ -22,8 +22,17 @@ struct Fmd {
     author: &'static str,
     #[serde(rename = "@version", skip_serializing_if = "str::is_empty")]
     version: &'static str,
+    #[serde(rename = "@copyright", skip_serializing_if = "str::is_empty")]
+    copyright: &'static str,
+    #[serde(rename = "@license", skip_serializing_if = "str::is_empty")]
+    license: &'static str,
     #[serde(rename = "@generationTool")]
     generation_tool: &'static str,
+    #[serde(
+        rename = "@generationDateAndTime",
+        skip_serializing_if = "Option::is_none"
+    )]
+    generation_date_and_time: Option<String>,
     #[serde(rename = "@variableNamingConvention")]
     naming: &'static str,
     #[serde(rename = "@numberOfEventIndicators")]
@@ -32,6 +41,8 @@ struct Fmd {
     co_simulation: CoSim,
     #[serde(rename = "UnitDefinitions", skip_serializing_if = "Option::is_none")]
     units: Option<Units>,
+    #[serde(rename = "TypeDefinitions", skip_serializing_if = "Option::is_none")]
+    types: Option<Types>,
     #[serde(rename = "LogCategories")]
     log_categories: LogCats,
     #[serde(rename = "DefaultExperiment", skip_serializing_if = "Option::is_none")]
@@ -80,6 +91,42 @@ struct Unit {
     name: &'static str,
     #[serde(rename = "BaseUnit", skip_serializing_if = "Option::is_none")]
     base: Option<Base>,
+    #[serde(rename = "DisplayUnit", skip_serializing_if = "Vec::is_empty")]
+    display: Vec<Display>,
+}
+
+#[derive(Serialize)]
+struct Display {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@factor", skip_serializing_if = "Option::is_none")]
+    factor: Option<R>,
+    #[serde(rename = "@offset", skip_serializing_if = "Option::is_none")]
+    offset: Option<R>,
+}
+
+#[derive(Serialize)]
+struct Types {
+    #[serde(rename = "SimpleType")]
+    types: Vec<SimpleType>,
+}
+
+#[derive(Serialize)]
+struct SimpleType {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "Real")]
+    real: TypeReal,
+}
+
+#[derive(Serialize)]
+struct TypeReal {
+    #[serde(rename = "@quantity")]
+    quantity: &'static str,
+    #[serde(rename = "@unit")]
+    unit: &'static str,
+    #[serde(rename = "@displayUnit", skip_serializing_if = "Option::is_none")]
+    display_unit: Option<&'static str>,
 }
 
 #[derive(Serialize)]
@@ -172,10 +219,26 @@ struct ScalarVariable {
 
 #[derive(Serialize)]
 enum Typed {
-    Real(Num<R>),
+    Real(RealAttrs),
     Integer(Num<i32>),
     Boolean(Plain<bool>),
     String(Plain<&'static str>),
+}
+
+#[derive(Serialize)]
+struct RealAttrs {
+    #[serde(rename = "@declaredType", skip_serializing_if = "Option::is_none")]
+    declared_type: Option<&'static str>,
+    #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
+    start: Option<R>,
+    #[serde(rename = "@unit", skip_serializing_if = "Option::is_none")]
+    unit: Option<&'static str>,
+    #[serde(rename = "@displayUnit", skip_serializing_if = "Option::is_none")]
+    display_unit: Option<&'static str>,
+    #[serde(rename = "@min", skip_serializing_if = "Option::is_none")]
+    min: Option<R>,
+    #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
+    max: Option<R>,
 }
 
 #[derive(Serialize)]
@@ -214,12 +277,38 @@ struct Unknowns {
 struct Unknown {
     #[serde(rename = "@index")]
     index: usize,
+    /// Space-separated 1-based indices of the knowns, ascending (`""`: none).
+    #[serde(rename = "@dependencies", skip_serializing_if = "Option::is_none")]
+    dependencies: Option<String>,
 }
 
-fn unknowns(list: Vec<usize>) -> Option<Unknowns> {
-    (!list.is_empty()).then(|| Unknowns {
-        unknowns: list.into_iter().map(|index| Unknown { index }).collect(),
-    })
+fn unknowns(list: Vec<Unknown>) -> Option<Unknowns> {
+    (!list.is_empty()).then_some(Unknowns { unknowns: list })
+}
+
+/// The `dependencies` attribute for the value references `vrs`.
+fn dependency_indices(info: &ModelInfo, vrs: Option<&[u32]>) -> Option<String> {
+    let vrs = vrs?;
+    let mut idx: Vec<usize> = vrs
+        .iter()
+        .filter_map(|vr| info.variables.iter().position(|v| v.vr == *vr))
+        .map(|i| i + 1)
+        .collect();
+    idx.sort_unstable();
+    Some(
+        idx.iter()
+            .map(|i| i.to_string())
+            .collect::<Vec<_>>()
+            .join(" "),
+    )
+}
+
+/// `generationDateAndTime` (xs:dateTime, UTC) of a Unix time in seconds.
+pub fn generation_date_and_time(unix_seconds: i64) -> Result<String, String> {
+    let t = time::OffsetDateTime::from_unix_timestamp(unix_seconds)
+        .map_err(|e| format!("time {unix_seconds} s: {e}"))?;
+    t.format(&time::format_description::well_known::Rfc3339)
+        .map_err(|e| format!("time {unix_seconds} s: {e}"))
 }
 
 /// Generate `modelDescription.xml` for `info`.
@@ -227,6 +316,13 @@ fn unknowns(list: Vec<usize>) -> Option<Unknowns> {
 /// Panics with the table errors if the table is invalid (use
 /// [`ModelInfo::validate`] for a `Result`).
 pub fn model_description_xml_for(info: &ModelInfo) -> String {
+    model_description_xml_dated_for(info, None)
+}
+
+/// [`model_description_xml_for`] with a `generationDateAndTime` (the
+/// packaged FMUs carry one; the checked-in descriptions do not, so that they
+/// do not change with every commit).
+pub fn model_description_xml_dated_for(info: &ModelInfo, date: Option<&str>) -> String {
     if let Err(e) = info.validate() {
         panic!("{} : {e}", info.model_identifier);
     }
@@ -236,12 +332,17 @@ pub fn model_description_xml_for(info: &ModelInfo) -> String {
         .map(|v| {
             let (smin, smax) = (v.min, v.max);
             let typed = match v.ty {
-                VarType::Real => Typed::Real(Num {
+                VarType::Real => Typed::Real(RealAttrs {
+                    declared_type: v.declared_type,
                     start: match v.start {
                         Some(Start::Real(x)) => Some(R(x)),
                         _ => None,
                     },
                     unit: v.unit,
+                    display_unit: v
+                        .declared_type
+                        .and_then(|t| info.types.iter().find(|d| d.name == t))
+                        .and_then(|d| d.display_unit),
                     min: smin.map(R),
                     max: smax.map(R),
                 }),
@@ -278,16 +379,19 @@ pub fn model_description_xml_for(info: &ModelInfo) -> String {
             }
         })
         .collect();
-    let outputs: Vec<usize> = info
+    let outputs: Vec<Unknown> = info
         .variables
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, _)| i + 1)
+        .map(|(i, v)| Unknown {
+            index: i + 1,
+            dependencies: dependency_indices(info, v.output_dependencies),
+        })
         .collect();
     // FMI 2.0 CS InitialUnknowns: outputs with initial approx/calculated and
     // calculated parameters (there are no continuous states exposed).
-    let initial_unknowns: Vec<usize> = info
+    let initial_unknowns: Vec<Unknown> = info
         .variables
         .iter()
         .enumerate()
@@ -295,7 +399,10 @@ pub fn model_description_xml_for(info: &ModelInfo) -> String {
             (v.causality == Causality::Output && v.effective_initial() != Some(Initial::Exact))
                 || v.causality == Causality::CalculatedParameter
         })
-        .map(|(i, _)| i + 1)
+        .map(|(i, v)| Unknown {
+            index: i + 1,
+            dependencies: dependency_indices(info, v.initial_dependencies),
+        })
         .collect();
     let doc = Fmd {
         fmi_version: "2.0",
@@ -304,15 +411,18 @@ pub fn model_description_xml_for(info: &ModelInfo) -> String {
         description: info.description,
         author: info.author,
         version: info.version,
+        copyright: info.copyright,
+        license: info.license,
         generation_tool: crate::GENERATION_TOOL,
+        generation_date_and_time: date.map(str::to_owned),
         naming: "structured",
         n_event_indicators: 0,
         co_simulation: CoSim {
             model_identifier: info.model_identifier,
             needs_execution_tool: false,
             variable_step: true,
-            interpolate_inputs: false,
-            max_output_derivative_order: 0,
+            interpolate_inputs: info.capabilities.can_interpolate_inputs,
+            max_output_derivative_order: info.capabilities.max_output_derivative_order,
             asynchronous: false,
             once_per_process: false,
             no_memory_functions: true,
@@ -338,6 +448,29 @@ pub fn model_description_xml_for(info: &ModelInfo) -> String {
                         factor: (b.factor != 1.0).then_some(R(b.factor)),
                         offset: (b.offset != 0.0).then_some(R(b.offset)),
                     }),
+                    display: u
+                        .display
+                        .iter()
+                        .map(|d| Display {
+                            name: d.name,
+                            factor: (d.factor != 1.0).then_some(R(d.factor)),
+                            offset: (d.offset != 0.0).then_some(R(d.offset)),
+                        })
+                        .collect(),
+                })
+                .collect(),
+        }),
+        types: (!info.types.is_empty()).then(|| Types {
+            types: info
+                .types
+                .iter()
+                .map(|t| SimpleType {
+                    name: t.name,
+                    real: TypeReal {
+                        quantity: t.quantity,
+                        unit: t.unit,
+                        display_unit: t.display_unit,
+                    },
                 })
                 .collect(),
         }),
@@ -370,6 +503,12 @@ pub fn model_description_xml_for(info: &ModelInfo) -> String {
 /// Generate `modelDescription.xml` for the model type `M`.
 pub fn model_description_xml<M: Model>() -> String {
     model_description_xml_for(M::INFO)
+}
+
+/// Generate `modelDescription.xml` for the model type `M` with a
+/// `generationDateAndTime` (see [`model_description_xml_dated_for`]).
+pub fn model_description_xml_dated<M: Model>(date: Option<&str>) -> String {
+    model_description_xml_dated_for(M::INFO, date)
 }
 
 /// Compare a checked-in `modelDescription.xml` with the generated one

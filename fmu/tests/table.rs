@@ -21,7 +21,11 @@ const fn info(vars: &'static [Variable]) -> ModelInfo {
         description: "",
         author: "",
         version: "",
+        copyright: aem_fmu::COPYRIGHT,
+        license: aem_fmu::LICENSE,
         units: UNITS,
+        types: &[],
+        capabilities: aem_fmu::Capabilities::NONE,
         variables: vars,
         default_experiment: None,
     }

@@ -370,6 +370,47 @@ pub struct EntryOutputs {
     pub impact: bool,
 }
 
+impl EntryOutputs {
+    /// The continuous Real fields, in declaration order (time and time in band excluded).
+    fn reals(&self) -> [f64; 14] {
+        [
+            self.altitude_m,
+            self.velocity_m_s,
+            self.flight_path_angle_rad,
+            self.downrange_m,
+            self.mach,
+            self.knudsen,
+            self.drag_coefficient,
+            self.lift_coefficient,
+            self.ballistic_coefficient_kg_m2,
+            self.acceleration_load,
+            self.dynamic_pressure_Pa,
+            self.density_kg_m3,
+            self.temperature_K,
+            self.pressure_Pa,
+        ]
+    }
+
+    fn reals_mut(&mut self) -> [&mut f64; 14] {
+        [
+            &mut self.altitude_m,
+            &mut self.velocity_m_s,
+            &mut self.flight_path_angle_rad,
+            &mut self.downrange_m,
+            &mut self.mach,
+            &mut self.knudsen,
+            &mut self.drag_coefficient,
+            &mut self.lift_coefficient,
+            &mut self.ballistic_coefficient_kg_m2,
+            &mut self.acceleration_load,
+            &mut self.dynamic_pressure_Pa,
+            &mut self.density_kg_m3,
+            &mut self.temperature_K,
+            &mut self.pressure_Pa,
+        ]
+    }
+}
+
 /// Kinds of root functions, in the order of the root vector.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum RootKind {
@@ -1067,7 +1108,69 @@ impl EntrySim {
 
     /// The outputs at the current time.
     pub fn outputs(&self) -> EntryOutputs {
-        let y = &self.y;
+        self.outputs_at(&self.y)
+    }
+
+    /// The time derivative of the state (h, v, gamma, downrange) at the current time, from the
+    /// integrator's interpolant (CVodeGetDky, k = 1); the right-hand side itself before the
+    /// integrator's first step since its last (re)start, when there is no interpolant yet.
+    pub fn state_rate(&mut self) -> [f64; 4] {
+        let mut d = [0.0; 4];
+        if self.impact || self.cv.stats().steps == 0 || self.cv.dky(self.t, 1, &mut d).is_err() {
+            let y = self.y;
+            // The right-hand side is finite wherever the integrator has been.
+            let _ = self.cv.system_mut().rhs(self.t, &y, &mut d);
+        }
+        d
+    }
+
+    /// The time derivatives of the outputs at the current time, in an [`EntryOutputs`]: the
+    /// state's rates from [`EntrySim::state_rate`], and those of the derived outputs (Mach, Kn,
+    /// C_D, load, density, ...) along the trajectory's tangent by a central difference in the
+    /// state (the flow regime held, as in the integrator). `time_s` is 1, `time_in_band_s` 1 in
+    /// the band and 0 outside; the discrete fields are those of [`EntrySim::outputs`].
+    pub fn output_rates(&mut self) -> EntryOutputs {
+        let yd = self.state_rate();
+        let y = self.y;
+        let mut now = self.outputs_at(&y);
+        if self.impact {
+            // At rest on the ground.
+            let mut z = now;
+            for f in z.reals_mut() {
+                *f = 0.0;
+            }
+            z.time_s = 1.0;
+            return z;
+        }
+        // A step along the tangent that changes the fastest-moving state by 1e-5 of its scale.
+        const SCALE: [f64; 4] = [1.0, 1e-3, 1e-6, 1.0];
+        let speed = (0..4)
+            .map(|i| yd[i].abs() / y[i].abs().max(SCALE[i]))
+            .fold(0.0, f64::max);
+        let tau = if speed > 0.0 { 1e-5 / speed } else { 1.0 };
+        let at = |k: f64| {
+            let mut z = y;
+            for i in 0..4 {
+                z[i] += k * tau * yd[i];
+            }
+            z
+        };
+        let (plus, minus) = (self.outputs_at(&at(1.0)), self.outputs_at(&at(-1.0)));
+        let (p, m) = (plus.reals(), minus.reals());
+        for (f, (a, b)) in now.reals_mut().into_iter().zip(p.iter().zip(&m)) {
+            *f = (a - b) / (2.0 * tau);
+        }
+        now.altitude_m = yd[0];
+        now.velocity_m_s = yd[1];
+        now.flight_path_angle_rad = yd[2];
+        now.downrange_m = yd[3];
+        now.time_s = 1.0;
+        now.time_in_band_s = if self.in_band { 1.0 } else { 0.0 };
+        now
+    }
+
+    /// The outputs at the current time and discrete state with the continuous state `y`.
+    fn outputs_at(&self, y: &[f64; 4]) -> EntryOutputs {
         let rhs = self.cv.system();
         // One table lookup for every derived quantity (this runs once per communication step).
         let l = rhs.atm.local(y[0].max(0.0));

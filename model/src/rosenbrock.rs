@@ -14,11 +14,26 @@
 
 use std::fmt;
 
-/// The right-hand side of an autonomous ODE y' = f(y).
+/// The right-hand side of an ODE y' = f(y), or y' = f(t, y) for a system that is not
+/// autonomous.
 pub trait OneStepSystem {
     /// Writes f(y) into `ydot`. Returns false if `y` is outside the model's domain (say, a
     /// temperature <= 0): the step is retried with a quarter of the size.
     fn rhs(&mut self, y: &[f64], ydot: &mut [f64]) -> bool;
+
+    /// f(t, y) of a system that is not autonomous ([`OneStepSystem::is_autonomous`] false);
+    /// the default is the autonomous [`OneStepSystem::rhs`].
+    fn rhs_at(&mut self, _t: f64, y: &[f64], ydot: &mut [f64]) -> bool {
+        self.rhs(y, ydot)
+    }
+
+    /// Whether f depends on t only through y. When false, the integrator evaluates
+    /// [`OneStepSystem::rhs_at`] at the stage times and adds the stages' h gamma_i df/dt
+    /// terms (df/dt by a forward difference in t); an autonomous system takes exactly the
+    /// autonomous path.
+    fn is_autonomous(&self) -> bool {
+        true
+    }
 
     /// How many leading states the right-hand side depends on; the rest are quadratures
     /// (integrals of the others, such as accumulated energies), whose Jacobian columns are zero
@@ -81,8 +96,11 @@ impl fmt::Display for Ros3Error {
 impl std::error::Error for Ros3Error {}
 
 // Ros3 (KPP rosenbrock.f90, SUBROUTINE Ros3; the digits as published): stage i solves
-//   (1/(gamma h) I - J) K_i = f(y + sum_j A_ij K_j) + sum_j (C_ij / h) K_j,
-// y_new = y + sum M_i K_i, error = sum E_i K_i.
+//   (1/(gamma h) I - J) K_i = f(t + alpha_i h, y + sum_j A_ij K_j) + sum_j (C_ij / h) K_j
+//                             + gamma_i h df/dt,
+// y_new = y + sum M_i K_i, error = sum E_i K_i. alpha_i and gamma_i are the row sums of the
+// method's alpha_ij and gamma_ij (Sandu et al. 1997): alpha_2 = alpha_3 = gamma,
+// gamma_2 = gamma_21 + gamma, gamma_3 = gamma_32 + gamma.
 #[allow(clippy::excessive_precision)]
 const GAMMA: f64 = 0.435_866_521_508_458_999_416_019_451_193_56;
 const A21: f64 = 1.0;
@@ -99,6 +117,12 @@ const M1: f64 = 1.0;
 const M2: f64 = 6.169_794_704_382_824_559_255_361_568_973_0;
 #[allow(clippy::excessive_precision)]
 const M3: f64 = -0.427_722_565_432_185_733_262_383_738_065_14;
+/// Stage times of stages 2 and 3 (both gamma).
+const ALPHA23: f64 = GAMMA;
+#[allow(clippy::excessive_precision)]
+const GAMMA2: f64 = -0.192_946_556_960_290_955_750_096_954_360_41 + GAMMA;
+#[allow(clippy::excessive_precision)]
+const GAMMA3: f64 = 1.749_271_481_257_946_851_735_297_497_389_60 + GAMMA;
 const E1: f64 = 0.5;
 #[allow(clippy::excessive_precision)]
 const E2: f64 = -2.907_955_871_680_546_982_171_823_620_801_7;
@@ -135,6 +159,8 @@ pub struct Ros3 {
     ys: Vec<f64>,
     fs: Vec<f64>,
     ynew: Vec<f64>,
+    /// df/dt at the step's start (non-autonomous systems; zero otherwise).
+    dfdt: Vec<f64>,
 }
 
 impl Ros3 {
@@ -174,6 +200,7 @@ impl Ros3 {
             ys: vec![0.0; n],
             fs: vec![0.0; n],
             ynew: vec![0.0; n],
+            dfdt: vec![0.0; n],
             opts,
         })
     }
@@ -244,6 +271,10 @@ impl Ros3 {
         }
         let h_min = 1e-14 * t.abs().max(span).max(1.0);
         self.jacobian(sys, *t, y, f)?;
+        let autonomous = sys.is_autonomous();
+        if !autonomous {
+            self.time_derivative(sys, *t, y, f)?;
+        }
         let mut rejected_last = false;
         let mut rejections = 0;
         loop {
@@ -251,7 +282,7 @@ impl Ros3 {
             // the next interval is not shortened by that.
             let to_end = h >= span * (1.0 - 1e-12);
             let h_try = if to_end { span } else { h };
-            let outcome = self.attempt(sys, y, f, h_try);
+            let outcome = self.attempt(sys, *t, y, f, h_try, autonomous);
             let (err, ok) = match outcome {
                 Some(err) => (err, true),
                 None => (f64::INFINITY, false),
@@ -274,7 +305,7 @@ impl Ros3 {
                 *t = if to_end { t_end } else { *t + h_try };
                 y.copy_from_slice(&self.ynew);
                 self.stats.rhs_evals += 1;
-                if !sys.rhs(y, f) {
+                if !sys.rhs_at(*t, y, f) {
                     return Err(Ros3Error {
                         t: *t,
                         h: h_try,
@@ -337,7 +368,7 @@ impl Ros3 {
                 self.ys[j] = yj + d;
                 let dj = self.ys[j] - yj;
                 self.stats.rhs_evals += 1;
-                if sys.rhs(&self.ys, &mut self.fs) {
+                if sys.rhs_at(t, &self.ys, &mut self.fs) {
                     for i in 0..n {
                         self.jac[i * n + j] = (self.fs[i] - f[i]) / dj;
                     }
@@ -361,14 +392,41 @@ impl Ros3 {
         Ok(())
     }
 
-    /// One attempt of size h: Some(error norm) with the candidate in `ynew`, or None if the
-    /// right-hand side or the linear solve failed.
+    /// Forward difference of f in t at (t, y) (f = f(t, y)) into `dfdt`.
+    fn time_derivative<S: OneStepSystem>(
+        &mut self,
+        sys: &mut S,
+        t: f64,
+        y: &[f64],
+        f: &[f64],
+    ) -> Result<(), Ros3Error> {
+        let dt = f64::EPSILON.sqrt() * t.abs().max(1e-3);
+        let t1 = t + dt;
+        let dt = t1 - t;
+        self.stats.rhs_evals += 1;
+        if !sys.rhs_at(t1, y, &mut self.fs) {
+            return Err(Ros3Error {
+                t,
+                h: self.h,
+                message: "the right-hand side failed next to the current time (df/dt)".into(),
+            });
+        }
+        for i in 0..self.n {
+            self.dfdt[i] = (self.fs[i] - f[i]) / dt;
+        }
+        Ok(())
+    }
+
+    /// One attempt of size h from (t, y): Some(error norm) with the candidate in `ynew`, or
+    /// None if the right-hand side or the linear solve failed.
     fn attempt<S: OneStepSystem>(
         &mut self,
         sys: &mut S,
+        t: f64,
         y: &[f64],
         f: &[f64],
         h: f64,
+        autonomous: bool,
     ) -> Option<f64> {
         let n = self.n;
         let k = self.coupled;
@@ -389,22 +447,38 @@ impl Ros3 {
         let gh = GAMMA * h;
         // Stage 1.
         self.k1.copy_from_slice(f);
+        if !autonomous {
+            for i in 0..n {
+                self.k1[i] += GAMMA * h * self.dfdt[i];
+            }
+        }
         lu_solve(&self.lu, &self.piv, n, k, gh, &mut self.k1);
         // Stage 2.
         for i in 0..n {
             self.ys[i] = y[i] + A21 * self.k1[i];
         }
         self.stats.rhs_evals += 1;
-        if !sys.rhs(&self.ys, &mut self.fs) {
+        if !sys.rhs_at(t + ALPHA23 * h, &self.ys, &mut self.fs) {
             return None;
         }
         for i in 0..n {
             self.k2[i] = self.fs[i] + (C21 / h) * self.k1[i];
         }
+        if !autonomous {
+            for i in 0..n {
+                self.k2[i] += GAMMA2 * h * self.dfdt[i];
+            }
+        }
         lu_solve(&self.lu, &self.piv, n, k, gh, &mut self.k2);
-        // Stage 3 (A31 = A21, A32 = 0: the stage-2 function value is reused).
+        // Stage 3 (A31 = A21, A32 = 0, alpha_3 = alpha_2: the stage-2 function value is
+        // reused).
         for i in 0..n {
             self.k3[i] = self.fs[i] + (C31 / h) * self.k1[i] + (C32 / h) * self.k2[i];
+        }
+        if !autonomous {
+            for i in 0..n {
+                self.k3[i] += GAMMA3 * h * self.dfdt[i];
+            }
         }
         lu_solve(&self.lu, &self.piv, n, k, gh, &mut self.k3);
         let mut bad = false;
@@ -602,6 +676,64 @@ mod tests {
             let order = (w[0] / w[1]).log2();
             assert!((order - 3.0).abs() < 0.15, "order {order}, errors {errs:?}");
         }
+    }
+
+    /// The Prothero-Robinson problem y' = -L (y - g(t)) + g'(t), g = sin: the exact solution
+    /// from y(0) = g(0) is g for every L.
+    struct ProtheroRobinson {
+        l: f64,
+    }
+
+    impl OneStepSystem for ProtheroRobinson {
+        fn rhs(&mut self, _y: &[f64], _ydot: &mut [f64]) -> bool {
+            unreachable!("not autonomous: rhs_at is used")
+        }
+        fn rhs_at(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> bool {
+            ydot[0] = -self.l * (y[0] - t.sin()) + t.cos();
+            true
+        }
+        fn is_autonomous(&self) -> bool {
+            false
+        }
+    }
+
+    fn prothero_robinson_error(l: f64, steps: usize) -> f64 {
+        let mut sys = ProtheroRobinson { l };
+        let mut r = Ros3::new(1, Ros3Options::new(1, 0.5, 1e6)).unwrap();
+        let h = 1.0 / steps as f64;
+        let (mut t, mut y, mut f) = (0.0, vec![0.0], vec![0.0]);
+        assert!(sys.rhs_at(0.0, &y, &mut f));
+        for k in 0..steps {
+            r.set_next_step(h);
+            r.step(&mut sys, &mut t, &mut y, &mut f, (k + 1) as f64 * h)
+                .unwrap();
+        }
+        (y[0] - 1.0f64.sin()).abs()
+    }
+
+    /// Non-autonomous systems: fixed steps on the non-stiff Prothero-Robinson problem
+    /// converge at third order (the stage times and the gamma_i h df/dt terms are right; without
+    /// them the method drops to first order), and on the stiff one (L = 1e6) the error is
+    /// O(h^2) (Rosenbrock methods' order reduction on stiff forcing), far below h.
+    #[test]
+    fn non_autonomous_systems_keep_the_order() {
+        let errs: Vec<f64> = [10usize, 20, 40, 80]
+            .iter()
+            .map(|&n| prothero_robinson_error(1.0, n))
+            .collect();
+        for w in errs.windows(2) {
+            let order = (w[0] / w[1]).log2();
+            assert!((order - 3.0).abs() < 0.25, "order {order}, errors {errs:?}");
+        }
+        let stiff: Vec<f64> = [10usize, 20, 40]
+            .iter()
+            .map(|&n| prothero_robinson_error(1e6, n))
+            .collect();
+        for (e, n) in stiff.iter().zip([10.0, 20.0, 40.0]) {
+            assert!(*e < 0.1 / (n * n), "stiff: error {e} with h = 1/{n}");
+        }
+        let order = (stiff[0] / stiff[2]).log2() / 2.0;
+        assert!(order > 1.8, "stiff: order {order}, errors {stiff:?}");
     }
 
     /// A stiff linear system (eigenvalues -1 and -1e6) with its exact solution: the tolerance

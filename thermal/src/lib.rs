@@ -293,7 +293,34 @@ pub struct ThermalInputs {
     pub knudsen: f64,
 }
 
+/// Input rates must be finite.
+fn check_rates(r: &ThermalInputs) -> Result<(), ThermalError> {
+    let fields = [
+        ("density_kg_m3", r.density_kg_m3),
+        ("velocity_m_s", r.velocity_m_s),
+        ("temperature_K", r.temperature_K),
+        ("pressure_Pa", r.pressure_Pa),
+        ("knudsen", r.knudsen),
+    ];
+    match fields.iter().find(|(_, v)| !v.is_finite()) {
+        Some((input, v)) => Err(ThermalError::InvalidInput {
+            input,
+            message: format!("time derivative must be finite, got {v}"),
+        }),
+        None => Ok(()),
+    }
+}
+
 impl ThermalInputs {
+    /// All zero (no rates of change).
+    pub const ZERO: ThermalInputs = ThermalInputs {
+        density_kg_m3: 0.0,
+        velocity_m_s: 0.0,
+        temperature_K: 0.0,
+        pressure_Pa: 0.0,
+        knudsen: 0.0,
+    };
+
     /// No gas (density 0, Kn = [`VACUUM_KNUDSEN`]) at gas temperature `temperature_K`.
     pub fn vacuum(temperature_K: f64) -> Self {
         ThermalInputs {
@@ -412,14 +439,70 @@ impl Network {
 /// The ODE system: M node temperatures, then radiated and convected energy per area.
 struct ThermalSystem {
     net: Network,
+    config: ThermalConfig,
+    gas: GasModel,
+    /// The drive at the current time.
     drive: Drive,
+    /// Inputs that vary over the step (the system is then not autonomous).
+    ramp: Option<InputRamp>,
+}
+
+/// Inputs extrapolated from a communication point with their first derivatives (see
+/// [`ThermalInputs::extrapolated`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct InputRamp {
+    /// Model time of the inputs, s.
+    pub start_s: f64,
+    /// The inputs there.
+    pub inputs: ThermalInputs,
+    /// Their time derivatives (per second; the fields of an inputs record).
+    pub rates: ThermalInputs,
+}
+
+impl ThermalInputs {
+    /// The inputs `dt` after these, extrapolated with the first derivatives `rates`: density,
+    /// temperature, pressure and Knudsen number geometrically (`u exp(dt u'/u)`: the same
+    /// derivative, exact through an exponential atmosphere, never <= 0), the speed linearly.
+    pub fn extrapolated(&self, rates: &ThermalInputs, dt: f64) -> ThermalInputs {
+        fn positive(u: f64, du: f64, dt: f64) -> f64 {
+            if du == 0.0 {
+                u
+            } else if u > 0.0 {
+                u * (dt * du / u).exp()
+            } else {
+                (u + du * dt).max(0.0)
+            }
+        }
+        ThermalInputs {
+            density_kg_m3: positive(self.density_kg_m3, rates.density_kg_m3, dt),
+            velocity_m_s: self.velocity_m_s + rates.velocity_m_s * dt,
+            temperature_K: positive(self.temperature_K, rates.temperature_K, dt),
+            pressure_Pa: positive(self.pressure_Pa, rates.pressure_Pa, dt),
+            knudsen: positive(self.knudsen, rates.knudsen, dt),
+        }
+    }
 }
 
 impl ThermalSystem {
+    /// The drive at model time `t` (the current one unless the inputs vary).
+    fn drive_at(&self, t: f64) -> Drive {
+        match &self.ramp {
+            None => self.drive,
+            Some(r) => compute_drive(
+                &self.config,
+                &self.gas,
+                &r.inputs.extrapolated(&r.rates, t - r.start_s),
+            ),
+        }
+    }
+
     /// Radiated (outward) and convected (outward, to the gas) flux of the current state, W/m^2.
     fn surface_losses(&self, y: &[f64]) -> (f64, f64) {
+        self.surface_losses_with(&self.drive, y)
+    }
+
+    fn surface_losses_with(&self, d: &Drive, y: &[f64]) -> (f64, f64) {
         let m = self.net.n_nodes;
-        let d = &self.drive;
         let ts4 = d.sink_temperature_K.powi(4);
         let (t0, tc) = (y[0], y[m - 1]);
         let rad = self.net.eps_sigma * ((t0.powi(4) - ts4) + (tc.powi(4) - ts4));
@@ -428,11 +511,14 @@ impl ThermalSystem {
     }
 
     fn derivatives(&self, y: &[f64], ydot: &mut [f64]) -> bool {
+        self.derivatives_with(&self.drive, y, ydot)
+    }
+
+    fn derivatives_with(&self, d: &Drive, y: &[f64], ydot: &mut [f64]) -> bool {
         let m = self.net.n_nodes;
         if y[..m].iter().any(|t| !(t.is_finite() && *t > 0.0)) {
             return false;
         }
-        let d = &self.drive;
         let net = &self.net;
         let ts4 = d.sink_temperature_K.powi(4);
         let face =
@@ -457,16 +543,27 @@ impl ThermalSystem {
             }
             ydot[j] /= cap;
         }
-        let (rad, conv) = self.surface_losses(y);
+        let (rad, conv) = self.surface_losses_with(d, y);
         ydot[m] = rad;
         ydot[m + 1] = conv;
-        true
+        ydot.iter().all(|v| v.is_finite())
     }
 }
 
 impl OneStepSystem for ThermalSystem {
     fn rhs(&mut self, y: &[f64], ydot: &mut [f64]) -> bool {
         self.derivatives(y, ydot)
+    }
+
+    fn rhs_at(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> bool {
+        match self.ramp {
+            None => self.derivatives(y, ydot),
+            Some(_) => self.derivatives_with(&self.drive_at(t), y, ydot),
+        }
+    }
+
+    fn is_autonomous(&self) -> bool {
+        self.ramp.is_none()
     }
 
     /// The radiated and convected energies are quadratures of the node temperatures.
@@ -502,12 +599,13 @@ pub struct ThermalSnapshot {
     /// The integrator's next step size, s (0: estimate it).
     #[serde(default)]
     pub next_step_s: f64,
+    /// Inputs varying over the step ([`ThermalModel::set_input_ramp`]), if any.
+    #[serde(default)]
+    pub input_ramp: Option<InputRamp>,
 }
 
 /// Heating and thermal response model. See the crate README.
 pub struct ThermalModel {
-    config: ThermalConfig,
-    gas: GasModel,
     inputs: ThermalInputs,
     sys: ThermalSystem,
     solver: Ros3,
@@ -574,10 +672,14 @@ impl ThermalModel {
         let t0 = config.initial_temperature_K;
         let mut model = ThermalModel {
             chip_over_limit: t0 > config.temperature_limit_K,
-            config,
-            gas,
             inputs,
-            sys: ThermalSystem { net, drive },
+            sys: ThermalSystem {
+                net,
+                config,
+                gas,
+                drive,
+                ramp: None,
+            },
             solver,
             time_s: 0.0,
             f: vec![0.0; m + 2],
@@ -606,13 +708,43 @@ impl ThermalModel {
         }
     }
 
+    /// Sets inputs that vary from now on as `inputs.extrapolated(rates, t - now)` (until the
+    /// next call of this or [`ThermalModel::set_inputs`]): a co-simulation master's first-order
+    /// extrapolation of the entry model's outputs over a communication step. The integrator
+    /// then sees the flux, the gas temperature and the convection change within its steps
+    /// (second-order coupling), and the heat load is integrated by Simpson's rule over each
+    /// internal step. With every rate 0 this is [`ThermalModel::set_inputs`].
+    pub fn set_input_ramp(
+        &mut self,
+        inputs: ThermalInputs,
+        rates: ThermalInputs,
+    ) -> Result<(), ThermalError> {
+        inputs.validate()?;
+        check_rates(&rates)?;
+        if rates == ThermalInputs::ZERO {
+            return self.set_inputs(inputs);
+        }
+        self.inputs = inputs;
+        self.sys.ramp = Some(InputRamp {
+            start_s: self.time_s,
+            inputs,
+            rates,
+        });
+        self.sys.drive = compute_drive(&self.sys.config, &self.sys.gas, &inputs);
+        self.update_rate()
+    }
+
     /// Sets the inputs for the next step (held until the next call). The one-step integrator
     /// carries its step size across the change: nothing restarts.
     pub fn set_inputs(&mut self, inputs: ThermalInputs) -> Result<(), ThermalError> {
         inputs.validate()?;
-        if inputs != self.inputs {
+        if self.sys.ramp.take().is_some() {
             self.inputs = inputs;
-            self.sys.drive = compute_drive(&self.config, &self.gas, &inputs);
+            self.sys.drive = compute_drive(&self.sys.config, &self.sys.gas, &inputs);
+            self.update_rate()?;
+        } else if inputs != self.inputs {
+            self.inputs = inputs;
+            self.sys.drive = compute_drive(&self.sys.config, &self.sys.gas, &inputs);
             self.update_rate()?;
         }
         Ok(())
@@ -653,8 +785,8 @@ impl ThermalModel {
         let c = self.n_nodes() - 1;
         let q = self.sys.drive.q_aero_W_m2;
         let (t_limit, t_melt) = (
-            self.config.temperature_limit_K,
-            self.config.melting_temperature_K,
+            self.sys.config.temperature_limit_K,
+            self.sys.config.melting_temperature_K,
         );
         while self.time_s < t_s {
             let t0 = self.time_s;
@@ -668,7 +800,16 @@ impl ThermalModel {
                 t_s,
             )?;
             let t1 = self.time_s;
-            self.heat_load_J_m2 += q * (t1 - t0);
+            if self.sys.ramp.is_some() {
+                // The flux varies over the step: Simpson's rule, and the drive now.
+                let q0 = self.sys.drive.q_aero_W_m2;
+                let qm = self.sys.drive_at(0.5 * (t0 + t1)).q_aero_W_m2;
+                self.sys.drive = self.sys.drive_at(t1);
+                let q1 = self.sys.drive.q_aero_W_m2;
+                self.heat_load_J_m2 += (t1 - t0) / 6.0 * (q0 + 4.0 * qm + q1);
+            } else {
+                self.heat_load_J_m2 += q * (t1 - t0);
+            }
             let (tc0, tc1) = (self.y_prev[c], self.y[c]);
             self.peak_chip_temperature_K = self.peak_chip_temperature_K.max(tc1);
             if self.f_prev[c] > 0.0 && self.f[c] < 0.0 {
@@ -744,6 +885,7 @@ impl ThermalModel {
             melted: self.melted,
             melt_time_s: self.melt_time_s,
             next_step_s: self.solver.next_step(),
+            input_ramp: self.sys.ramp,
         }
     }
 
@@ -766,19 +908,29 @@ impl ThermalModel {
             ));
         }
         s.inputs.validate()?;
-        let drive = compute_drive(&self.config, &self.gas, &s.inputs);
+        if let Some(r) = &s.input_ramp {
+            r.inputs.validate()?;
+            check_rates(&r.rates)?;
+            if !r.start_s.is_finite() {
+                return Err(ThermalError::Restore(
+                    "snapshot input ramp start is not finite".into(),
+                ));
+            }
+        }
+        let (old_drive, old_ramp) = (self.sys.drive, self.sys.ramp);
+        self.sys.ramp = s.input_ramp;
+        self.sys.drive = compute_drive(&self.sys.config, &self.sys.gas, &s.inputs);
+        if s.input_ramp.is_some() {
+            self.sys.drive = self.sys.drive_at(s.time_s);
+        }
         let mut f = vec![0.0; n];
-        let sys = ThermalSystem {
-            net: self.sys.net.clone(),
-            drive,
-        };
-        if !sys.derivatives(&s.states, &mut f) {
+        if !self.sys.derivatives(&s.states, &mut f) {
+            (self.sys.drive, self.sys.ramp) = (old_drive, old_ramp);
             return Err(ThermalError::Restore(format!(
                 "snapshot node temperatures {:?} K are outside the model's domain",
                 &s.states[..n - 2]
             )));
         }
-        self.sys = sys;
         self.inputs = s.inputs;
         self.time_s = s.time_s;
         self.y.copy_from_slice(&s.states);
@@ -795,7 +947,7 @@ impl ThermalModel {
     // ----- outputs -----
 
     pub fn config(&self) -> &ThermalConfig {
-        &self.config
+        &self.sys.config
     }
     pub fn inputs(&self) -> &ThermalInputs {
         &self.inputs

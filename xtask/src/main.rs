@@ -13,6 +13,7 @@ struct FmuCrate {
     xml_path: &'static str,
     info: &'static ModelInfo,
     xml: fn() -> String,
+    dated_xml: fn(Option<&str>) -> String,
 }
 
 macro_rules! fmu_crate {
@@ -22,6 +23,7 @@ macro_rules! fmu_crate {
             xml_path: $xml_path,
             info: <$model as Model>::INFO,
             xml: aem_fmu::model_description_xml::<$model>,
+            dated_xml: aem_fmu::model_description_xml_dated::<$model>,
         }
     };
 }
@@ -84,6 +86,31 @@ fn target_dir(root: &Path) -> Result<PathBuf, String> {
         .ok_or_else(|| "cargo metadata has no target_directory".into())
 }
 
+/// `generationDateAndTime`: `SOURCE_DATE_EPOCH` (the reproducible-builds convention) if set,
+/// else the commit time of `HEAD`, else the Unix epoch (a source tree without git).
+fn generation_date(root: &Path) -> Result<String, String> {
+    let seconds = match std::env::var("SOURCE_DATE_EPOCH") {
+        Ok(v) => v
+            .trim()
+            .parse::<i64>()
+            .map_err(|e| format!("SOURCE_DATE_EPOCH={v:?} is not a Unix time in seconds: {e}"))?,
+        Err(_) => Command::new("git")
+            .current_dir(root)
+            .args(["log", "-1", "--format=%ct", "HEAD"])
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .and_then(|o| {
+                String::from_utf8_lossy(&o.stdout)
+                    .trim()
+                    .parse::<i64>()
+                    .ok()
+            })
+            .unwrap_or(0),
+    };
+    aem_fmu::generation_date_and_time(seconds)
+}
+
 fn build_fmu(root: &Path, target: &Path, c: &FmuCrate) -> Result<PathBuf, String> {
     let id = c.info.model_identifier;
     let status = Command::new(cargo())
@@ -110,8 +137,18 @@ fn build_fmu(root: &Path, target: &Path, c: &FmuCrate) -> Result<PathBuf, String
         std::fs::write(&xml_path, &xml).map_err(|e| format!("{}: {e}", xml_path.display()))?;
         eprintln!("xtask: wrote {}", xml_path.display());
     }
+    // The packaged description carries the generation date: reproducible, so that two
+    // builds of one commit give the same bytes.
+    let date = generation_date(root)?;
+    let packaged = (c.dated_xml)(Some(&date));
     let out = target.join("fmu").join(format!("{id}.fmu"));
-    aem_fmu::package_fmu(&xml, &so, id, &aem_fmu::documentation_html(c.info), &out)?;
+    aem_fmu::package_fmu(
+        &packaged,
+        &so,
+        id,
+        &aem_fmu::documentation_html(c.info),
+        &out,
+    )?;
     Ok(out)
 }
 

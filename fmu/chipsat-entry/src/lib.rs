@@ -120,7 +120,8 @@ static UNITS: &[UnitDef] = &[
             m: 1,
             ..BaseUnit::ONE
         },
-    ),
+    )
+    .display(&[aem_fmu::KM, aem_fmu::MM, aem_fmu::UM]),
     unit(
         "m/s",
         BaseUnit {
@@ -135,7 +136,8 @@ static UNITS: &[UnitDef] = &[
             rad: 1,
             ..BaseUnit::ONE
         },
-    ),
+    )
+    .display(&[aem_fmu::DEG]),
     unit(
         "kg",
         BaseUnit {
@@ -181,7 +183,8 @@ static UNITS: &[UnitDef] = &[
             k: 1,
             ..BaseUnit::ONE
         },
-    ),
+    )
+    .display(&[aem_fmu::DEG_C]),
 ];
 
 /// π·1.4² m²: the ARD's 2.8 m diameter.
@@ -196,6 +199,100 @@ const fn par_real(name: &'static str, vr: u32, start: f64, unit: &'static str) -
 
 const fn out_discrete(name: &'static str, vr: u32, unit: &'static str) -> Variable {
     Variable::real(name, vr).output().discrete().unit(unit)
+}
+
+/// `InitialUnknowns` dependencies: the parameters and inputs each initial value is computed
+/// from (checked by perturbing every known in `tests/interop.rs`). After initialization no
+/// output depends directly on the input: a new `density_scale` acts from the next step.
+mod deps {
+    use super::vr::*;
+    /// The atmosphere table at the initial altitude.
+    pub const ATM: &[u32] = &[PLANET, ATMOSPHERE_FILE, UPPER_ATMOSPHERE, H0];
+    pub const STATE_ATM: &[u32] = &[PLANET, ATMOSPHERE_FILE, UPPER_ATMOSPHERE, H0, V0];
+    pub const SCALED_ATM: &[u32] = &[PLANET, ATMOSPHERE_FILE, UPPER_ATMOSPHERE, H0, DENSITY_SCALE];
+    pub const Q: &[u32] = &[
+        PLANET,
+        ATMOSPHERE_FILE,
+        UPPER_ATMOSPHERE,
+        H0,
+        V0,
+        DENSITY_SCALE,
+    ];
+    /// Knudsen number and regime: the mean free path and the vehicle's length.
+    pub const KN: &[u32] = &[
+        PLANET,
+        ATMOSPHERE_FILE,
+        UPPER_ATMOSPHERE,
+        H0,
+        DENSITY_SCALE,
+        SHAPE,
+        SIDE_LENGTH,
+        REFERENCE_AREA,
+    ];
+    /// Aerodynamic coefficients (the regime, Storch's formula at v0, the bridge).
+    pub const AERO: &[u32] = &[
+        PLANET,
+        ATMOSPHERE_FILE,
+        UPPER_ATMOSPHERE,
+        H0,
+        V0,
+        DENSITY_SCALE,
+        SHAPE,
+        SIDE_LENGTH,
+        REFERENCE_AREA,
+        TRANSITIONAL_MODEL,
+        ANGLE_OF_ATTACK,
+        ETA_N,
+        ETA_T,
+        CD_CONTINUUM,
+        CD,
+        CL,
+    ];
+    /// Mass of the vehicle.
+    pub const MASS_DEPS: &[u32] = &[
+        SHAPE,
+        SIDE_LENGTH,
+        THICKNESS,
+        MATERIAL_DENSITY,
+        SHIELD_THICKNESS,
+        SHIELD_DENSITY,
+        MASS,
+    ];
+    pub const AREA: &[u32] = &[SHAPE, SIDE_LENGTH, REFERENCE_AREA];
+    /// Ballistic coefficient m / (C_D A).
+    pub const BALLISTIC: &[u32] = &[
+        PLANET,
+        ATMOSPHERE_FILE,
+        UPPER_ATMOSPHERE,
+        H0,
+        V0,
+        DENSITY_SCALE,
+        SHAPE,
+        SIDE_LENGTH,
+        REFERENCE_AREA,
+        TRANSITIONAL_MODEL,
+        ANGLE_OF_ATTACK,
+        ETA_N,
+        ETA_T,
+        CD_CONTINUUM,
+        CD,
+        CL,
+        THICKNESS,
+        MATERIAL_DENSITY,
+        SHIELD_THICKNESS,
+        SHIELD_DENSITY,
+        MASS,
+    ];
+    /// The acceleration load (and its running peak): also g0 through the planet.
+    pub const LOAD: &[u32] = BALLISTIC;
+    pub const BAND: &[u32] = &[H0, BAND_LOW, BAND_HIGH];
+    pub const NONE: &[u32] = &[];
+}
+
+/// An output whose initial value depends on `initial` and which no input changes before the
+/// next step.
+const fn out(v: Variable, initial: &'static [u32]) -> Variable {
+    v.initial_deps(initial).output_deps(&[])
 }
 
 static VARIABLES: &[Variable] = &[
@@ -215,9 +312,15 @@ static VARIABLES: &[Variable] = &[
     Variable::fixed_string("transitional_model", vr::TRANSITIONAL_MODEL, "linear_altitude")
         .describe("Transitional C_D rule: \"linear_altitude\" (the paper's) or \"sine_squared_bridge\" (Wilmoth et al. 1997)"),
     par_real("side_length", vr::SIDE_LENGTH, 0.01, "m")
+        .min(0.0)
+        .declared_type("Length")
         .describe("Flat plate side length, also the Knudsen length (> 0)"),
-    par_real("thickness", vr::THICKNESS, 25e-6, "m").describe("Flat plate thickness (> 0)"),
+    par_real("thickness", vr::THICKNESS, 25e-6, "m")
+        .min(0.0)
+        .declared_type("Thickness")
+        .describe("Flat plate thickness (> 0)"),
     par_real("material_density", vr::MATERIAL_DENSITY, 2330.0, "kg/m3")
+        .min(0.0)
         .describe("Flat plate material density (> 0; silicon 2330)"),
     par_real(
         "angle_of_attack",
@@ -225,34 +328,56 @@ static VARIABLES: &[Variable] = &[
         std::f64::consts::FRAC_PI_2,
         "rad",
     )
+    .range(0.0, std::f64::consts::FRAC_PI_2)
+    .declared_type("Angle")
     .describe("Flat plate angle of attack, in (0, pi/2]; pi/2 = face on"),
     par_real("eta_n", vr::ETA_N, 1.0, "1")
+        .range(0.0, 1.0)
         .describe("Normal momentum accommodation coefficient, in [0, 1]"),
     par_real("eta_t", vr::ETA_T, 1.0, "1")
+        .range(0.0, 1.0)
         .describe("Tangential momentum accommodation coefficient, in [0, 1]"),
     par_real("cd_continuum", vr::CD_CONTINUUM, 1.28, "1")
+        .min(0.0)
         .describe("Flat plate continuum drag coefficient (> 0)"),
     par_real("shield_thickness", vr::SHIELD_THICKNESS, 0.0, "m")
         .min(0.0)
+        .declared_type("Thickness")
         .describe("Flat plate: thickness of a heat shield (aerogel) on the face (>= 0; 0 = bare chip); adds shield_density * shield_thickness per area to the mass (set it with ChipSatThermal's aerogel_thickness)"),
     par_real("shield_density", vr::SHIELD_DENSITY, 100.0, "kg/m3")
         .min(0.0)
         .describe("Flat plate: density of the heat shield (>= 0; silica aerogel 100, as ChipSatThermal's aerogel_density)"),
     par_real("mass", vr::MASS, 2800.0, "kg")
+        .min(0.0)
         .describe("fixed_coefficients only: vehicle mass (> 0)"),
     par_real("reference_area", vr::REFERENCE_AREA, ARD_AREA_M2, "m2")
+        .min(0.0)
         .describe("fixed_coefficients only: reference area (> 0; Kn length = diameter of a disc of this area)"),
-    par_real("cd", vr::CD, 1.0, "1").describe("fixed_coefficients only: drag coefficient (> 0)"),
+    par_real("cd", vr::CD, 1.0, "1")
+        .min(0.0)
+        .describe("fixed_coefficients only: drag coefficient (> 0)"),
     par_real("cl", vr::CL, 0.0, "1").describe("fixed_coefficients only: lift coefficient"),
-    par_real("h0", vr::H0, 150e3, "m").describe("Initial altitude (> 0)"),
-    par_real("v0", vr::V0, 7237.0, "m/s").describe("Initial speed (> 0)"),
+    par_real("h0", vr::H0, 150e3, "m")
+        .min(0.0)
+        .declared_type("Altitude")
+        .describe("Initial altitude (> 0)"),
+    par_real("v0", vr::V0, 7237.0, "m/s")
+        .min(0.0)
+        .describe("Initial speed (> 0)"),
     par_real("gamma0", vr::GAMMA0, 0.0, "rad")
+        .range(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2)
+        .declared_type("Angle")
         .describe("Initial flight-path angle, positive below the horizontal, in [-pi/2, pi/2]"),
     par_real("band_low", vr::BAND_LOW, 47e3, "m")
+        .min(0.0)
+        .declared_type("Altitude")
         .describe("Lower edge of the science altitude band (>= 0)"),
     par_real("band_high", vr::BAND_HIGH, 51e3, "m")
+        .min(0.0)
+        .declared_type("Altitude")
         .describe("Upper edge of the science altitude band (> band_low)"),
     par_real("rtol", vr::RTOL, 1e-8, "1")
+        .range(1e-14, 1e-2)
         .describe("Integrator relative tolerance, in [1e-14, 1e-2]; a tolerance passed by the master in fmi2SetupExperiment takes precedence"),
     // ----- input -----
     Variable::real("density_scale", vr::DENSITY_SCALE)
@@ -260,63 +385,74 @@ static VARIABLES: &[Variable] = &[
         .continuous()
         .start_real(1.0)
         .unit("1")
+        .min(0.0)
         .describe("Factor on the tabulated density (> 0; also scales pressure, divides the mean free path); a change applies from the current communication point"),
     // ----- outputs -----
-    Variable::real_output("altitude", vr::ALTITUDE, "m").describe("Altitude above the reference radius"),
-    Variable::real_output("velocity", vr::VELOCITY, "m/s").describe("Speed"),
-    Variable::real_output("flight_path_angle", vr::FLIGHT_PATH_ANGLE, "rad")
+    out(Variable::real_output("altitude", vr::ALTITUDE, "m"), &[vr::H0])
+        .declared_type("Altitude")
+        .describe("Altitude above the reference radius"),
+    out(Variable::real_output("velocity", vr::VELOCITY, "m/s"), &[vr::V0]).describe("Speed"),
+    out(Variable::real_output("flight_path_angle", vr::FLIGHT_PATH_ANGLE, "rad"), &[vr::GAMMA0])
+        .declared_type("Angle")
         .describe("Flight-path angle, positive below the horizontal"),
-    Variable::real_output("downrange", vr::DOWNRANGE, "m").describe("Ground track at the reference radius"),
-    Variable::real_output("mach", vr::MACH, "1").describe("Mach number"),
-    Variable::real_output("knudsen", vr::KNUDSEN, "1").describe("Knudsen number (mean free path / characteristic length)"),
-    Variable::integer("regime", vr::REGIME)
-        .output()
-        .discrete()
+    out(Variable::real_output("downrange", vr::DOWNRANGE, "m"), deps::NONE)
+        .declared_type("Altitude")
+        .describe("Ground track at the reference radius"),
+    out(Variable::real_output("mach", vr::MACH, "1"), deps::STATE_ATM).describe("Mach number"),
+    out(Variable::real_output("knudsen", vr::KNUDSEN, "1"), deps::KN)
+        .describe("Knudsen number (mean free path / characteristic length)"),
+    out(Variable::integer("regime", vr::REGIME).output().discrete(), deps::KN)
         .describe("Flow regime: 0 free molecular, 1 transitional, 2 continuum"),
-    Variable::real_output("drag_coefficient", vr::DRAG_COEFFICIENT, "1").describe("C_D"),
-    Variable::real_output("lift_coefficient", vr::LIFT_COEFFICIENT, "1").describe("C_L"),
-    Variable::real_output("ballistic_coefficient", vr::BALLISTIC_COEFFICIENT, "kg/m2")
+    out(Variable::real_output("drag_coefficient", vr::DRAG_COEFFICIENT, "1"), deps::AERO).describe("C_D"),
+    out(Variable::real_output("lift_coefficient", vr::LIFT_COEFFICIENT, "1"), deps::AERO).describe("C_L"),
+    out(Variable::real_output("ballistic_coefficient", vr::BALLISTIC_COEFFICIENT, "kg/m2"), deps::BALLISTIC)
         .describe("m / (C_D A)"),
-    Variable::real_output("acceleration_load", vr::ACCELERATION_LOAD, "1")
+    out(Variable::real_output("acceleration_load", vr::ACCELERATION_LOAD, "1"), deps::LOAD)
         .describe("Aerodynamic acceleration |D + L| / m in units of the planet's g0"),
-    Variable::real_output("dynamic_pressure", vr::DYNAMIC_PRESSURE, "Pa").describe("rho v^2 / 2"),
-    Variable::real_output("density", vr::DENSITY, "kg/m3").describe("Atmospheric density (scaled)"),
-    Variable::real_output("temperature", vr::TEMPERATURE, "K").describe("Atmospheric temperature"),
-    Variable::real_output("pressure", vr::PRESSURE, "Pa").describe("Atmospheric pressure (scaled)"),
-    Variable::real_output("time_in_band", vr::TIME_IN_BAND, "s")
+    out(Variable::real_output("dynamic_pressure", vr::DYNAMIC_PRESSURE, "Pa"), deps::Q).describe("rho v^2 / 2"),
+    out(Variable::real_output("density", vr::DENSITY, "kg/m3"), deps::SCALED_ATM)
+        .describe("Atmospheric density (scaled)"),
+    out(Variable::real_output("temperature", vr::TEMPERATURE, "K"), deps::ATM)
+        .declared_type("Temperature")
+        .describe("Atmospheric temperature"),
+    out(Variable::real_output("pressure", vr::PRESSURE, "Pa"), deps::SCALED_ATM)
+        .describe("Atmospheric pressure (scaled)"),
+    out(Variable::real_output("time_in_band", vr::TIME_IN_BAND, "s"), deps::NONE)
         .describe("Time spent in [band_low, band_high] so far (the paper's useful time)"),
-    Variable::boolean("in_band", vr::IN_BAND)
-        .output()
-        .discrete()
+    out(Variable::boolean("in_band", vr::IN_BAND).output().discrete(), deps::BAND)
         .describe("Inside the science altitude band"),
-    Variable::boolean("impact", vr::IMPACT)
-        .output()
-        .discrete()
+    out(Variable::boolean("impact", vr::IMPACT).output().discrete(), deps::NONE)
         .describe("The vehicle reached the ground"),
-    Variable::real_output("peak_acceleration_load", vr::PEAK_ACCELERATION_LOAD, "1")
+    out(Variable::real_output("peak_acceleration_load", vr::PEAK_ACCELERATION_LOAD, "1"), deps::LOAD)
         .describe("Peak acceleration load so far (g0 units)"),
-    Variable::real_output("peak_acceleration_altitude", vr::PEAK_ACCELERATION_ALTITUDE, "m")
+    out(Variable::real_output("peak_acceleration_altitude", vr::PEAK_ACCELERATION_ALTITUDE, "m"), deps::LOAD)
+        .declared_type("Altitude")
         .describe("Altitude of the peak acceleration load so far"),
-    Variable::real_output("peak_acceleration_time", vr::PEAK_ACCELERATION_TIME, "s")
+    out(Variable::real_output("peak_acceleration_time", vr::PEAK_ACCELERATION_TIME, "s"), deps::LOAD)
         .describe("Time of the peak acceleration load so far"),
-    out_discrete("time_to_ground", vr::TIME_TO_GROUND, "s")
+    out(out_discrete("time_to_ground", vr::TIME_TO_GROUND, "s"), deps::NONE)
         .describe("Time from the start to ground impact; -1 until impact"),
-    out_discrete("mach1_altitude", vr::MACH1_ALTITUDE, "m")
+    out(out_discrete("mach1_altitude", vr::MACH1_ALTITUDE, "m"), deps::NONE)
+        .declared_type("Altitude")
         .describe("Altitude of the first decreasing Mach 1 crossing; -1 until it happens"),
-    out_discrete("kn10_altitude", vr::KN10_ALTITUDE, "m")
+    out(out_discrete("kn10_altitude", vr::KN10_ALTITUDE, "m"), deps::NONE)
+        .declared_type("Altitude")
         .describe("Altitude of the first downward Kn = 10 crossing; -1 until it happens"),
-    out_discrete("kn01_altitude", vr::KN01_ALTITUDE, "m")
+    out(out_discrete("kn01_altitude", vr::KN01_ALTITUDE, "m"), deps::NONE)
+        .declared_type("Altitude")
         .describe("Altitude of the first downward Kn = 0.1 crossing; -1 until it happens"),
     // ----- calculated parameters -----
     Variable::real("vehicle_mass", vr::VEHICLE_MASS)
         .calculated_parameter()
         .fixed()
         .unit("kg")
+        .initial_deps(deps::MASS_DEPS)
         .describe("Mass of the vehicle (flat plate: (material_density * thickness + shield_density * shield_thickness) * side_length^2)"),
     Variable::real("vehicle_reference_area", vr::VEHICLE_REFERENCE_AREA)
         .calculated_parameter()
         .fixed()
         .unit("m2")
+        .initial_deps(deps::AREA)
         .describe("Reference area of the vehicle (flat plate: side_length^2)"),
 ];
 
@@ -326,13 +462,20 @@ pub static INFO: ModelInfo = ModelInfo {
     description: "ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE",
     author: "AEM",
     version: env!("CARGO_PKG_VERSION"),
-    units: UNITS,
+    copyright: aem_fmu::COPYRIGHT,
+        license: aem_fmu::LICENSE,
+        units: UNITS,
+        types: &[aem_fmu::types::ANGLE, aem_fmu::types::ALTITUDE, aem_fmu::types::LENGTH, aem_fmu::types::THICKNESS, aem_fmu::types::TEMPERATURE],
+        capabilities: aem_fmu::Capabilities { can_interpolate_inputs: false, max_output_derivative_order: 1 },
     variables: VARIABLES,
+    // The entry pulse (the peak heat flux at t = 396 s, the 10.81 g peak at 410 s, Kn = 10,
+    // Mach 1, Kn = 0.1) on a 1 s grid, so that a tool's default run (FMPy samples at most 1000
+    // points) shows it; the whole 69 h descent needs stop_time = 300000 s.
     default_experiment: Some(DefaultExperiment {
         start_time: Some(0.0),
-        stop_time: Some(300000.0),
+        stop_time: Some(1000.0),
         tolerance: Some(1e-8),
-        step_size: Some(60.0),
+        step_size: Some(1.0),
     }),
 };
 
@@ -701,6 +844,45 @@ impl Model for Entry {
                     "input 'density_scale' must be > 0, got {x}"
                 )));
             }
+        }
+        Ok(())
+    }
+
+    /// First derivatives of the outputs at the current communication point: the state's
+    /// rates from CVODE's interpolant (CVodeGetDky), the derived outputs' along the
+    /// trajectory (see [`EntrySim::output_rates`]). The running peaks change only at the
+    /// integrator's own steps (where the load is sampled), so their rate is 0, as is that of
+    /// the discrete outputs.
+    fn output_derivatives(
+        &mut self,
+        vrs: &[u32],
+        _orders: &[i32],
+        _s: &Values,
+        out: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let Some(run) = self.run.get_mut().as_mut() else {
+            return Err(ModelError::error("the model is not initialized"));
+        };
+        let r = run.sim.output_rates();
+        for (o, v) in out.iter_mut().zip(vrs) {
+            *o = match *v {
+                vr::ALTITUDE => r.altitude_m,
+                vr::VELOCITY => r.velocity_m_s,
+                vr::FLIGHT_PATH_ANGLE => r.flight_path_angle_rad,
+                vr::DOWNRANGE => r.downrange_m,
+                vr::MACH => r.mach,
+                vr::KNUDSEN => r.knudsen,
+                vr::DRAG_COEFFICIENT => r.drag_coefficient,
+                vr::LIFT_COEFFICIENT => r.lift_coefficient,
+                vr::BALLISTIC_COEFFICIENT => r.ballistic_coefficient_kg_m2,
+                vr::ACCELERATION_LOAD => r.acceleration_load,
+                vr::DYNAMIC_PRESSURE => r.dynamic_pressure_Pa,
+                vr::DENSITY => r.density_kg_m3,
+                vr::TEMPERATURE => r.temperature_K,
+                vr::PRESSURE => r.pressure_Pa,
+                vr::TIME_IN_BAND => r.time_in_band_s,
+                _ => 0.0,
+            };
         }
         Ok(())
     }

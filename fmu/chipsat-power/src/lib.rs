@@ -72,7 +72,7 @@ const ONE: BaseUnit = BaseUnit::ONE;
 static UNITS: &[UnitDef] = &[
     UnitDef::new("1", ONE),
     UnitDef::new("s", BaseUnit { s: 1, ..ONE }),
-    UnitDef::new("K", BaseUnit { k: 1, ..ONE }),
+    UnitDef::new("K", BaseUnit { k: 1, ..ONE }).display(&[aem_fmu::DEG_C]),
     UnitDef::new("1/K", BaseUnit { k: -1, ..ONE }),
     UnitDef::new("m2", BaseUnit { m: 2, ..ONE }),
     UnitDef::new(
@@ -149,6 +149,49 @@ static UNITS: &[UnitDef] = &[
     UnitDef::new("bit/s", BaseUnit { s: -1, ..ONE }),
 ];
 
+/// `ModelStructure` dependencies (checked by perturbing every known in `tests/interop.rs`).
+mod deps {
+    use super::vr::*;
+    /// The inputs: the loads they switch and the derating act at once (fmi2SetReal in step
+    /// mode).
+    pub const INPUTS: &[u32] = &[PAYLOAD_ENABLE, CHIP_TEMPERATURE, HARVEST_POWER];
+    /// The store: capacitance (derated by the chip temperature) and its initial voltage.
+    pub const STORE: &[u32] = &[
+        CHIP_TEMPERATURE,
+        AREAL_CAPACITANCE,
+        AREA,
+        INITIAL_VOLTAGE,
+        MIN_VOLTAGE,
+        REFERENCE_TEMPERATURE,
+        CAPACITANCE_TEMP_COEFF,
+    ];
+    /// Everything that sets the initial operating point: the store, the loads and the ESR.
+    pub const OPERATING_POINT: &[u32] = &[
+        PAYLOAD_ENABLE,
+        CHIP_TEMPERATURE,
+        HARVEST_POWER,
+        AREAL_CAPACITANCE,
+        AREA,
+        INITIAL_VOLTAGE,
+        MIN_VOLTAGE,
+        MAX_VOLTAGE,
+        ESR,
+        LEAKAGE_CONDUCTANCE,
+        MCU_SLEEP_POWER,
+        MCU_ACTIVE_POWER,
+        RADIO_POWER,
+        RADIO_DUTY_CYCLE,
+        PAYLOAD_POWER,
+        ALLOW_RESTART,
+        RESTART_VOLTAGE,
+        REFERENCE_TEMPERATURE,
+        CAPACITANCE_TEMP_COEFF,
+        ESR_TEMP_COEFF,
+        LEAKAGE_DOUBLING,
+    ];
+    pub const NONE: &[u32] = &[];
+}
+
 /// The variable table: the single source of the XML, the store, the GUID.
 /// Start values equal `PowerConfig::default()` (tested).
 static VARIABLES: &[Variable] = &[
@@ -163,6 +206,8 @@ static VARIABLES: &[Variable] = &[
         .start_boolean(false)
         .describe("Payload and radio on (ChipSatEntry.in_band)"),
     Variable::real_input("chip_temperature", vr::CHIP_TEMPERATURE, "K", 298.15)
+        .min(0.0)
+        .declared_type("Temperature")
         .describe("Chip temperature for the derating (> 0; ChipSatThermal.chip_temperature)"),
     Variable::real_input("harvest_power", vr::HARVEST_POWER, "W", 0.0)
         .min(0.0)
@@ -218,6 +263,7 @@ static VARIABLES: &[Variable] = &[
         .describe("Restart voltage (> min_voltage, <= max_voltage)"),
     Variable::fixed_real("reference_temperature", vr::REFERENCE_TEMPERATURE, "K", 298.15)
         .min(0.0)
+        .declared_type("Temperature")
         .describe("Temperature at which the derating is neutral (> 0)"),
     Variable::fixed_real("capacitance_temp_coeff", vr::CAPACITANCE_TEMP_COEFF, "1/K", 0.0)
         .describe("C = C0 (1 + a (T - T_ref)), floored at 1 % of C0"),
@@ -226,50 +272,94 @@ static VARIABLES: &[Variable] = &[
     Variable::fixed_real("leakage_doubling", vr::LEAKAGE_DOUBLING, "K", 10.0)
         .min(0.0)
         .describe("Leakage doubles every this many kelvin (> 0)"),
-    Variable::fixed_real("rtol", vr::RTOL, "1", 1e-10).describe("Integrator relative tolerance, in (0, 0.1)"),
+    Variable::fixed_real("rtol", vr::RTOL, "1", 1e-10)
+        .range(0.0, 0.1)
+        .describe("Integrator relative tolerance, in (0, 0.1)"),
     Variable::fixed_real("atol_charge", vr::ATOL_CHARGE, "C", 1e-16)
+        .min(0.0)
         .describe("Integrator absolute tolerance on the charge (> 0)"),
     Variable::fixed_real("atol_energy", vr::ATOL_ENERGY, "J", 1e-16)
+        .min(0.0)
         .describe("Integrator absolute tolerance on the loss accumulators (> 0)"),
     // ----- outputs -----
-    Variable::real_output("voltage", vr::VOLTAGE, "V").describe("Capacitor (open-circuit) voltage"),
+    Variable::real_output("voltage", vr::VOLTAGE, "V").initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
+        .describe("Capacitor (open-circuit) voltage"),
     Variable::real_output("terminal_voltage", vr::TERMINAL_VOLTAGE, "V")
+        .initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
         .describe("Terminal voltage seen by the electronics"),
-    Variable::real_output("stored_energy", vr::STORED_ENERGY, "J").describe("Stored energy 1/2 C v^2"),
+    Variable::real_output("stored_energy", vr::STORED_ENERGY, "J").initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
+        .describe("Stored energy 1/2 C v^2"),
     Variable::real_output("state_of_charge", vr::STATE_OF_CHARGE, "1")
+        .initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
         .describe("(v^2 - min_voltage^2) / (initial_voltage^2 - min_voltage^2), clamped to [0, 1]"),
     Variable::boolean("brownout", vr::BROWNOUT)
         .output()
         .discrete()
+        .initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
         .describe("Browned out now: every load is off"),
     Variable::real_output("brownout_time", vr::BROWNOUT_TIME, "s")
+        .initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
         .describe("Time of the first brown-out (exact); 0 while brownout_count = 0"),
     Variable::integer("brownout_count", vr::BROWNOUT_COUNT)
         .output()
         .discrete()
+        .initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
         .describe("Number of brown-outs so far"),
-    Variable::real_output("energy_delivered", vr::ENERGY_DELIVERED, "J").describe("Energy delivered to the loads"),
+    Variable::real_output("energy_delivered", vr::ENERGY_DELIVERED, "J").initial_deps(deps::NONE)
+        .output_deps(deps::NONE)
+        .describe("Energy delivered to the loads"),
     Variable::real_output("energy_harvested", vr::ENERGY_HARVESTED, "J")
+        .initial_deps(deps::NONE)
+        .output_deps(deps::NONE)
         .describe("Harvested energy taken in at the terminals"),
-    Variable::real_output("esr_loss", vr::ESR_LOSS, "J").describe("Energy dissipated in the ESR"),
-    Variable::real_output("leakage_loss", vr::LEAKAGE_LOSS, "J").describe("Energy lost to leakage"),
+    Variable::real_output("esr_loss", vr::ESR_LOSS, "J").initial_deps(deps::NONE)
+        .output_deps(deps::NONE)
+        .describe("Energy dissipated in the ESR"),
+    Variable::real_output("leakage_loss", vr::LEAKAGE_LOSS, "J").initial_deps(deps::NONE)
+        .output_deps(deps::NONE)
+        .describe("Energy lost to leakage"),
     Variable::real_output("derating_energy", vr::DERATING_ENERGY, "J")
+        .initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
         .describe("Change of stored energy caused by capacitance derating at constant charge"),
     Variable::real_output("bits_transmitted", vr::BITS_TRANSMITTED, "bit")
+        .initial_deps(deps::NONE)
+        .output_deps(deps::NONE)
         .describe("data_rate x radio_duty_cycle x payload_on_time"),
     Variable::real_output("payload_on_time", vr::PAYLOAD_ON_TIME, "s")
+        .initial_deps(deps::NONE)
+        .output_deps(deps::NONE)
         .describe("Time with the payload enabled and the chip alive"),
-    Variable::real_output("load_power", vr::LOAD_POWER, "W").describe("Present load power at the terminals"),
-    Variable::real_output("capacitance", vr::CAPACITANCE, "F").describe("Derated capacitance in use"),
-    Variable::real_output("charge", vr::CHARGE, "C").describe("Capacitor charge"),
+    Variable::real_output("load_power", vr::LOAD_POWER, "W").initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
+        .describe("Present load power at the terminals"),
+    Variable::real_output("capacitance", vr::CAPACITANCE, "F").initial_deps(deps::STORE)
+        .output_deps(deps::INPUTS)
+        .describe("Derated capacitance in use"),
+    Variable::real_output("charge", vr::CHARGE, "C").initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
+        .describe("Capacitor charge"),
     Variable::boolean("at_charge_limit", vr::AT_CHARGE_LIMIT)
         .output()
         .discrete()
+        .initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
         .describe("The harvester holds the capacitor at max_voltage"),
-    Variable::real_output("energy_balance_residual", vr::ENERGY_BALANCE_RESIDUAL, "J").describe(
+    Variable::real_output("energy_balance_residual", vr::ENERGY_BALANCE_RESIDUAL, "J").initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
+        .describe(
         "E0 + harvested + derating - stored - delivered - ESR - leakage (0 up to integration error)",
     ),
     Variable::real_output("current", vr::CURRENT, "A")
+        .initial_deps(deps::OPERATING_POINT)
+        .output_deps(deps::INPUTS)
         .describe("Current from the capacitor to the terminals (negative = charging)"),
 ];
 
@@ -280,13 +370,22 @@ pub static INFO: ModelInfo = ModelInfo {
                   constant-power MCU, payload and radio loads; exact brown-out",
     author: "AEM",
     version: env!("CARGO_PKG_VERSION"),
+    copyright: aem_fmu::COPYRIGHT,
+    license: aem_fmu::LICENSE,
     units: UNITS,
+    types: &[aem_fmu::types::TEMPERATURE],
+    capabilities: aem_fmu::Capabilities {
+        can_interpolate_inputs: true,
+        max_output_derivative_order: 0,
+    },
     variables: VARIABLES,
+    // The MCU's 5 uW sleep drains the default store below min_voltage at t = 31.4 s: a
+    // stand-alone run shows the discharge and the brown-out.
     default_experiment: Some(DefaultExperiment {
         start_time: Some(0.0),
-        stop_time: Some(1.0),
+        stop_time: Some(60.0),
         tolerance: None,
-        step_size: Some(1e-3),
+        step_size: Some(0.1),
     }),
 };
 
@@ -363,10 +462,17 @@ pub fn config_from_store(s: &Values) -> PowerConfig {
 
 /// The physics inputs from the input variables in the store.
 pub fn inputs_from_store(s: &Values) -> PowerInputs {
+    inputs_at(s, 0.0)
+}
+
+/// The inputs `dt` after the communication point, extrapolated with the derivatives the master
+/// gave (`fmi2SetRealInputDerivatives`; both are non-negative quantities, see
+/// `Values::real_extrapolated`). Without derivatives these are the values in the store.
+fn inputs_at(s: &Values, dt: f64) -> PowerInputs {
     PowerInputs {
         payload_enable: s.boolean(vr::PAYLOAD_ENABLE),
-        chip_temperature_K: s.real(vr::CHIP_TEMPERATURE),
-        harvest_power_W: s.real(vr::HARVEST_POWER),
+        chip_temperature_K: s.real_extrapolated(vr::CHIP_TEMPERATURE, dt, true),
+        harvest_power_W: s.real_extrapolated(vr::HARVEST_POWER, dt, true),
     }
 }
 
@@ -517,8 +623,10 @@ impl Model for ChipSatPower {
             .as_mut()
             .ok_or_else(|| ModelError::error("ChipSatPower: not initialized"))?;
         let before = sim.phys.brownout_count();
+        // Held over the step: the inputs at its midpoint on the master's extrapolation when it
+        // gives input derivatives, else at the communication point.
         sim.phys
-            .set_inputs(inputs_from_store(s))
+            .set_inputs(inputs_at(s, 0.5 * h))
             .map_err(model_error)?;
         let target = (t + h - sim.start_time).max(sim.phys.time_s());
         let out = sim.phys.advance_to(target).map_err(model_error)?;

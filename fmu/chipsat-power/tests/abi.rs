@@ -209,7 +209,8 @@ fn bad_parameters_are_named() {
         |f| f.set_real(vr::LEAKAGE_DOUBLING, 0.0),
         "parameter 'leakage_doubling' must be > 0, got 0",
     );
-    bad_parameter(|f| f.set_real(vr::RTOL, 0.2), "parameter 'rtol'");
+    // 0.1 is the declared max; the model needs rtol < 0.1.
+    bad_parameter(|f| f.set_real(vr::RTOL, 0.1), "parameter 'rtol'");
     bad_parameter(
         |f| f.set_real(vr::ATOL_CHARGE, 0.0),
         "parameter 'atol_charge' must be > 0",
@@ -243,9 +244,11 @@ fn bad_input_during_stepping_is_an_error_naming_the_input() {
     fmu.init();
     assert_eq!(fmu.step(0.0, 0.1), OK);
     assert_eq!(fmu.set_real(vr::CHIP_TEMPERATURE, -3.0), ERROR);
+    assert_logged(&["fmi2SetReal", "'chip_temperature'", "outside"]);
+    assert_eq!(fmu.set_real(vr::CHIP_TEMPERATURE, 0.0), ERROR);
     assert_logged(&[
         "fmi2SetReal",
-        "input 'chip_temperature' must be finite and > 0, got -3",
+        "input 'chip_temperature' must be finite and > 0, got 0",
     ]);
     assert_eq!(fmu.step(0.1, 0.1), ERROR);
 }

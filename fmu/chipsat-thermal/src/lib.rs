@@ -79,9 +79,9 @@ const ONE: BaseUnit = BaseUnit::ONE;
 static UNITS: &[UnitDef] = &[
     unit("1", ONE),
     unit("s", BaseUnit { s: 1, ..ONE }),
-    unit("m", BaseUnit { m: 1, ..ONE }),
+    unit("m", BaseUnit { m: 1, ..ONE }).display(&[aem_fmu::KM, aem_fmu::MM, aem_fmu::UM]),
     unit("1/m", BaseUnit { m: -1, ..ONE }),
-    unit("K", BaseUnit { k: 1, ..ONE }),
+    unit("K", BaseUnit { k: 1, ..ONE }).display(&[aem_fmu::DEG_C]),
     unit(
         "kg/m3",
         BaseUnit {
@@ -146,6 +146,55 @@ static UNITS: &[UnitDef] = &[
     ),
 ];
 
+// The default Venus entry (ChipSatEntry's defaults) at its peak heat flux, 9.58 kW/m2 free
+// molecular: t = 396 s, altitude 122.76 km. The start values of the inputs.
+const PEAK_DENSITY: f64 = 2.6303071723057904e-7;
+const PEAK_VELOCITY: f64 = 4176.1451016167275;
+const PEAK_TEMPERATURE: f64 = 193.9633451793007;
+const PEAK_PRESSURE: f64 = 0.0100050492974617;
+const PEAK_KNUDSEN: f64 = 55.55695415856577;
+
+/// `ModelStructure` dependencies (checked by perturbing every known in `tests/interop.rs`).
+mod deps {
+    use super::vr::*;
+    /// The aerodynamic flux and the convective coefficient: inputs and correlations.
+    pub const FLUX: &[u32] = &[
+        DENSITY,
+        VELOCITY,
+        TEMPERATURE,
+        KNUDSEN,
+        GAS,
+        ENERGY_ACCOMMODATION,
+        NOSE_RADIUS,
+        PLATE_LENGTH,
+        MIN_NUSSELT,
+        SMOOTH_REGIME_EDGES,
+    ];
+    /// The convective flux h (T_gas - T) on both faces.
+    pub const CONVECTION: &[u32] = &[
+        DENSITY,
+        VELOCITY,
+        TEMPERATURE,
+        KNUDSEN,
+        GAS,
+        PLATE_LENGTH,
+        MIN_NUSSELT,
+        INITIAL_TEMPERATURE,
+    ];
+    /// The radiated flux to the sink.
+    pub const RADIATION: &[u32] = &[
+        TEMPERATURE,
+        EMISSIVITY,
+        SINK_MODE,
+        SINK_TEMPERATURE,
+        INITIAL_TEMPERATURE,
+    ];
+    /// The inputs that act on the outputs at once (fmi2SetReal in step mode).
+    pub const INPUTS: &[u32] = &[DENSITY, VELOCITY, TEMPERATURE, KNUDSEN];
+    pub const T0: &[u32] = &[INITIAL_TEMPERATURE];
+    pub const NONE: &[u32] = &[];
+}
+
 /// The variable table: the single source of the XML, the store, the GUID.
 /// Start values equal `ThermalConfig::default()` (tested).
 static VARIABLES: &[Variable] = &[
@@ -154,17 +203,22 @@ static VARIABLES: &[Variable] = &[
         .unit("s")
         .describe("Simulation time"),
     // ----- inputs (from ChipSatEntry) -----
-    Variable::real_input("density", vr::DENSITY, "kg/m3", 0.0)
+    // The start values are the Venus entry's conditions at its peak heating (PEAK_*), so
+    // that a stand-alone run shows the chip heating towards radiative equilibrium.
+    Variable::real_input("density", vr::DENSITY, "kg/m3", PEAK_DENSITY)
         .min(0.0)
         .describe("Ambient gas density"),
-    Variable::real_input("velocity", vr::VELOCITY, "m/s", 0.0)
+    Variable::real_input("velocity", vr::VELOCITY, "m/s", PEAK_VELOCITY)
         .describe("Speed relative to the gas (sign ignored)"),
-    Variable::real_input("temperature", vr::TEMPERATURE, "K", 300.0)
+    Variable::real_input("temperature", vr::TEMPERATURE, "K", PEAK_TEMPERATURE)
+        .min(0.0)
+        .declared_type("Temperature")
         .describe("Ambient gas temperature (> 0); the radiative sink when sink_mode = \"ambient\""),
-    Variable::real_input("pressure", vr::PRESSURE, "Pa", 0.0)
+    Variable::real_input("pressure", vr::PRESSURE, "Pa", PEAK_PRESSURE)
         .min(0.0)
         .describe("Ambient pressure (validated; not used by the present correlations)"),
-    Variable::real_input("knudsen", vr::KNUDSEN, "1", 1e12)
+    Variable::real_input("knudsen", vr::KNUDSEN, "1", PEAK_KNUDSEN)
+        .min(0.0)
         .describe("Knudsen number (> 0): free molecular above 10, continuum below 0.1"),
     // ----- parameters -----
     Variable::string("gas", vr::GAS)
@@ -178,9 +232,11 @@ static VARIABLES: &[Variable] = &[
         .describe("Free-molecular energy accommodation coefficient"),
     Variable::fixed_real("nose_radius", vr::NOSE_RADIUS, "m", 0.01)
         .min(0.0)
+        .declared_type("Length")
         .describe("Effective nose radius for Sutton-Graves (> 0)"),
     Variable::fixed_real("plate_length", vr::PLATE_LENGTH, "m", 0.01)
         .min(0.0)
+        .declared_type("Length")
         .describe("Flat-plate length of the convective correlation (> 0)"),
     Variable::fixed_real(
         "min_nusselt",
@@ -199,12 +255,14 @@ static VARIABLES: &[Variable] = &[
         ),
     Variable::fixed_real("chip_thickness", vr::CHIP_THICKNESS, "m", 25e-6)
         .min(0.0)
+        .declared_type("Thickness")
         .describe("Silicon chip thickness (> 0)"),
     Variable::fixed_real("chip_density", vr::CHIP_DENSITY, "kg/m3", 2330.0)
         .min(0.0)
         .describe("Silicon density (> 0)"),
     Variable::fixed_real("aerogel_thickness", vr::AEROGEL_THICKNESS, "m", 0.0)
         .min(0.0)
+        .declared_type("Thickness")
         .describe("Aerogel shield thickness on the windward face (0 = bare chip; set ChipSatEntry's shield_thickness to the same value for the shield's mass)"),
     Variable::integer("aerogel_nodes", vr::AEROGEL_NODES)
         .parameter()
@@ -248,61 +306,101 @@ static VARIABLES: &[Variable] = &[
         ),
     Variable::fixed_real("sink_temperature", vr::SINK_TEMPERATURE, "K", 2.725)
         .min(0.0)
+        .declared_type("Temperature")
         .describe("Fixed radiative sink temperature (sink_mode = \"fixed\")"),
     Variable::fixed_real("initial_temperature", vr::INITIAL_TEMPERATURE, "K", 300.0)
         .min(0.0)
+        .declared_type("Temperature")
         .describe("Initial temperature of every node (> 0, below melting_temperature)"),
     Variable::fixed_real("temperature_limit", vr::TEMPERATURE_LIMIT, "K", 398.15)
         .min(0.0)
+        .declared_type("Temperature")
         .describe("Electronics temperature limit (125 C)"),
     Variable::fixed_real("melting_temperature", vr::MELTING_TEMPERATURE, "K", 1687.0)
         .min(0.0)
+        .declared_type("Temperature")
         .describe("Silicon melting point"),
     Variable::fixed_real("rtol", vr::RTOL, "1", 1e-8)
+        .range(0.0, 0.1)
         .describe("Integrator relative tolerance, in (0, 0.1)"),
     Variable::fixed_real("atol_temperature", vr::ATOL_TEMPERATURE, "K", 1e-6)
+        .min(0.0)
         .describe("Integrator absolute tolerance on temperatures (> 0)"),
     Variable::fixed_real("atol_energy", vr::ATOL_ENERGY, "J/m2", 1e-3)
+        .min(0.0)
         .describe("Integrator absolute tolerance on the energy accumulators (> 0)"),
     // ----- outputs -----
     Variable::real_output("heat_flux", vr::HEAT_FLUX, "W/m2")
-        .describe("Absorbed aerodynamic heat flux on the windward face (constant over a step)"),
+        .initial_deps(deps::FLUX)
+    .output_deps(deps::INPUTS)
+    .describe("Absorbed aerodynamic heat flux on the windward face (held over a step, or following the inputs extrapolated with their derivatives)"),
     Variable::real_output("surface_temperature", vr::SURFACE_TEMPERATURE, "K")
-        .describe("Windward surface temperature (= chip temperature for a bare chip)"),
+        .declared_type("Temperature")
+    .initial_deps(deps::T0)
+    .output_deps(deps::NONE)
+    .describe("Windward surface temperature (= chip temperature for a bare chip)"),
     Variable::real_output("chip_temperature", vr::CHIP_TEMPERATURE, "K")
-        .describe("Chip temperature"),
+        .declared_type("Temperature")
+    .initial_deps(deps::T0)
+    .output_deps(deps::NONE)
+    .describe("Chip temperature"),
     Variable::real_output("heat_load", vr::HEAT_LOAD, "J/m2")
-        .describe("Time integral of heat_flux (exact)"),
+        .initial_deps(deps::NONE)
+    .output_deps(deps::NONE)
+    .describe("Time integral of heat_flux (exact)"),
     Variable::real_output("peak_chip_temperature", vr::PEAK_CHIP_TEMPERATURE, "K")
-        .describe("Highest chip temperature so far (internal steps and interior maxima included)"),
+        .declared_type("Temperature")
+    .initial_deps(deps::T0)
+    .output_deps(deps::NONE)
+    .describe("Highest chip temperature so far (internal steps and interior maxima included)"),
     Variable::boolean("chip_over_limit", vr::CHIP_OVER_LIMIT)
         .output()
         .discrete()
-        .describe("The chip is above temperature_limit now"),
+        .initial_deps(&[vr::INITIAL_TEMPERATURE, vr::TEMPERATURE_LIMIT])
+    .output_deps(deps::NONE)
+    .describe("The chip is above temperature_limit now"),
     Variable::boolean("melted", vr::MELTED)
         .output()
         .discrete()
-        .describe("The chip has reached melting_temperature (latched; latent heat not modelled)"),
+        .initial_deps(deps::NONE)
+    .output_deps(deps::NONE)
+    .describe("The chip has reached melting_temperature (latched; latent heat not modelled)"),
     Variable::real_output("absorbed_energy", vr::ABSORBED_ENERGY, "J/m2")
-        .describe("Absorbed aerodynamic energy (= heat_load)"),
+        .initial_deps(deps::NONE)
+    .output_deps(deps::NONE)
+    .describe("Absorbed aerodynamic energy (= heat_load)"),
     Variable::real_output("radiated_energy", vr::RADIATED_ENERGY, "J/m2")
-        .describe("Energy radiated away (net of sink back-radiation)"),
+        .initial_deps(deps::NONE)
+    .output_deps(deps::NONE)
+    .describe("Energy radiated away (net of sink back-radiation)"),
     Variable::real_output("convected_energy", vr::CONVECTED_ENERGY, "J/m2")
-        .describe("Energy lost to the gas by convection (negative when the gas heats the chip)"),
+        .initial_deps(deps::NONE)
+    .output_deps(deps::NONE)
+    .describe("Energy lost to the gas by convection (negative when the gas heats the chip)"),
     Variable::real_output("stored_energy", vr::STORED_ENERGY, "J/m2")
-        .describe("Heat stored since the start (exact enthalpy change)"),
+        .initial_deps(deps::NONE)
+    .output_deps(deps::NONE)
+    .describe("Heat stored since the start (exact enthalpy change)"),
     Variable::real_output(
         "energy_balance_residual",
         vr::ENERGY_BALANCE_RESIDUAL,
         "J/m2",
     )
+    .initial_deps(deps::NONE)
+    .output_deps(deps::NONE)
     .describe("absorbed - radiated - convected - stored (0 up to integration error)"),
-    Variable::real_output("peak_heat_flux", vr::PEAK_HEAT_FLUX, "W/m2").describe(
+    Variable::real_output("peak_heat_flux", vr::PEAK_HEAT_FLUX, "W/m2").initial_deps(deps::FLUX)
+    .output_deps(deps::INPUTS)
+    .describe(
         "Maximum of heat_flux over the run (exact: heat_flux is constant over each step)",
     ),
     Variable::real_output("radiated_flux", vr::RADIATED_FLUX, "W/m2")
-        .describe("Net radiated flux from both faces (positive = cooling)"),
-    Variable::real_output("convective_flux", vr::CONVECTIVE_FLUX, "W/m2").describe(
+        .initial_deps(deps::RADIATION)
+    .output_deps(deps::INPUTS)
+    .describe("Net radiated flux from both faces (positive = cooling)"),
+    Variable::real_output("convective_flux", vr::CONVECTIVE_FLUX, "W/m2").initial_deps(deps::CONVECTION)
+    .output_deps(deps::INPUTS)
+    .describe(
         "Net convective flux from the gas into the body, both faces (positive = heating)",
     ),
     Variable::real_output(
@@ -310,17 +408,25 @@ static VARIABLES: &[Variable] = &[
         vr::HEAT_TRANSFER_COEFFICIENT,
         "W/(m2.K)",
     )
+    .initial_deps(deps::FLUX)
+    .output_deps(deps::INPUTS)
     .describe("Convective heat-transfer coefficient on each face"),
     Variable::integer("flow_regime", vr::FLOW_REGIME)
         .output()
         .discrete()
-        .describe("Flow regime of the inputs: 0 free molecular, 1 transitional, 2 continuum"),
+        .initial_deps(&[vr::KNUDSEN])
+    .output_deps(&[vr::KNUDSEN])
+    .describe("Flow regime of the inputs: 0 free molecular, 1 transitional, 2 continuum"),
     Variable::integer("limit_crossings", vr::LIMIT_CROSSINGS)
         .output()
         .discrete()
-        .describe("Number of crossings of temperature_limit by the chip (either direction)"),
+        .initial_deps(deps::NONE)
+    .output_deps(deps::NONE)
+    .describe("Number of crossings of temperature_limit by the chip (either direction)"),
     Variable::real_output("melt_time", vr::MELT_TIME, "s")
-        .describe("Time the chip reached melting_temperature; 0 while melted is false"),
+        .initial_deps(deps::NONE)
+    .output_deps(deps::NONE)
+    .describe("Time the chip reached melting_temperature; 0 while melted is false"),
 ];
 
 pub static INFO: ModelInfo = ModelInfo {
@@ -330,8 +436,21 @@ pub static INFO: ModelInfo = ModelInfo {
                   convection and conduction through an optional aerogel shield, per unit area",
     author: "AEM",
     version: env!("CARGO_PKG_VERSION"),
+    copyright: aem_fmu::COPYRIGHT,
+    license: aem_fmu::LICENSE,
     units: UNITS,
+    types: &[
+        aem_fmu::types::LENGTH,
+        aem_fmu::types::THICKNESS,
+        aem_fmu::types::TEMPERATURE,
+    ],
+    capabilities: aem_fmu::Capabilities {
+        can_interpolate_inputs: true,
+        max_output_derivative_order: 0,
+    },
     variables: VARIABLES,
+    // The default inputs (peak heating) heat the bare chip to radiative equilibrium
+    // (about 570 K) within a few seconds; 0.1 s steps resolve the rise.
     default_experiment: Some(DefaultExperiment {
         start_time: Some(0.0),
         stop_time: Some(100.0),
@@ -443,6 +562,18 @@ pub fn inputs_from_store(s: &Values) -> ThermalInputs {
         temperature_K: s.real(vr::TEMPERATURE),
         pressure_Pa: s.real(vr::PRESSURE),
         knudsen: s.real(vr::KNUDSEN),
+    }
+}
+
+/// The inputs' first time derivatives the master gave for the next step
+/// (`fmi2SetRealInputDerivatives`; 0 where it gave none).
+pub fn input_rates_from_store(s: &Values) -> ThermalInputs {
+    ThermalInputs {
+        density_kg_m3: s.real_derivative(vr::DENSITY),
+        velocity_m_s: s.real_derivative(vr::VELOCITY),
+        temperature_K: s.real_derivative(vr::TEMPERATURE),
+        pressure_Pa: s.real_derivative(vr::PRESSURE),
+        knudsen: s.real_derivative(vr::KNUDSEN),
     }
 }
 
@@ -580,7 +711,11 @@ impl Model for ChipSatThermal {
             .sim
             .as_mut()
             .ok_or_else(|| ModelError::error("ChipSatThermal: not initialized"))?;
-        sim.apply_inputs(s)?;
+        // The inputs over the step: the values at the communication point, extrapolated
+        // with the derivatives the master gave (second-order coupling), else held.
+        sim.phys
+            .set_input_ramp(inputs_from_store(s), input_rates_from_store(s))
+            .map_err(model_error)?;
         sim.peak_heat_flux = sim.peak_flux();
         let target = (t + h - sim.start_time).max(sim.phys.time_s());
         let was_over = sim.phys.chip_over_limit();

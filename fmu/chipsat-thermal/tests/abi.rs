@@ -276,7 +276,8 @@ fn bad_parameters_are_named() {
         &["parameter 'initial_temperature' must be > 0 and below melting_temperature, got 2000"],
         "_K",
     );
-    bad_parameter(|f| f.set_real(vr::RTOL, 0.5), &["parameter 'rtol'"], "_K");
+    // 0.1: the declared max, but the model needs rtol < 0.1.
+    bad_parameter(|f| f.set_real(vr::RTOL, 0.1), &["parameter 'rtol'"], "_K");
     bad_parameter(
         |f| f.set_real(vr::ATOL_ENERGY, 0.0),
         &["parameter 'atol_energy'"],
@@ -343,8 +344,8 @@ fn bad_inputs_during_stepping_are_errors_naming_the_input() {
         (vr::KNUDSEN, 0.0, "input 'knudsen' must be > 0, got 0"),
         (
             vr::TEMPERATURE,
-            -5.0,
-            "input 'temperature' must be finite and > 0, got -5",
+            0.0,
+            "input 'temperature' must be finite and > 0, got 0",
         ),
     ] {
         let fmu = Fmu::instantiate();

@@ -13,6 +13,8 @@ use std::process::Command;
 use std::ptr;
 use std::sync::Once;
 
+pub mod interop;
+
 pub use fmi_sys::fmi2 as sys;
 
 pub const OK: u32 = sys::fmi2Status_fmi2OK;
@@ -97,6 +99,8 @@ pub struct Exports {
     pub deserialize: sys::fmi2DeSerializeFMUstateTYPE,
     pub get_real_status: sys::fmi2GetRealStatusTYPE,
     pub get_boolean_status: sys::fmi2GetBooleanStatusTYPE,
+    pub set_real_input_derivatives: sys::fmi2SetRealInputDerivativesTYPE,
+    pub get_real_output_derivatives: sys::fmi2GetRealOutputDerivativesTYPE,
 }
 
 /// `exports!(my_fmu_crate)`: the [`Exports`] of a crate that used `aem_fmu::export_fmu!` and
@@ -132,6 +136,8 @@ macro_rules! exports {
             deserialize: Some(f::fmi2DeSerializeFMUstate),
             get_real_status: Some(f::fmi2GetRealStatus),
             get_boolean_status: Some(f::fmi2GetBooleanStatus),
+            set_real_input_derivatives: Some(f::fmi2SetRealInputDerivatives),
+            get_real_output_derivatives: Some(f::fmi2GetRealOutputDerivatives),
         }
     }};
 }
@@ -247,6 +253,22 @@ impl Fmu {
         let mut x = f64::NAN;
         assert_eq!(call!(self.get_real(&vr, 1, &mut x)), OK);
         x
+    }
+    /// fmi2GetReal of one variable: (status, value).
+    pub fn try_real(&self, vr: u32) -> (u32, f64) {
+        let mut x = f64::NAN;
+        let st = call!(self.get_real(&vr, 1, &mut x));
+        (st, x)
+    }
+    /// fmi2SetRealInputDerivatives of one input.
+    pub fn set_input_derivative(&self, vr: u32, order: i32, x: f64) -> u32 {
+        call!(self.set_real_input_derivatives(&vr, 1, &order, &x))
+    }
+    /// fmi2GetRealOutputDerivatives of one output: (status, value).
+    pub fn output_derivative(&self, vr: u32, order: i32) -> (u32, f64) {
+        let mut x = f64::NAN;
+        let st = call!(self.get_real_output_derivatives(&vr, 1, &order, &mut x));
+        (st, x)
     }
     pub fn integer(&self, vr: u32) -> i32 {
         let mut x = -1;

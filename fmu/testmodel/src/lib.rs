@@ -114,7 +114,11 @@ pub static INFO: ModelInfo = ModelInfo {
     description: "Dahlquist test equation x' = -k x + u (test FMU of aem-fmu)",
     author: "AEM",
     version: env!("CARGO_PKG_VERSION"),
-    units: UNITS,
+    copyright: aem_fmu::COPYRIGHT,
+        license: aem_fmu::LICENSE,
+        units: UNITS,
+        types: &[],
+        capabilities: aem_fmu::Capabilities::NONE,
     variables: VARIABLES,
     default_experiment: Some(DefaultExperiment {
         start_time: Some(0.0),

@@ -1,0 +1,202 @@
+//! What any FMI master may do with ChipSatThermal: initial values in Initialization Mode,
+//! inputs taken as set during initialization, declared ranges equal to the validation, sound
+//! `ModelStructure` dependencies, and input derivatives (`canInterpolateInputs`).
+
+mod common;
+use aem_chipsat_thermal::vr;
+use aem_fmu_testkit::interop::{
+    check_declared_ranges, check_dependencies, check_initialization_values, Value,
+};
+use common::*;
+
+const DEFAULTS: &[(&str, Value)] = &[];
+
+fn shielded() -> Vec<(&'static str, Value)> {
+    vec![("aerogel_thickness", Value::Real(1e-3))]
+}
+
+/// Continuum conditions (Kn = 0.01) in the cloud layer, where convection matters.
+fn continuum() -> Vec<(&'static str, Value)> {
+    vec![
+        ("density", Value::Real(0.5)),
+        ("velocity", Value::Real(20.0)),
+        ("temperature", Value::Real(350.0)),
+        ("pressure", Value::Real(1e5)),
+        ("knudsen", Value::Real(1e-6)),
+    ]
+}
+
+#[test]
+fn initialization_mode_equals_exit_and_follows_sets() {
+    let probes = [
+        ("density", Value::Real(1e-6)),
+        ("temperature", Value::Real(250.0)),
+        ("initial_temperature", Value::Real(400.0)),
+        ("emissivity", Value::Real(0.5)),
+        ("knudsen", Value::Real(1e-3)),
+    ];
+    check_initialization_values(&EXPORTS, DEFAULTS, &probes);
+    check_initialization_values(
+        &EXPORTS,
+        &continuum(),
+        &[("gas", Value::String("earth".into()))],
+    );
+    check_initialization_values(&EXPORTS, &shielded(), &probes[..3]);
+}
+
+#[test]
+fn inputs_set_during_initialization_are_taken_and_checked_at_exit() {
+    // OMSimulator's order: a value a master sets in Initialization Mode (here one not valid
+    // yet) is accepted by fmi2SetReal; only what is still invalid at exit is refused.
+    let fmu = Fmu::instantiate();
+    assert_eq!(fmu.setup(0.0, 10.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.set_real(vr::TEMPERATURE, 0.0), OK);
+    take_log();
+    assert_eq!(fmu.try_real(vr::HEAT_FLUX).0, ERROR);
+    assert_logged(&["fmi2GetReal", "'temperature'", "got 0"]);
+    assert_eq!(fmu.set_real(vr::TEMPERATURE, 193.9), OK);
+    assert!(fmu.real(vr::HEAT_FLUX) > 9000.0);
+    assert_eq!(fmu.set_real(vr::KNUDSEN, 0.0), OK);
+    assert_eq!(fmu.exit(), ERROR);
+    assert_logged(&["fmi2ExitInitializationMode", "'knudsen'"]);
+}
+
+#[test]
+fn the_default_inputs_are_the_peak_heating_of_the_venus_entry() {
+    // 1/2 rho v^3 (free molecular, full accommodation) = 9.58 kW/m2, the mission's peak; the
+    // bare chip heats from 300 K towards the radiative equilibrium of both faces,
+    // q = 2 eps sigma (T^4 - T_gas^4).
+    let fmu = Fmu::instantiate();
+    assert_eq!(fmu.setup(0.0, 100.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    let (rho, v, tg) = (
+        fmu.real(vr::DENSITY),
+        fmu.real(vr::VELOCITY),
+        fmu.real(vr::TEMPERATURE),
+    );
+    let q = 0.5 * rho * v * v * v;
+    assert!((fmu.real(vr::HEAT_FLUX) / q - 1.0).abs() < 1e-12);
+    assert!((q / 9578.6 - 1.0).abs() < 1e-4, "q = {q}");
+    let eq = (q / (2.0 * 0.8 * aem_thermal::STEFAN_BOLTZMANN) + tg.powi(4)).powf(0.25);
+    let mut t = 0.0;
+    while t < 100.0 - 1e-9 {
+        assert_eq!(fmu.step(t, 0.1), OK);
+        t += 0.1;
+    }
+    let tc = fmu.real(vr::CHIP_TEMPERATURE);
+    assert!(
+        (tc / eq - 1.0).abs() < 1e-6,
+        "chip {tc} K, equilibrium {eq} K"
+    );
+    assert!(eq > 560.0 && eq < 580.0, "{eq}");
+}
+
+#[test]
+fn declared_ranges_are_the_validation() {
+    check_declared_ranges(
+        &EXPORTS,
+        &[DEFAULTS, &shielded()],
+        &["initial_temperature", "melting_temperature"],
+    );
+}
+
+#[test]
+fn model_structure_dependencies_are_sound() {
+    let probes = [
+        ("gas", Value::String("earth".into())),
+        ("sink_mode", Value::String("fixed".into())),
+    ];
+    for config in [DEFAULTS.to_vec(), shielded(), continuum()] {
+        check_dependencies(&EXPORTS, &config, &probes, 0.1);
+    }
+}
+
+/// Chip temperature after `n` steps of `h` from 0 with the density rising as
+/// rho0 exp(t / tau) (1 + 0.3 sin(t / 4 s)): the inputs set at each communication point, with
+/// their exact derivative when `derivatives`.
+fn wavy_heating(h: f64, n: usize, derivatives: bool) -> f64 {
+    let (rho0, tau) = (2e-8, 20.0);
+    let rho = |t: f64| rho0 * (t / tau).exp() * (1.0 + 0.3 * (t / 4.0).sin());
+    let drho = |t: f64| {
+        rho0 * (t / tau).exp() * ((1.0 + 0.3 * (t / 4.0).sin()) / tau + 0.3 / 4.0 * (t / 4.0).cos())
+    };
+    let fmu = Fmu::instantiate();
+    assert_eq!(fmu.setup(0.0, 1e3), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.set_real(vr::DENSITY, rho(0.0)), OK);
+    assert_eq!(fmu.set_real(vr::RTOL, 1e-10), OK);
+    assert_eq!(fmu.exit(), OK);
+    for i in 0..n {
+        let t = i as f64 * h;
+        assert_eq!(fmu.set_real(vr::DENSITY, rho(t)), OK);
+        if derivatives {
+            assert_eq!(fmu.set_input_derivative(vr::DENSITY, 1, drho(t)), OK);
+        }
+        assert_eq!(fmu.step(t, h), OK);
+    }
+    fmu.real(vr::CHIP_TEMPERATURE)
+}
+
+#[test]
+fn input_derivatives_make_the_coupling_second_order() {
+    // A density growing and oscillating drives the chip (time constant ~1 s) over 40 s; the
+    // reference is the extrapolated run with 1/64 s steps. Holding the inputs errs as h,
+    // extrapolating them with their derivative as h^2.
+    let reference = wavy_heating(1.0 / 64.0, 64 * 40, true);
+    let err = |h: f64, d: bool| (wavy_heating(h, (40.0 / h).round() as usize, d) - reference).abs();
+    let (z1, z2, z4) = (err(0.5, false), err(1.0, false), err(2.0, false));
+    let (f1, f2, f4) = (err(0.5, true), err(1.0, true), err(2.0, true));
+    for (z, f, h) in [(z1, f1, 0.5), (z2, f2, 1.0), (z4, f4, 2.0)] {
+        assert!(
+            f < z / 3.0,
+            "h = {h} s: zero-order hold {z} K, first order {f} K"
+        );
+    }
+    let (order_z, order_f) = ((z4 / z1).log2() / 2.0, (f4 / f1).log2() / 2.0);
+    assert!(
+        (order_z - 1.0).abs() < 0.3,
+        "zero-order hold order {order_z} ({z1} {z2} {z4})"
+    );
+    assert!(
+        order_f > 1.6,
+        "first-order extrapolation order {order_f} ({f1} {f2} {f4})"
+    );
+}
+
+#[test]
+fn input_derivatives_hold_for_one_step_and_are_checked() {
+    let fmu = Fmu::instantiate();
+    assert_eq!(fmu.setup(0.0, 10.0), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    take_log();
+    assert_eq!(fmu.set_input_derivative(vr::HEAT_FLUX, 1, 1.0), ERROR);
+    assert_logged(&["heat_flux", "not a continuous input"]);
+    assert_eq!(fmu.set_input_derivative(vr::DENSITY, 0, 1.0), ERROR);
+    assert_logged(&["order must be >= 1"]);
+    assert_eq!(fmu.set_input_derivative(vr::DENSITY, 1, f64::NAN), ERROR);
+    // A second derivative is ignored with a warning.
+    let fmu = Fmu::instantiate();
+    fmu.init();
+    assert_eq!(fmu.set_input_derivative(vr::DENSITY, 2, 1.0), WARNING);
+    // Over a step the density follows rho exp(t / 10 s): at its end the flux is that of
+    // rho e^0.1, and the heat load is the integral of 1/2 rho(t) v^3 (10 (e^0.1 - 1) rho v^3 / 2).
+    // The next step without a derivative holds the value set again.
+    let rho = fmu.real(vr::DENSITY);
+    let v = fmu.real(vr::VELOCITY);
+    assert_eq!(fmu.set_input_derivative(vr::DENSITY, 1, rho / 10.0), OK);
+    assert_eq!(fmu.step(0.0, 1.0), OK);
+    let end = rho * (0.1f64).exp();
+    assert!((fmu.real(vr::HEAT_FLUX) / (0.5 * end * v * v * v) - 1.0).abs() < 1e-12);
+    let load = 0.5 * v * v * v * rho * 10.0 * ((0.1f64).exp() - 1.0);
+    assert!(
+        (fmu.real(vr::HEAT_LOAD) / load - 1.0).abs() < 1e-9,
+        "{} {load}",
+        fmu.real(vr::HEAT_LOAD)
+    );
+    assert_eq!(fmu.set_real(vr::DENSITY, rho), OK);
+    assert_eq!(fmu.step(1.0, 1.0), OK);
+    assert!((fmu.real(vr::HEAT_FLUX) / (0.5 * rho * v * v * v) - 1.0).abs() < 1e-12);
+}

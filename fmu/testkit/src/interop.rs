@@ -1,0 +1,383 @@
+//! Generic interoperability checks of an FMU crate against its own variable table, run
+//! in-process through the generated `fmi2*` functions:
+//!
+//! - [`check_declared_ranges`]: every declared `min`/`max` of a Real or Integer parameter or
+//!   input is the bound the model validates (outside: `fmi2SetReal` refuses it naming the
+//!   variable; inside: initialization succeeds; at the bound: accepted, or refused at
+//!   initialization naming the variable for an exclusive bound), and a side without a
+//!   declared bound has no hidden check.
+//! - [`check_initialization_values`]: in Initialization Mode every output, calculated
+//!   parameter and local reads (fmi2OK) the value it has right after
+//!   `fmi2ExitInitializationMode`, bit for bit; a value set in Initialization Mode changes what
+//!   the next get returns exactly as in a fresh instance that had it from the start.
+//! - [`check_dependencies`]: the `InitialUnknowns` and `Outputs` dependencies of the table
+//!   are sound: perturbing a known changes only the unknowns that list it.
+
+use crate::{take_log, Exports, Fmu, ERROR, OK};
+use aem_fmu::{Causality, Initial, Start, VarType, Variability, Variable};
+
+/// A value to set on a variable.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+/// A base configuration: values set (in Initialization Mode) before the check.
+pub type Config<'a> = &'a [(&'a str, Value)];
+
+fn var(x: &Exports, name: &str) -> &'static Variable {
+    x.info
+        .variable(name)
+        .unwrap_or_else(|| panic!("{}: no variable {name:?}", x.info.model_identifier))
+}
+
+/// Set `value` on `v`; the status.
+pub fn set(fmu: &Fmu, v: &Variable, value: &Value) -> u32 {
+    match value {
+        Value::Real(r) => fmu.set_real(v.vr, *r),
+        Value::Integer(i) => fmu.set_integer(v.vr, *i),
+        Value::Boolean(b) => fmu.set_boolean(v.vr, *b),
+        Value::String(s) => fmu.set_string(v.vr, s),
+    }
+}
+
+fn apply(fmu: &Fmu, x: &Exports, config: Config) {
+    for (name, value) in config {
+        let st = set(fmu, var(x, name), value);
+        assert_eq!(st, OK, "setting {name} = {value:?}: {:?}", take_log());
+    }
+}
+
+/// A fresh instance in Initialization Mode (start 0, stop `stop`) with `config` set.
+fn entered(x: &'static Exports, config: Config, stop: f64) -> Fmu {
+    let fmu = Fmu::instantiate(x);
+    assert_eq!(fmu.setup(0.0, stop), OK);
+    assert_eq!(fmu.enter(), OK);
+    apply(&fmu, x, config);
+    fmu
+}
+
+/// The value of `v` as exact bits (Real bits, Integer, Boolean; String bytes hashed as text),
+/// with the status of the get.
+fn read(fmu: &Fmu, v: &Variable) -> (u32, String) {
+    match v.ty {
+        VarType::Real => {
+            let (st, r) = fmu.try_real(v.vr);
+            (st, format!("{:016x} ({r:e})", r.to_bits()))
+        }
+        VarType::Integer => (OK, fmu.integer(v.vr).to_string()),
+        VarType::Boolean => (OK, fmu.boolean(v.vr).to_string()),
+        VarType::String => (OK, fmu.string(v.vr)),
+    }
+}
+
+/// The initial unknowns of the table: outputs, calculated parameters, locals.
+fn unknowns(x: &Exports) -> Vec<&'static Variable> {
+    x.info
+        .variables
+        .iter()
+        .filter(|v| {
+            matches!(
+                v.causality,
+                Causality::Output | Causality::CalculatedParameter | Causality::Local
+            )
+        })
+        .collect()
+}
+
+fn read_all(fmu: &Fmu, vars: &[&'static Variable], when: &str) -> Vec<String> {
+    vars.iter()
+        .map(|v| {
+            let (st, val) = read(fmu, v);
+            assert_eq!(
+                st,
+                OK,
+                "{when}: get {} gave status {st}: {:?}",
+                v.name,
+                take_log()
+            );
+            val
+        })
+        .collect()
+}
+
+/// The knowns a master may set before initialization ends: parameters with initial exact and
+/// inputs (not the independent variable).
+fn knowns(x: &Exports) -> Vec<&'static Variable> {
+    x.info
+        .variables
+        .iter()
+        .filter(|v| {
+            v.causality == Causality::Input
+                || (v.causality == Causality::Parameter
+                    && v.effective_initial() == Some(Initial::Exact)
+                    && v.variability != Variability::Constant)
+        })
+        .collect()
+}
+
+fn start_f64(v: &Variable) -> f64 {
+    match v.start {
+        Some(Start::Real(r)) => r,
+        Some(Start::Integer(i)) => i as f64,
+        _ => 0.0,
+    }
+}
+
+fn numeric(v: &Variable, x: f64) -> Value {
+    match v.ty {
+        VarType::Integer => Value::Integer(x as i32),
+        _ => Value::Real(x),
+    }
+}
+
+/// (status of the set, status of the exit, log) for `value` on `v` over `config`.
+fn attempt(x: &'static Exports, config: Config, v: &Variable, value: &Value) -> (u32, u32, String) {
+    let fmu = entered(x, config, 10.0);
+    take_log();
+    let st_set = set(&fmu, v, value);
+    if st_set != OK {
+        return (st_set, ERROR, format!("{:?}", take_log()));
+    }
+    let st_exit = fmu.exit();
+    (st_set, st_exit, format!("{:?}", take_log()))
+}
+
+/// See the module documentation. `relational` names variables that are also limited by another
+/// parameter (e.g. an initial temperature below the melting point, a band's upper edge above
+/// its lower edge): for them only the refusal outside the declared bounds is checked.
+pub fn check_declared_ranges(x: &'static Exports, configs: &[Config], relational: &[&str]) {
+    let vars: Vec<&Variable> = knowns(x)
+        .into_iter()
+        .filter(|v| matches!(v.ty, VarType::Real | VarType::Integer))
+        .collect();
+    let mut problems = Vec::new();
+    for config in configs {
+        for v in &vars {
+            let integer = v.ty == VarType::Integer;
+            let nudge = |b: f64| {
+                if integer {
+                    1.0
+                } else {
+                    (b.abs() * 1e-9).max(1e-12)
+                }
+            };
+            let mut expect = |what: &str, value: f64, ok: &dyn Fn(u32, u32, &str) -> bool| {
+                let (s, e, log) = attempt(x, config, v, &numeric(v, value));
+                if !ok(s, e, &log) {
+                    problems.push(format!(
+                        "{} = {value:e} ({what}) over {config:?}: set {s}, exit {e}, log {log}",
+                        v.name
+                    ));
+                }
+            };
+            let named = |log: &str| log.contains(&format!("'{}'", v.name)) || log.contains(v.name);
+            for (bound, sign) in [(v.min, -1.0), (v.max, 1.0)] {
+                match bound {
+                    Some(b) => {
+                        expect(
+                            "outside the declared bound",
+                            b + sign * nudge(b),
+                            &|s, _, log| s == ERROR && named(log),
+                        );
+                        if relational.contains(&v.name) {
+                            continue;
+                        }
+                        expect("at the declared bound", b, &|s, e, log| {
+                            s == OK && (e == OK || (e == ERROR && named(log)))
+                        });
+                        let other = if sign < 0.0 { v.max } else { v.min };
+                        let inside = b - sign * nudge(b);
+                        if other.is_none_or(|o| (inside - o) * sign > 0.0) {
+                            expect("just inside the declared bound", inside, &|s, e, _| {
+                                s == OK && e == OK
+                            });
+                        }
+                    }
+                    None if !relational.contains(&v.name) => {
+                        let far = sign * 10.0 * (start_f64(v).abs() + 1.0);
+                        let far = if integer { far.clamp(-1e6, 1e6) } else { far };
+                        expect("no declared bound on this side", far, &|s, e, _| {
+                            s == OK && e == OK
+                        });
+                    }
+                    None => {}
+                }
+            }
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "{}: declared ranges do not match the validation:\n  {}",
+        x.info.model_identifier,
+        problems.join("\n  ")
+    );
+}
+
+/// See the module documentation. `probes` are (variable, other value) pairs set in
+/// Initialization Mode after a first read.
+pub fn check_initialization_values(x: &'static Exports, config: Config, probes: &[(&str, Value)]) {
+    let vars = unknowns(x);
+    // The values in Initialization Mode equal those right after exit.
+    let fmu = entered(x, config, 10.0);
+    let during = read_all(&fmu, &vars, "in Initialization Mode");
+    assert_eq!(fmu.exit(), OK, "exit: {:?}", take_log());
+    let after = read_all(&fmu, &vars, "after exit");
+    for ((v, a), b) in vars.iter().zip(&during).zip(&after) {
+        assert_eq!(
+            a, b,
+            "{}: {} in Initialization Mode, {} after exit",
+            v.name, a, b
+        );
+    }
+    // A set in Initialization Mode changes the next get as if it had been set from the start.
+    for (name, value) in probes {
+        let v = var(x, name);
+        let fmu = entered(x, config, 10.0);
+        let before = read_all(&fmu, &vars, "before the probe");
+        assert_eq!(set(&fmu, v, value), OK, "set {name}: {:?}", take_log());
+        let changed = read_all(&fmu, &vars, "after the probe");
+        assert_ne!(
+            before, changed,
+            "setting {name} = {value:?} changed no initial value"
+        );
+        let mut with: Vec<(&str, Value)> = config.to_vec();
+        with.push((name, value.clone()));
+        let fresh = entered(x, &with, 10.0);
+        let expected = read_all(&fresh, &vars, "fresh");
+        for ((u, a), b) in vars.iter().zip(&changed).zip(&expected) {
+            assert_eq!(
+                a, b,
+                "after setting {name}: {} is {a}, a fresh instance gives {b}",
+                u.name
+            );
+        }
+        assert_eq!(fmu.exit(), OK);
+        let after = read_all(&fmu, &vars, "after exit");
+        assert_eq!(after, expected, "after setting {name} and exiting");
+    }
+}
+
+/// A perturbed value of a known for the dependency check.
+fn perturbed(v: &Variable, probes: &[(&str, Value)]) -> Option<Value> {
+    if let Some((_, p)) = probes.iter().find(|(n, _)| *n == v.name) {
+        return Some(p.clone());
+    }
+    let clamp = |x: f64| {
+        let x = v.max.map_or(x, |m| x.min(m));
+        v.min.map_or(x, |m| x.max(m))
+    };
+    match (v.ty, v.start) {
+        (VarType::Real, Some(Start::Real(r))) => {
+            let up = clamp(r * (1.0 + 1e-3) + 1e-3);
+            let p = if up != r {
+                up
+            } else {
+                clamp(r * (1.0 - 1e-3) - 1e-3)
+            };
+            Some(Value::Real(p))
+        }
+        (VarType::Integer, Some(Start::Integer(i))) => {
+            let up = clamp(i as f64 + 1.0) as i32;
+            Some(Value::Integer(if up != i {
+                up
+            } else {
+                clamp(i as f64 - 1.0) as i32
+            }))
+        }
+        (VarType::Boolean, Some(Start::Boolean(b))) => Some(Value::Boolean(!b)),
+        _ => None,
+    }
+}
+
+/// See the module documentation. `probes` give the perturbed values of Strings (and override
+/// the default perturbation, start * (1 + 1e-3) + 1e-3 within the bounds); `step` is the
+/// communication step taken before the `Outputs` check.
+pub fn check_dependencies(
+    x: &'static Exports,
+    config: Config,
+    probes: &[(&str, Value)],
+    step: f64,
+) {
+    let vars = unknowns(x);
+    let mut problems = Vec::new();
+    for v in &vars {
+        if v.causality != Causality::Local && v.initial_dependencies.is_none() {
+            problems.push(format!(
+                "{}: no InitialUnknowns dependencies declared",
+                v.name
+            ));
+        }
+        if v.causality == Causality::Output && v.output_dependencies.is_none() {
+            problems.push(format!("{}: no Outputs dependencies declared", v.name));
+        }
+    }
+    let base = read_all(&entered(x, config, 1e6), &vars, "base");
+    for k in knowns(x) {
+        let Some(value) = perturbed(k, probes) else {
+            continue;
+        };
+        let fmu = entered(x, config, 1e6);
+        assert_eq!(
+            set(&fmu, k, &value),
+            OK,
+            "set {} = {value:?}: {:?}",
+            k.name,
+            take_log()
+        );
+        let now = read_all(&fmu, &vars, &format!("after perturbing {}", k.name));
+        for ((u, a), b) in vars.iter().zip(&base).zip(&now) {
+            if a != b {
+                if let Some(deps) = u.initial_dependencies {
+                    if !deps.contains(&k.vr) {
+                        problems.push(format!(
+                            "InitialUnknowns: {} changes with {} ({a} -> {b}) but does not list it",
+                            u.name, k.name
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    // Outputs: inputs set at a communication point, read before the next step.
+    let outputs: Vec<&Variable> = vars
+        .iter()
+        .copied()
+        .filter(|v| v.causality == Causality::Output)
+        .collect();
+    for k in knowns(x)
+        .into_iter()
+        .filter(|v| v.causality == Causality::Input)
+    {
+        let Some(value) = perturbed(k, probes) else {
+            continue;
+        };
+        let fmu = entered(x, config, 1e6);
+        assert_eq!(fmu.exit(), OK, "exit: {:?}", take_log());
+        assert_eq!(fmu.step(0.0, step), OK, "step: {:?}", take_log());
+        let before = read_all(&fmu, &outputs, "after the step");
+        assert_eq!(set(&fmu, k, &value), OK, "set {}: {:?}", k.name, take_log());
+        let after = read_all(&fmu, &outputs, "after the input");
+        for ((u, a), b) in outputs.iter().zip(&before).zip(&after) {
+            if a != b {
+                if let Some(deps) = u.output_dependencies {
+                    if !deps.contains(&k.vr) {
+                        problems.push(format!(
+                            "Outputs: {} changes at once with input {} ({a} -> {b}) but does not list it",
+                            u.name, k.name
+                        ));
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "{}: unsound dependencies:\n  {}",
+        x.info.model_identifier,
+        problems.join("\n  ")
+    );
+}
