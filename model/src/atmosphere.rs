@@ -15,6 +15,13 @@
 //! | `gas_constant_J_kgK` | J/(kg K) | no; blank or missing → p/(ρT) |
 //! | `sound_speed_m_s` | m/s | no; blank or missing rows are filled (below) |
 //!
+//! Every value must be a finite number; the table needs at least two rows and one mean free
+//! path. Each row must also be physically possible, which catches wrong units: the gas
+//! constant (tabulated, else p/(ρT)) must mean a mean molar mass R*/R of 1–1000 g/mol, a
+//! tabulated sound speed a ratio of specific heats a²/(RT) in (1, 1.7], and a tabulated mean
+//! free path an effective molecular diameter √(m/(√2 π λ ρ)) of 0.05–5 nm (m = M/N_A). A
+//! violation is an [`AtmosphereError::Malformed`] naming the file, the line and the column.
+//!
 //! # Filling levels the source does not tabulate
 //! - **Mean free path.** λ = 1/(√2 π d² n) and n ∝ ρ, so the product λρ depends only on the
 //!   composition and the collision cross-section. Blank levels get λ = (λρ)/ρ with λρ interpolated
@@ -447,6 +454,96 @@ fn fill_linear(x: &[f64], v: &[Option<f64>], default: f64) -> Vec<f64> {
         .collect()
 }
 
+/// Molar gas constant R* [J/(mol K)] (CODATA 2018, exact).
+const MOLAR_GAS_CONSTANT: f64 = 8.314_462_618;
+/// Avogadro constant [1/mol] (CODATA 2018, exact).
+const AVOGADRO: f64 = 6.022_140_76e23;
+/// Mean molar masses a gas can have [kg/mol]: from atomic hydrogen (1.008 g/mol) up to a
+/// generous 1 kg/mol (heavy vapours are below 0.4). Outside: wrong units in p, ρ or T.
+const MOLAR_MASS_RANGE_KG_MOL: (f64, f64) = (1e-3, 1.0);
+/// Ratios of specific heats an ideal gas can have: 1 < γ ≤ 5/3 (monatomic), with room for
+/// rounding of a tabulated sound speed (the built-in tables span 1.19–1.41).
+const GAMMA_RANGE: (f64, f64) = (1.0, 1.7);
+/// Effective hard-sphere diameters d = √(m / (√2 π λ ρ)) a mean free path may imply [m]:
+/// 0.05–5 nm (H about 0.25, CO2 0.39–0.56, the built-in tables 0.23–0.40 nm). Outside: λ is
+/// in the wrong unit (cm, µm) or inconsistent with the density.
+const DIAMETER_RANGE_M: (f64, f64) = (5e-11, 5e-9);
+
+/// Physical consistency of the row just parsed (the last of `raw`): the gas constant (given or
+/// p/(ρT)) must mean a possible molar mass, a tabulated sound speed a possible γ = a²/(RT), a
+/// tabulated mean free path a possible molecular diameter. These catch unit mistakes (mbar or
+/// kPa for Pa, g/cm³ for kg/m³, km/s for m/s, cm for m) that the sign checks cannot.
+fn check_row_physics(file: &str, line: usize, raw: &RawTable) -> Result<(), AtmosphereError> {
+    let i = raw.altitude_m.len() - 1;
+    let (t, p, rho) = (
+        raw.temperature_K[i],
+        raw.pressure_Pa[i],
+        raw.density_kg_m3[i],
+    );
+    // A tabulated gas constant is checked as given; without one, p/(ρT) (named by pressure_Pa,
+    // the column whose unit is most often wrong).
+    let (r, r_col, what) = match raw.gas_constant[i] {
+        Some(r) => (
+            r,
+            "gas_constant_J_kgK",
+            format!("gas constant {r} J/(kg K)"),
+        ),
+        None => {
+            let r = p / (rho * t);
+            (
+                r,
+                "pressure_Pa",
+                format!("p/(rho T) = {r:.4e} J/(kg K) (pressure_Pa, density_kg_m3, temperature_K)"),
+            )
+        }
+    };
+    let molar_mass = MOLAR_GAS_CONSTANT / r;
+    let (m_lo, m_hi) = MOLAR_MASS_RANGE_KG_MOL;
+    if !(m_lo..=m_hi).contains(&molar_mass) {
+        return Err(malformed(
+            file,
+            line,
+            r_col,
+            format!(
+                "{what} means a mean molar mass of {:.4e} g/mol, outside {}..{} g/mol (check the units: Pa, kg/m3, K)",
+                molar_mass * 1e3,
+                m_lo * 1e3,
+                m_hi * 1e3
+            ),
+        ));
+    }
+    if let Some(a) = raw.sound_speed[i] {
+        let gamma = a * a / (r * t);
+        let (g_lo, g_hi) = GAMMA_RANGE;
+        if !(gamma > g_lo && gamma <= g_hi) {
+            return Err(malformed(
+                file,
+                line,
+                "sound_speed_m_s",
+                format!(
+                    "{a} m/s means a ratio of specific heats a^2/(R T) = {gamma:.4}, outside ({g_lo}, {g_hi}] (check the unit: m/s)"
+                ),
+            ));
+        }
+    }
+    if let Some(lam) = raw.mean_free_path_m[i] {
+        let mass = molar_mass / AVOGADRO;
+        let d = (mass / (std::f64::consts::SQRT_2 * std::f64::consts::PI * lam * rho)).sqrt();
+        let (d_lo, d_hi) = DIAMETER_RANGE_M;
+        if !(d_lo..=d_hi).contains(&d) {
+            return Err(malformed(
+                file,
+                line,
+                "mean_free_path_m",
+                format!(
+                    "{lam} m at {rho} kg/m3 means a molecular diameter of {d:.3e} m, outside {d_lo:e}..{d_hi:e} m (check the unit: m)"
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn parse_csv(file: &str, text: &str) -> Result<RawTable, AtmosphereError> {
     let mut lines = text.lines().enumerate().filter(|(_, l)| {
         let t = l.trim();
@@ -559,6 +656,7 @@ fn parse_csv(file: &str, text: &str) -> Result<RawTable, AtmosphereError> {
             Some(c) => positive(get(c, "sound_speed_m_s", false)?, "sound_speed_m_s")?,
             None => None,
         });
+        check_row_physics(file, line_no, &raw)?;
     }
     if raw.altitude_m.len() < 2 {
         return Err(malformed(
@@ -779,6 +877,80 @@ mod tests {
             matches!(&e, AtmosphereError::Malformed { line: 3, column, .. } if column == "pressure_Pa"),
             "{e}"
         );
+    }
+
+    /// (text, line, column) of one bad table each: the error names that line and column.
+    fn assert_names(cases: &[(String, usize, &str)]) {
+        for (text, line, column) in cases {
+            let e = err_of(text);
+            match &e {
+                AtmosphereError::Malformed {
+                    file,
+                    line: l,
+                    column: c,
+                    ..
+                } => assert!(
+                    file == "user.csv" && l == line && c == column,
+                    "want line {line} column {column}, got {e}\n{text}"
+                ),
+                other => panic!("{other}"),
+            }
+            assert!(
+                e.to_string()
+                    .starts_with(&format!("user.csv:{line}: column '{column}'")),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn nonphysical_values_name_the_line_and_column() {
+        let ok = "0,300,1e5,1.2,1e-7\n";
+        assert_names(&[
+            // negative and zero values
+            (format!("{HEADER}{ok}1,-290,9e4,1.1,1e-7\n"), 3, "temperature_K"),
+            (format!("{HEADER}{ok}1,290,-9e4,1.1,1e-7\n"), 3, "pressure_Pa"),
+            (format!("{HEADER}{ok}1,290,0,1.1,1e-7\n"), 3, "pressure_Pa"),
+            (format!("{HEADER}{ok}1,290,9e4,-1.1,1e-7\n"), 3, "density_kg_m3"),
+            (format!("{HEADER}{ok}1,290,9e4,1.1,-1e-7\n"), 3, "mean_free_path_m"),
+            (format!("{HEADER}{ok}1,0,9e4,1.1,1e-7\n"), 3, "temperature_K"),
+            // not finite, not a number
+            (format!("{HEADER}{ok}1,290,inf,1.1,1e-7\n"), 3, "pressure_Pa"),
+            (format!("{HEADER}{ok}1,290,9e4,-inf,1e-7\n"), 3, "density_kg_m3"),
+            (format!("{HEADER}{ok}1,290,9e4,1.1,NaN\n"), 3, "mean_free_path_m"),
+            (format!("{HEADER}{ok}x,290,9e4,1.1,1e-7\n"), 3, "altitude_km"),
+            // altitudes: not increasing (equal), below 0, too few rows
+            (format!("{HEADER}{ok}0,290,9e4,1.1,1e-7\n"), 3, "altitude_km"),
+            (format!("{HEADER}-1,300,1e5,1.2,1e-7\n0,290,9e4,1.1,1e-7\n"), 2, "altitude_km"),
+            (format!("# one row\n{HEADER}{ok}"), 2, "altitude_km"),
+            (HEADER.to_string(), 1, "altitude_km"),
+            // no mean free path anywhere
+            (format!("{HEADER}0,300,1e5,1.2,\n1,290,9e4,1.1,\n"), 1, "mean_free_path_m"),
+            // wrong units: pressure in hPa (R = 2.9 J/(kg K)), density in g/cm3, a gas
+            // constant in kJ/(kg K), a sound speed in km/s, a mean free path in cm
+            (format!("{HEADER}{ok}1,290,900,1.1,1e-7\n"), 3, "pressure_Pa"),
+            (format!("{HEADER}{ok}1,290,9e4,1.1e-3,1e-4\n"), 3, "pressure_Pa"),
+            (
+                "altitude_km,temperature_K,pressure_Pa,density_kg_m3,gas_constant_J_kgK,mean_free_path_m\n0,300,1e5,1.2,287,1e-7\n1,290,9e4,1.1,0.287,1e-7\n".to_string(),
+                3,
+                "gas_constant_J_kgK",
+            ),
+            (
+                "altitude_km,temperature_K,pressure_Pa,density_kg_m3,mean_free_path_m,sound_speed_m_s\n0,300,1e5,1.2,1e-7,347\n1,290,9e4,1.1,1e-7,0.341\n".to_string(),
+                3,
+                "sound_speed_m_s",
+            ),
+            (format!("{HEADER}{ok}1,290,9e4,1.1,1e-5\n"), 3, "mean_free_path_m"),
+        ]);
+        // The built-in tables pass these checks (they are parsed by the same code).
+        for t in [
+            BuiltinAtmosphere::EarthUssa1976,
+            BuiltinAtmosphere::VenusViraDay,
+            BuiltinAtmosphere::VenusViraNight,
+        ] {
+            let (name, text) = t.source();
+            Atmosphere::from_csv_str(name, text).unwrap();
+        }
     }
 
     #[test]

@@ -33,6 +33,18 @@ impl Planet {
         }
     }
 
+    /// A planet given by its constants, e.g. Mars: `Planet::custom("mars", 3_389_500.0, 3.71)`
+    /// (mean radius and surface gravity, NASA Mars Fact Sheet). It has no built-in atmosphere
+    /// ([`Planet::default_atmosphere`] is `None`): give it a table. Not validated here
+    /// ([`crate::EntryConfig::validate`] checks that both constants are finite and > 0).
+    pub fn custom(name: &str, radius_m: f64, g0_m_s2: f64) -> Planet {
+        Planet {
+            name: name.to_string(),
+            radius_m,
+            g0_m_s2,
+        }
+    }
+
     /// A built-in planet by name ("venus" or "earth", case-insensitive).
     pub fn by_name(name: &str) -> Option<Planet> {
         match name.to_ascii_lowercase().as_str() {
