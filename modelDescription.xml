@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{39967f66-5154-bd85-f5ea-944984b3c311}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{eec18da9-b05b-a714-acb6-b224266e17a9}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -35,6 +35,9 @@
     <Unit name="K">
       <BaseUnit K="1"/>
     </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Log events and informational messages"/>
@@ -49,7 +52,7 @@
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="planet" valueReference="1" description="Planet: &quot;venus&quot; (R0 = 6051.8 km, g0 = 8.87 m/s2) or &quot;earth&quot; (R0 = 6371 km, g0 = 9.80665 m/s2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="planet" valueReference="1" description="Planet: &quot;venus&quot; (R0 = 6051.8 km, g0 = 8.87 m/s2), &quot;earth&quot; (R0 = 6371 km, g0 = 9.80665 m/s2) or &quot;custom&quot; (planet_radius, surface_gravity and atmosphere_file required)" causality="parameter" variability="fixed">
       <String start="venus"/>
     </ScalarVariable>
     <ScalarVariable name="atmosphere_file" valueReference="2" description="Atmosphere table CSV (empty: the planet's built-in table; a relative path is relative to the process working directory)" causality="parameter" variability="fixed">
@@ -120,6 +123,12 @@
     </ScalarVariable>
     <ScalarVariable name="rtol" valueReference="35" description="Integrator relative tolerance, in [1e-14, 1e-2]; a tolerance passed by the master in fmi2SetupExperiment takes precedence" causality="parameter" variability="fixed">
       <Real start="1e-8" unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="planet_radius" valueReference="50" description="Reference radius R0 of the planet (altitude 0 of the atmosphere table); required (&gt; 0) for planet = &quot;custom&quot; (Mars: 3389.5e3); 0 = the built-in planet's, &gt; 0 overrides it" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="surface_gravity" valueReference="51" description="Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (&gt; 0) for planet = &quot;custom&quot; (Mars: 3.71); 0 = the built-in planet's, &gt; 0 overrides it" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="m/s2" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="density_scale" valueReference="40" description="Factor on the tabulated density (&gt; 0; also scales pressure, divides the mean free path); a change applies from the current communication point" causality="input" variability="continuous">
       <Real start="1.0" unit="1"/>
@@ -208,35 +217,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
-      <Unknown index="29"/>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
-      <Unknown index="36"/>
-      <Unknown index="37"/>
-      <Unknown index="38"/>
-      <Unknown index="39"/>
-      <Unknown index="40"/>
-      <Unknown index="41"/>
-      <Unknown index="42"/>
-      <Unknown index="43"/>
-      <Unknown index="44"/>
-      <Unknown index="45"/>
-      <Unknown index="46"/>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-    </Outputs>
-    <InitialUnknowns>
-      <Unknown index="27"/>
-      <Unknown index="28"/>
       <Unknown index="29"/>
       <Unknown index="30"/>
       <Unknown index="31"/>
@@ -262,6 +242,35 @@
       <Unknown index="51"/>
       <Unknown index="52"/>
       <Unknown index="53"/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="29"/>
+      <Unknown index="30"/>
+      <Unknown index="31"/>
+      <Unknown index="32"/>
+      <Unknown index="33"/>
+      <Unknown index="34"/>
+      <Unknown index="35"/>
+      <Unknown index="36"/>
+      <Unknown index="37"/>
+      <Unknown index="38"/>
+      <Unknown index="39"/>
+      <Unknown index="40"/>
+      <Unknown index="41"/>
+      <Unknown index="42"/>
+      <Unknown index="43"/>
+      <Unknown index="44"/>
+      <Unknown index="45"/>
+      <Unknown index="46"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
+      <Unknown index="55"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -70,6 +70,9 @@ pub mod vr {
     pub const RTOL: u32 = 35;
     // Input
     pub const DENSITY_SCALE: u32 = 40;
+    // Planet constants (planet = "custom"; overrides for the built-in planets)
+    pub const PLANET_RADIUS: u32 = 50;
+    pub const SURFACE_GRAVITY: u32 = 51;
     // Outputs
     pub const ALTITUDE: u32 = 100;
     pub const VELOCITY: u32 = 101;
@@ -182,6 +185,14 @@ static UNITS: &[UnitDef] = &[
             ..BaseUnit::ONE
         },
     ),
+    unit(
+        "m/s2",
+        BaseUnit {
+            m: 1,
+            s: -2,
+            ..BaseUnit::ONE
+        },
+    ),
 ];
 
 /// π·1.4² m²: the ARD's 2.8 m diameter.
@@ -205,7 +216,7 @@ static VARIABLES: &[Variable] = &[
         .describe("Simulation time"),
     // ----- parameters -----
     Variable::fixed_string("planet", vr::PLANET, "venus")
-        .describe("Planet: \"venus\" (R0 = 6051.8 km, g0 = 8.87 m/s2) or \"earth\" (R0 = 6371 km, g0 = 9.80665 m/s2)"),
+        .describe("Planet: \"venus\" (R0 = 6051.8 km, g0 = 8.87 m/s2), \"earth\" (R0 = 6371 km, g0 = 9.80665 m/s2) or \"custom\" (planet_radius, surface_gravity and atmosphere_file required)"),
     Variable::fixed_string("atmosphere_file", vr::ATMOSPHERE_FILE, "")
         .describe("Atmosphere table CSV (empty: the planet's built-in table; a relative path is relative to the process working directory)"),
     Variable::fixed_string("upper_atmosphere", vr::UPPER_ATMOSPHERE, "day")
@@ -254,6 +265,12 @@ static VARIABLES: &[Variable] = &[
         .describe("Upper edge of the science altitude band (> band_low)"),
     par_real("rtol", vr::RTOL, 1e-8, "1")
         .describe("Integrator relative tolerance, in [1e-14, 1e-2]; a tolerance passed by the master in fmi2SetupExperiment takes precedence"),
+    par_real("planet_radius", vr::PLANET_RADIUS, 0.0, "m")
+        .min(0.0)
+        .describe("Reference radius R0 of the planet (altitude 0 of the atmosphere table); required (> 0) for planet = \"custom\" (Mars: 3389.5e3); 0 = the built-in planet's, > 0 overrides it"),
+    par_real("surface_gravity", vr::SURFACE_GRAVITY, 0.0, "m/s2")
+        .min(0.0)
+        .describe("Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (> 0) for planet = \"custom\" (Mars: 3.71); 0 = the built-in planet's, > 0 overrides it"),
     // ----- input -----
     Variable::real("density_scale", vr::DENSITY_SCALE)
         .input()
@@ -353,7 +370,7 @@ const KEY_STRINGS: [u32; 5] = [
     vr::SHAPE,
     vr::TRANSITIONAL_MODEL,
 ];
-const KEY_REALS: [u32; 18] = [
+const KEY_REALS: [u32; 20] = [
     vr::SIDE_LENGTH,
     vr::THICKNESS,
     vr::SHIELD_THICKNESS,
@@ -372,6 +389,8 @@ const KEY_REALS: [u32; 18] = [
     vr::GAMMA0,
     vr::BAND_LOW,
     vr::BAND_HIGH,
+    vr::PLANET_RADIUS,
+    vr::SURFACE_GRAVITY,
 ];
 
 impl ConfigKey {
@@ -418,13 +437,54 @@ fn effective_rtol(setup: &Setup, s: &Values, log: Option<&mut Logger>) -> f64 {
     }
 }
 
+/// The planet: "venus" or "earth" with their constants (a `planet_radius` or
+/// `surface_gravity` > 0 overrides the built-in value), or "custom", which needs
+/// both constants > 0 and an `atmosphere_file`. The error names every missing one.
+fn planet_from_values(s: &Values) -> Result<Planet, ModelError> {
+    // Both are >= 0 (their `min`) and finite (fmi2SetReal refuses the rest); 0 = unset.
+    let (radius, g0) = (s.real(vr::PLANET_RADIUS), s.real(vr::SURFACE_GRAVITY));
+    let name = keyword(s, vr::PLANET);
+    if name == "custom" {
+        let missing: Vec<&str> = [
+            ("'planet_radius'", radius > 0.0),
+            ("'surface_gravity'", g0 > 0.0),
+            (
+                "'atmosphere_file'",
+                !s.string(vr::ATMOSPHERE_FILE).is_empty(),
+            ),
+        ]
+        .into_iter()
+        .filter_map(|(n, set)| (!set).then_some(n))
+        .collect();
+        if !missing.is_empty() {
+            return Err(ModelError::error(format!(
+                "parameter 'planet' = \"custom\" needs planet_radius > 0 (m), surface_gravity > 0 (m/s2) and an atmosphere_file; not set: {}",
+                missing.join(", ")
+            )));
+        }
+        return Ok(Planet::custom("custom", radius, g0));
+    }
+    let mut planet = Planet::by_name(&name).ok_or_else(|| {
+        bad(
+            "planet",
+            s.string(vr::PLANET),
+            "\"venus\", \"earth\", \"custom\"",
+        )
+    })?;
+    if radius > 0.0 {
+        planet.radius_m = radius;
+    }
+    if g0 > 0.0 {
+        planet.g0_m_s2 = g0;
+    }
+    Ok(planet)
+}
+
 /// Builds the model configuration from the parameters in `s`. Errors name the
 /// offending variable. Does not validate the physical ranges
 /// ([`EntryConfig::validate`] does, with the FMU's variable names).
 pub fn config_from_values(s: &Values, t0: f64, rtol: f64) -> Result<EntryConfig, ModelError> {
-    let planet_name = keyword(s, vr::PLANET);
-    let planet = Planet::by_name(&planet_name)
-        .ok_or_else(|| bad("planet", s.string(vr::PLANET), "\"venus\", \"earth\""))?;
+    let planet = planet_from_values(s)?;
     let upper = keyword(s, vr::UPPER_ATMOSPHERE);
     if upper != "day" && upper != "night" {
         return Err(bad(
@@ -656,6 +716,20 @@ impl Model for Entry {
             s.real(vr::V0),
             setup.start_time,
         ));
+        // The constants in force, so that a table of another planet is not silently flown
+        // on Venus's (built succeeded: the planet parameters are valid).
+        if let Ok(p) = planet_from_values(s) {
+            log.event(&format!(
+                "ChipSatEntry: planet {}: R0 = {} m, g0 = {} m/s2, atmosphere {}",
+                p.name,
+                p.radius_m,
+                p.g0_m_s2,
+                match s.string(vr::ATMOSPHERE_FILE) {
+                    "" => "built in",
+                    file => file,
+                }
+            ));
+        }
         *self.run.get_mut() = Some(run);
         Ok(())
     }
@@ -813,6 +887,141 @@ mod tests {
                 cl: s.real(vr::CL),
             }
         );
+    }
+
+    const MARS_CSV: &str = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../model/data/mars_exponential.csv"
+    );
+
+    fn custom(radius: f64, g0: f64, file: &str) -> Values {
+        let mut s = Values::new(&INFO);
+        s.set_string(vr::PLANET, "custom");
+        s.set_real(vr::PLANET_RADIUS, radius);
+        s.set_real(vr::SURFACE_GRAVITY, g0);
+        s.set_string(vr::ATMOSPHERE_FILE, file);
+        s
+    }
+
+    #[test]
+    fn a_custom_planet_names_what_it_is_missing() {
+        for (radius, g0, file, missing, present) in [
+            (
+                0.0,
+                0.0,
+                "",
+                &["'planet_radius'", "'surface_gravity'", "'atmosphere_file'"][..],
+                &[][..],
+            ),
+            (
+                3389.5e3,
+                0.0,
+                MARS_CSV,
+                &["'surface_gravity'"][..],
+                &["'planet_radius'", "'atmosphere_file'"][..],
+            ),
+            (
+                0.0,
+                3.71,
+                MARS_CSV,
+                &["'planet_radius'"][..],
+                &["'surface_gravity'", "'atmosphere_file'"][..],
+            ),
+            (
+                3389.5e3,
+                3.71,
+                "",
+                &["'atmosphere_file'"][..],
+                &["'planet_radius'", "'surface_gravity'"][..],
+            ),
+        ] {
+            let e = config_from_values(&custom(radius, g0, file), 0.0, 1e-8)
+                .err()
+                .unwrap();
+            let m = &e.message;
+            assert!(m.contains("\"custom\""), "{m}");
+            for n in missing {
+                assert!(m.contains(n), "{n}: {m}");
+            }
+            for n in present {
+                assert!(!m.contains(n), "{n}: {m}");
+            }
+        }
+        // a nonphysical table names its file, line and column
+        let dir = std::env::temp_dir().join(format!("aem-entry-custom-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bad = dir.join("mars_hpa.csv");
+        // pressure in hPa instead of Pa on the second row
+        std::fs::write(
+            &bad,
+            "altitude_km,temperature_K,pressure_Pa,density_kg_m3,mean_free_path_m\n0,210,805.7,0.020,5.2e-6\n5,210,5.135,0.0127,8.2e-6\n",
+        )
+        .unwrap();
+        let e = config_from_values(&custom(3389.5e3, 3.71, bad.to_str().unwrap()), 0.0, 1e-8)
+            .err()
+            .unwrap();
+        assert!(
+            e.message.contains("'atmosphere_file'")
+                && e.message.contains("mars_hpa.csv:3: column 'pressure_Pa'")
+                && e.message.contains("molar mass"),
+            "{}",
+            e.message
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_custom_planet_flies_its_own_constants() {
+        let s = custom(3389.5e3, 3.71, MARS_CSV);
+        let cfg = config_from_values(&s, 0.0, 1e-8).unwrap();
+        assert_eq!(cfg.planet, Planet::custom("custom", 3389.5e3, 3.71));
+        assert_eq!(cfg.atmosphere.name(), MARS_CSV);
+        // The same table on the default planet (the old behaviour: Venus's R0 and g0) lands
+        // sooner: terminal speed ∝ √g.
+        let mut venus = s.clone();
+        venus.set_string(vr::PLANET, "venus");
+        venus.set_real(vr::PLANET_RADIUS, 0.0);
+        venus.set_real(vr::SURFACE_GRAVITY, 0.0);
+        let land = |s: &Values| {
+            let mut cfg = config_from_values(s, 0.0, 1e-8).unwrap();
+            cfg.v0_m_s = 3470.0;
+            let mut sim = EntrySim::new(&cfg).unwrap();
+            assert!(matches!(sim.advance_to(1e6).unwrap(), Advance::Impact(_)));
+            (sim.metrics().time_to_ground_s.unwrap(), sim.outputs())
+        };
+        let (t_mars, o_mars) = land(&s);
+        let (t_venus, o_venus) = land(&venus);
+        assert!(t_venus < 0.7 * t_mars, "{t_venus} vs {t_mars}");
+        let ratio = o_venus.velocity_m_s / o_mars.velocity_m_s;
+        assert!(
+            ((ratio - (8.87f64 / 3.71).sqrt()) / ratio).abs() < 2e-3,
+            "{ratio}"
+        );
+        // acceleration_load is in units of the custom g0
+        let cfg = config_from_values(&s, 0.0, 1e-8).unwrap();
+        let o = EntrySim::new(&cfg).unwrap().outputs();
+        let mass = cfg.vehicle.mass_kg();
+        let load = o.dynamic_pressure_Pa
+            * cfg.vehicle.reference_area_m2()
+            * o.drag_coefficient.hypot(o.lift_coefficient)
+            / (mass * 3.71);
+        assert!(((o.acceleration_load - load) / load).abs() < 1e-12);
+    }
+
+    #[test]
+    fn planet_constants_override_a_built_in_planet_and_enter_the_key() {
+        let mut s = Values::new(&INFO);
+        s.set_string(vr::PLANET, "earth");
+        s.set_real(vr::PLANET_RADIUS, 6_357_000.0);
+        let cfg = config_from_values(&s, 0.0, 1e-8).unwrap();
+        assert_eq!(cfg.planet, Planet::custom("earth", 6_357_000.0, 9.80665));
+        assert_eq!(cfg.atmosphere.name(), "ussa1976_earth.csv");
+        let k0 = ConfigKey::from_store(&s, 0.0, 1e-8);
+        for v in [vr::PLANET_RADIUS, vr::SURFACE_GRAVITY] {
+            let mut t = s.clone();
+            t.set_real(v, 1.5 * t.real(v) + 1.0);
+            assert_ne!(ConfigKey::from_store(&t, 0.0, 1e-8), k0, "vr {v}");
+        }
     }
 
     #[test]
