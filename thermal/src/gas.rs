@@ -1,5 +1,6 @@
-//! Transport properties of the ambient gas: Venus CO2 (VIRA Table 1-3) and Earth air
-//! (Sutherland's law).
+//! Transport properties of the ambient gas: Venus CO2 (VIRA Table 1-3), Earth air
+//! (Sutherland's law) and a custom gas given by its constants ([`CustomGas`]: Sutherland
+//! viscosity, Eucken conductivity, c_p from the molar mass and the ratio of specific heats).
 
 use serde::{Deserialize, Serialize};
 
@@ -15,23 +16,81 @@ pub enum Gas {
     Venus,
     /// Earth, air (Sutton-Graves k = 1.7415e-4 kg^0.5/m, Sutherland transport properties).
     Earth,
+    /// A gas given by parameters (another planet's): [`CustomGas`] and its Sutton-Graves k,
+    /// from the `gas_*` and `sutton_graves_k` fields of `ThermalConfig`.
+    Custom,
 }
 
 impl Gas {
-    /// Parses "venus" or "earth" (case-insensitive).
+    /// Parses "venus", "earth" or "custom" (case-insensitive).
     pub fn from_name(name: &str) -> Option<Gas> {
         match name.trim().to_ascii_lowercase().as_str() {
             "venus" | "co2" => Some(Gas::Venus),
             "earth" | "air" => Some(Gas::Earth),
+            "custom" => Some(Gas::Custom),
             _ => None,
         }
     }
 
-    /// Sutton-Graves constant, kg^0.5/m.
-    pub fn sutton_graves_k(self) -> f64 {
+    /// Sutton-Graves constant of a built-in gas, kg^0.5/m (`None` for [`Gas::Custom`]: a
+    /// parameter).
+    pub fn sutton_graves_k(self) -> Option<f64> {
         match self {
-            Gas::Venus => 1.896e-4,
-            Gas::Earth => 1.7415e-4,
+            Gas::Venus => Some(1.896e-4),
+            Gas::Earth => Some(1.7415e-4),
+            Gas::Custom => None,
+        }
+    }
+}
+
+/// Molar gas constant R*, J/(mol K) (CODATA 2018, exact).
+pub const MOLAR_GAS_CONSTANT: f64 = 8.314_462_618;
+
+/// A dilute gas given by five constants, with properties from kinetic theory:
+///
+/// - viscosity, Sutherland's law: mu = mu_ref (T/T_ref)^1.5 (T_ref + S) / (T + S);
+/// - specific heat at constant pressure from the ratio of specific heats (held constant):
+///   c_p = gamma/(gamma - 1) R, R = R*/M;
+/// - conductivity, Eucken's relation: k = mu (c_p + 5/4 R), so Pr = 4 gamma / (9 gamma - 5)
+///   (0.78 at gamma = 1.29; 0.74 at 1.4, about 3 % above air's 0.71).
+///
+/// CO2 (for Mars): M = 0.04401 kg/mol, gamma = 1.29 near 300 K (1.33 near 210 K, Seiff et al.
+/// 1985 Table 1-3), mu_ref = 1.370e-5 Pa s at T_ref = 273 K, S = 222 K (White, *Viscous Fluid
+/// Flow*, Table 1-2). At 300 K this gives mu = 1.497e-5 Pa s, c_p = 840 J/(kg K), k = 0.0161
+/// W/(m K) against 1.49e-5, 851 and 0.01655 tabulated (Incropera, Table A.4): within 1 %, 1.3 %
+/// and 3 %.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(non_snake_case)]
+pub struct CustomGas {
+    /// Molar mass M, kg/mol.
+    pub molar_mass_kg_mol: f64,
+    /// Ratio of specific heats gamma = c_p/c_v, -.
+    pub heat_capacity_ratio: f64,
+    /// Sutherland reference viscosity mu_ref, Pa s.
+    pub viscosity_ref_Pa_s: f64,
+    /// Temperature of mu_ref, K.
+    pub viscosity_ref_temperature_K: f64,
+    /// Sutherland constant S, K.
+    pub sutherland_constant_K: f64,
+}
+
+impl CustomGas {
+    /// Specific gas constant R = R*/M, J/(kg K).
+    pub fn gas_constant_J_kgK(&self) -> f64 {
+        MOLAR_GAS_CONSTANT / self.molar_mass_kg_mol
+    }
+
+    /// Properties at temperature `t` K.
+    pub fn properties(&self, t: f64) -> GasProperties {
+        let r = self.gas_constant_J_kgK();
+        let gamma = self.heat_capacity_ratio;
+        let (t_ref, s) = (self.viscosity_ref_temperature_K, self.sutherland_constant_K);
+        let mu = self.viscosity_ref_Pa_s * (t / t_ref).powf(1.5) * (t_ref + s) / (t + s);
+        let cp = gamma / (gamma - 1.0) * r;
+        GasProperties {
+            conductivity_W_mK: mu * (cp + 1.25 * r),
+            viscosity_Pa_s: mu,
+            specific_heat_J_kgK: cp,
         }
     }
 }
@@ -52,11 +111,12 @@ impl GasProperties {
     }
 }
 
-/// A gas-property model: tables for Venus, closed forms for Earth.
+/// A gas-property model: tables for Venus, closed forms for Earth and a custom gas.
 #[derive(Debug, Clone, PartialEq)]
 pub enum GasModel {
     Venus(VenusTable),
     Earth,
+    Custom(CustomGas),
 }
 
 /// Venus gas properties vs temperature, from VIRA Table 1-3 (sorted by temperature).
@@ -127,10 +187,18 @@ pub fn interp_loglog(table: &[(f64, f64)], x: f64) -> f64 {
 }
 
 impl GasModel {
+    /// The model of a built-in gas.
+    ///
+    /// # Panics
+    /// For [`Gas::Custom`], whose properties are parameters: build `GasModel::Custom` (or use
+    /// `ThermalConfig::gas_model`).
     pub fn new(gas: Gas) -> GasModel {
         match gas {
             Gas::Venus => GasModel::Venus(VenusTable::parse()),
             Gas::Earth => GasModel::Earth,
+            Gas::Custom => {
+                panic!("GasModel::new: a custom gas needs its constants (GasModel::Custom)")
+            }
         }
     }
 
@@ -151,6 +219,7 @@ impl GasModel {
                 conductivity_W_mK: 0.0241 * (t / 273.15).powf(1.5) * (273.15 + 194.0) / (t + 194.0),
                 specific_heat_J_kgK: 1004.5,
             },
+            GasModel::Custom(g) => g.properties(t),
         }
     }
 }
@@ -198,6 +267,63 @@ mod tests {
     fn gas_names() {
         assert_eq!(Gas::from_name("Venus"), Some(Gas::Venus));
         assert_eq!(Gas::from_name("earth"), Some(Gas::Earth));
+        assert_eq!(Gas::from_name(" Custom"), Some(Gas::Custom));
         assert_eq!(Gas::from_name("mars"), None);
+        assert_eq!(Gas::Custom.sutton_graves_k(), None);
+    }
+
+    /// CO2 with White's Sutherland constants.
+    pub(crate) const CO2: CustomGas = CustomGas {
+        molar_mass_kg_mol: 0.04401,
+        heat_capacity_ratio: 1.29,
+        viscosity_ref_Pa_s: 1.370e-5,
+        viscosity_ref_temperature_K: 273.0,
+        sutherland_constant_K: 222.0,
+    };
+
+    #[test]
+    fn custom_co2_matches_tabulated_co2_properties() {
+        // Incropera & DeWitt, Table A.4, CO2 at 1 atm, 300 K: mu = 149e-7 N s/m2,
+        // k = 16.55e-3 W/(m K), c_p = 851 J/(kg K), Pr = 0.766.
+        let p = GasModel::Custom(CO2).properties(300.0);
+        let rel = |a: f64, b: f64| ((a - b) / b).abs();
+        assert!(
+            rel(p.viscosity_Pa_s, 1.49e-5) < 0.01,
+            "{}",
+            p.viscosity_Pa_s
+        );
+        assert!(
+            rel(p.specific_heat_J_kgK, 851.0) < 0.015,
+            "{}",
+            p.specific_heat_J_kgK
+        );
+        assert!(
+            rel(p.conductivity_W_mK, 16.55e-3) < 0.03,
+            "{}",
+            p.conductivity_W_mK
+        );
+        assert!(rel(p.prandtl(), 0.766) < 0.025, "{}", p.prandtl());
+        // Eucken: Pr = 4 gamma / (9 gamma - 5) at every temperature
+        for t in [150.0, 210.0, 735.0] {
+            let pr = GasModel::Custom(CO2).properties(t).prandtl();
+            assert!(rel(pr, 4.0 * 1.29 / (9.0 * 1.29 - 5.0)) < 1e-12);
+        }
+        // Sutherland at the reference temperature
+        assert_eq!(CO2.properties(273.0).viscosity_Pa_s, 1.370e-5);
+        // Air with White's constants reproduces the built-in Earth viscosity.
+        let air = CustomGas {
+            molar_mass_kg_mol: 0.028965,
+            heat_capacity_ratio: 1.4,
+            viscosity_ref_Pa_s: 1.716e-5,
+            viscosity_ref_temperature_K: 273.15,
+            sutherland_constant_K: 110.4,
+        };
+        let (a, e) = (
+            air.properties(250.0),
+            GasModel::new(Gas::Earth).properties(250.0),
+        );
+        assert!(rel(a.viscosity_Pa_s, e.viscosity_Pa_s) < 1e-12);
+        assert!(rel(a.specific_heat_J_kgK, e.specific_heat_J_kgK) < 1e-3);
+        assert!(rel(a.conductivity_W_mK, e.conductivity_W_mK) < 0.03);
     }
 }

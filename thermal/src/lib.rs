@@ -15,7 +15,7 @@ use aem_model::rosenbrock::{
 };
 use serde::{Deserialize, Serialize};
 
-pub use gas::{Gas, GasModel, GasProperties};
+pub use gas::{CustomGas, Gas, GasModel, GasProperties};
 pub use heating::FlowRegime;
 
 /// Stefan-Boltzmann constant, W/(m^2 K^4) (CODATA 2018, exact).
@@ -88,6 +88,19 @@ pub struct ThermalConfig {
     pub atol_temperature_K: f64,
     /// Integrator absolute tolerance on energy accumulators, J/m^2. Default 1e-3.
     pub atol_energy_J_m2: f64,
+    /// gas = custom: molar mass M, kg/mol (> 0; 0 = unset). See [`CustomGas`].
+    pub gas_molar_mass_kg_mol: f64,
+    /// gas = custom: ratio of specific heats gamma, in (1, 5/3] (0 = unset).
+    pub gas_heat_capacity_ratio: f64,
+    /// gas = custom: Sutherland reference viscosity, Pa s (> 0; 0 = unset).
+    pub gas_viscosity_ref_Pa_s: f64,
+    /// gas = custom: temperature of the reference viscosity, K (> 0; 0 = unset).
+    pub gas_viscosity_ref_temperature_K: f64,
+    /// gas = custom: Sutherland constant, K (> 0; 0 = unset).
+    pub gas_sutherland_constant_K: f64,
+    /// gas = custom: Sutton-Graves constant k of q_c = k sqrt(rho/R_n) v^3, kg^0.5/m (> 0;
+    /// 0 = unset). CO2 (Mars): 1.898e-4 (Sutton and Graves 1971).
+    pub sutton_graves_k: f64,
 }
 
 impl Default for ThermalConfig {
@@ -116,6 +129,12 @@ impl Default for ThermalConfig {
             rtol: 1e-8,
             atol_temperature_K: 1e-6,
             atol_energy_J_m2: 1e-3,
+            gas_molar_mass_kg_mol: 0.0,
+            gas_heat_capacity_ratio: 0.0,
+            gas_viscosity_ref_Pa_s: 0.0,
+            gas_viscosity_ref_temperature_K: 0.0,
+            gas_sutherland_constant_K: 0.0,
+            sutton_graves_k: 0.0,
         }
     }
 }
@@ -274,7 +293,101 @@ impl ThermalConfig {
             c.atol_energy_J_m2 > 0.0,
             "> 0",
         )?;
+        self.validate_custom_gas()
+    }
+
+    /// The custom-gas fields: (name, value, valid, rule) in the order they are checked.
+    fn custom_gas_fields(&self) -> [(&'static str, f64, bool, &'static str); 6] {
+        let c = self;
+        let gamma = c.gas_heat_capacity_ratio;
+        [
+            (
+                "gas_molar_mass_kg_mol",
+                c.gas_molar_mass_kg_mol,
+                c.gas_molar_mass_kg_mol > 0.0,
+                "> 0",
+            ),
+            (
+                "gas_heat_capacity_ratio",
+                gamma,
+                // ideal gases: 1 < gamma <= 5/3 (a little room for a rounded 1.667)
+                gamma > 1.0 && gamma <= 1.67,
+                "in (1, 5/3]",
+            ),
+            (
+                "gas_viscosity_ref_Pa_s",
+                c.gas_viscosity_ref_Pa_s,
+                c.gas_viscosity_ref_Pa_s > 0.0,
+                "> 0",
+            ),
+            (
+                "gas_viscosity_ref_temperature_K",
+                c.gas_viscosity_ref_temperature_K,
+                c.gas_viscosity_ref_temperature_K > 0.0,
+                "> 0",
+            ),
+            (
+                "gas_sutherland_constant_K",
+                c.gas_sutherland_constant_K,
+                c.gas_sutherland_constant_K > 0.0,
+                "> 0",
+            ),
+            (
+                "sutton_graves_k",
+                c.sutton_graves_k,
+                c.sutton_graves_k > 0.0,
+                "> 0",
+            ),
+        ]
+    }
+
+    /// gas = custom needs every custom-gas field; the built-in gases take none (a value there
+    /// would be silently ignored).
+    fn validate_custom_gas(&self) -> Result<(), ThermalError> {
+        for (name, v, ok, rule) in self.custom_gas_fields() {
+            if self.gas == Gas::Custom {
+                if v == 0.0 {
+                    return Err(param_err(
+                        name,
+                        format!("must be set ({rule}) for gas = custom (0 = unset)"),
+                    ));
+                }
+                require(name, v, ok, rule)?;
+            } else if v != 0.0 {
+                return Err(param_err(
+                    name,
+                    format!(
+                        "applies only to gas = custom (the built-in gas {:?} has its own properties), got {v}",
+                        self.gas
+                    ),
+                ));
+            }
+        }
         Ok(())
+    }
+
+    /// The custom gas of the `gas_*` fields (meaningful when gas = custom).
+    pub fn custom_gas(&self) -> CustomGas {
+        CustomGas {
+            molar_mass_kg_mol: self.gas_molar_mass_kg_mol,
+            heat_capacity_ratio: self.gas_heat_capacity_ratio,
+            viscosity_ref_Pa_s: self.gas_viscosity_ref_Pa_s,
+            viscosity_ref_temperature_K: self.gas_viscosity_ref_temperature_K,
+            sutherland_constant_K: self.gas_sutherland_constant_K,
+        }
+    }
+
+    /// The gas-property model: the built-in gas's, or the custom gas of the `gas_*` fields.
+    pub fn gas_model(&self) -> GasModel {
+        match self.gas {
+            Gas::Custom => GasModel::Custom(self.custom_gas()),
+            builtin => GasModel::new(builtin),
+        }
+    }
+
+    /// The Sutton-Graves constant in use, kg^0.5/m: the built-in gas's or `sutton_graves_k`.
+    pub fn sutton_graves_k(&self) -> f64 {
+        self.gas.sutton_graves_k().unwrap_or(self.sutton_graves_k)
     }
 }
 
@@ -531,7 +644,7 @@ fn compute_drive(c: &ThermalConfig, gas: &GasModel, i: &ThermalInputs) -> Drive 
     let q_fm =
         heating::free_molecular_flux(c.energy_accommodation, i.density_kg_m3, i.velocity_m_s);
     let q_c = heating::sutton_graves_flux(
-        c.gas.sutton_graves_k(),
+        c.sutton_graves_k(),
         i.density_kg_m3,
         c.nose_radius_m,
         i.velocity_m_s,
@@ -559,7 +672,7 @@ impl ThermalModel {
     /// that temperature.
     pub fn new(config: ThermalConfig) -> Result<Self, ThermalError> {
         config.validate()?;
-        let gas = GasModel::new(config.gas);
+        let gas = config.gas_model();
         let net = Network::new(&config);
         let m = net.n_nodes;
         let inputs = ThermalInputs::vacuum(config.initial_temperature_K);

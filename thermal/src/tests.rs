@@ -575,3 +575,146 @@ fn interior_peak_of_the_chip_temperature_is_found_inside_a_long_step() {
         "peak {peak}, densely sampled {sampled}"
     );
 }
+
+/// CO2 as a custom gas (for Mars): M = 0.04401 kg/mol, gamma = 1.29, White's Sutherland
+/// constants (1.370e-5 Pa s at 273 K, S = 222 K), Sutton-Graves k = 1.898e-4 kg^0.5/m (Sutton and
+/// Graves 1971, CO2).
+fn custom_co2() -> ThermalConfig {
+    ThermalConfig {
+        gas: Gas::Custom,
+        gas_molar_mass_kg_mol: 0.04401,
+        gas_heat_capacity_ratio: 1.29,
+        gas_viscosity_ref_Pa_s: 1.370e-5,
+        gas_viscosity_ref_temperature_K: 273.0,
+        gas_sutherland_constant_K: 222.0,
+        sutton_graves_k: 1.898e-4,
+        ..ThermalConfig::default()
+    }
+}
+
+/// The custom CO2 against the built-in Venus CO2 (VIRA) in each regime:
+/// - free molecular: q = alpha rho v^3 / 2 does not depend on the gas, and there is no
+///   convection (w_c = 0 at Kn >= 10): flux and chip temperatures are bit-identical;
+/// - continuum heating: Sutton-Graves with k = 1.898e-4 instead of 1.896e-4: exactly their ratio
+///   (+0.105 %); transitional (Matting's bridge of the same two): between 1 and that ratio;
+/// - convection at the Venus cloud level (50 km: 350.5 K, 1.594 kg/m3, 0.7 m/s): h is 17 % lower
+///   with the custom gas (ratio 0.825, asserted in (0.8, 0.9)), because VIRA's tabulated
+///   transport coefficients at 350 K are above handbook CO2's (mu 2.01e-5 vs 1.72e-5 Pa s,
+///   k 0.0243 vs 0.0186 W/(m K) here): h ~ k (Nu_min + 0.664 Re^1/2 Pr^1/3), Re ~ 1/mu.
+#[test]
+fn custom_co2_heats_like_the_built_in_venus_co2() {
+    let venus = ThermalConfig::default();
+    let mut a = ThermalModel::new(custom_co2()).unwrap();
+    let mut b = ThermalModel::new(venus).unwrap();
+    let both = |a: &mut ThermalModel, b: &mut ThermalModel, i: ThermalInputs| {
+        a.set_inputs(i).unwrap();
+        b.set_inputs(i).unwrap();
+    };
+    // free molecular, with a 10 s heat pulse
+    both(&mut a, &mut b, fm_inputs(1e-6, 5000.0, 200.0));
+    assert_eq!(a.heat_flux_W_m2(), b.heat_flux_W_m2());
+    assert_eq!(a.heat_transfer_coefficient_W_m2K(), 0.0);
+    assert_eq!(b.heat_transfer_coefficient_W_m2K(), 0.0);
+    a.advance_to(10.0).unwrap();
+    b.advance_to(10.0).unwrap();
+    assert_eq!(a.chip_temperature_K(), b.chip_temperature_K());
+    assert!(a.chip_temperature_K() > 600.0);
+    // continuum and transitional heating
+    let k_ratio = 1.898e-4 / 1.896e-4;
+    for (kn, lo, hi) in [(0.01, k_ratio, k_ratio), (1.0, 1.0, k_ratio)] {
+        both(
+            &mut a,
+            &mut b,
+            ThermalInputs {
+                knudsen: kn,
+                ..fm_inputs(1e-4, 3000.0, 200.0)
+            },
+        );
+        let r = a.heat_flux_W_m2() / b.heat_flux_W_m2();
+        assert!(
+            r >= lo * (1.0 - 1e-12) && r <= hi * (1.0 + 1e-12) && r > 1.0,
+            "Kn = {kn}: {r}"
+        );
+    }
+    // convection in the Venus cloud layer
+    both(
+        &mut a,
+        &mut b,
+        ThermalInputs {
+            density_kg_m3: 1.594,
+            velocity_m_s: 0.7,
+            temperature_K: 350.5,
+            pressure_Pa: 1.066e5,
+            knudsen: 1e-5,
+        },
+    );
+    let r = a.heat_transfer_coefficient_W_m2K() / b.heat_transfer_coefficient_W_m2K();
+    assert!(r > 0.8 && r < 0.9, "h ratio {r}");
+}
+
+#[test]
+fn a_custom_gas_needs_every_constant_and_a_built_in_gas_takes_none() {
+    let msg = |c: ThermalConfig| ThermalModel::new(c).err().unwrap().to_string();
+    // nothing set: the first field is named
+    let e = msg(ThermalConfig {
+        gas: Gas::Custom,
+        ..ThermalConfig::default()
+    });
+    assert!(e.starts_with("gas_molar_mass_kg_mol must be set"), "{e}");
+    // each one missing in turn
+    let missing: [(&str, fn(&mut ThermalConfig)); 6] = [
+        ("gas_molar_mass_kg_mol", |c| c.gas_molar_mass_kg_mol = 0.0),
+        ("gas_heat_capacity_ratio", |c| {
+            c.gas_heat_capacity_ratio = 0.0
+        }),
+        ("gas_viscosity_ref_Pa_s", |c| c.gas_viscosity_ref_Pa_s = 0.0),
+        ("gas_viscosity_ref_temperature_K", |c| {
+            c.gas_viscosity_ref_temperature_K = 0.0
+        }),
+        ("gas_sutherland_constant_K", |c| {
+            c.gas_sutherland_constant_K = 0.0
+        }),
+        ("sutton_graves_k", |c| c.sutton_graves_k = 0.0),
+    ];
+    for (name, unset) in missing {
+        let mut c = custom_co2();
+        unset(&mut c);
+        let e = msg(c);
+        assert!(e.starts_with(&format!("{name} must be set")), "{e}");
+        assert!(e.contains("gas = custom"), "{e}");
+    }
+    // nonphysical values
+    for (name, set) in [
+        ("gas_heat_capacity_ratio", 1.0),
+        ("gas_heat_capacity_ratio", 1.8),
+        ("gas_molar_mass_kg_mol", -0.044),
+        ("sutton_graves_k", f64::NAN),
+    ] {
+        let mut c = custom_co2();
+        match name {
+            "gas_heat_capacity_ratio" => c.gas_heat_capacity_ratio = set,
+            "gas_molar_mass_kg_mol" => c.gas_molar_mass_kg_mol = set,
+            _ => c.sutton_graves_k = set,
+        }
+        let e = msg(c);
+        assert!(e.starts_with(name) && e.contains("must be"), "{e}");
+    }
+    // a custom constant with a built-in gas would be ignored: refused
+    let e = msg(ThermalConfig {
+        gas_molar_mass_kg_mol: 0.044,
+        ..ThermalConfig::default()
+    });
+    assert!(
+        e.starts_with("gas_molar_mass_kg_mol applies only to gas = custom"),
+        "{e}"
+    );
+    // the custom CO2 is valid, and parses from serde
+    ThermalModel::new(custom_co2()).unwrap();
+    let cfg: ThermalConfig = serde_json::from_str(
+        r#"{"gas":"custom","gas_molar_mass_kg_mol":0.04401,"gas_heat_capacity_ratio":1.29,
+            "gas_viscosity_ref_Pa_s":1.37e-5,"gas_viscosity_ref_temperature_K":273.0,
+            "gas_sutherland_constant_K":222.0,"sutton_graves_k":1.898e-4}"#,
+    )
+    .unwrap();
+    assert_eq!(cfg, custom_co2());
+}
