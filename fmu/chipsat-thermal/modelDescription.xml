@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{4469a875-9ecc-cdae-e627-7d63e4167dd9}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{b57d98e9-e6ea-b3d1-0088-22b44568ab1a}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -41,6 +41,13 @@
     <Unit name="J/(kg.K)">
       <BaseUnit m="2" s="-2" K="-1"/>
     </Unit>
+    <Unit name="kg/mol">
+      <BaseUnit kg="1" mol="-1"/>
+    </Unit>
+    <Unit name="Pa.s">
+      <BaseUnit kg="1" m="-1" s="-1"/>
+    </Unit>
+    <Unit name="kg0.5/m"/>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Log events and informational messages"/>
@@ -70,7 +77,7 @@
     <ScalarVariable name="knudsen" valueReference="5" description="Knudsen number (&gt; 0): free molecular above 10, continuum below 0.1" causality="input" variability="continuous">
       <Real start="1000000000000.0" unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="gas" valueReference="10" description="Planet / gas: &quot;venus&quot; (CO2, VIRA) or &quot;earth&quot; (air)" causality="parameter" variability="fixed">
+    <ScalarVariable name="gas" valueReference="10" description="Planet / gas: &quot;venus&quot; (CO2, VIRA), &quot;earth&quot; (air) or &quot;custom&quot; (gas_molar_mass, gas_heat_capacity_ratio, gas_viscosity_ref, gas_viscosity_ref_temperature, gas_sutherland_constant, sutton_graves_k)" causality="parameter" variability="fixed">
       <String start="venus"/>
     </ScalarVariable>
     <ScalarVariable name="energy_accommodation" valueReference="11" description="Free-molecular energy accommodation coefficient" causality="parameter" variability="fixed">
@@ -139,6 +146,24 @@
     <ScalarVariable name="atol_energy" valueReference="32" description="Integrator absolute tolerance on the energy accumulators (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="0.001" unit="J/m2"/>
     </ScalarVariable>
+    <ScalarVariable name="gas_molar_mass" valueReference="70" description="gas = &quot;custom&quot;: molar mass M (&gt; 0; CO2 0.04401); c_p = gamma/(gamma-1) R*/M" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="kg/mol" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gas_heat_capacity_ratio" valueReference="71" description="gas = &quot;custom&quot;: ratio of specific heats gamma, in (1, 5/3] (CO2 1.29 at 300 K, 1.33 at 210 K); conductivity by Eucken, k = mu (c_p + 5/4 R*/M)" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="1" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gas_viscosity_ref" valueReference="72" description="gas = &quot;custom&quot;: Sutherland reference viscosity mu_ref (&gt; 0; CO2 1.370e-5), mu = mu_ref (T/T_ref)^1.5 (T_ref + S)/(T + S)" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="Pa.s" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gas_viscosity_ref_temperature" valueReference="73" description="gas = &quot;custom&quot;: temperature T_ref of gas_viscosity_ref (&gt; 0; CO2 273)" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="K" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gas_sutherland_constant" valueReference="74" description="gas = &quot;custom&quot;: Sutherland constant S (&gt; 0; CO2 222)" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="K" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="sutton_graves_k" valueReference="75" description="gas = &quot;custom&quot;: Sutton-Graves k of the continuum heating k sqrt(rho/nose_radius) v^3 (&gt; 0; CO2 1.898e-4)" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="kg0.5/m" min="0.0"/>
+    </ScalarVariable>
     <ScalarVariable name="heat_flux" valueReference="40" description="Absorbed aerodynamic heat flux on the windward face (constant over a step)" causality="output" variability="continuous">
       <Real unit="W/m2"/>
     </ScalarVariable>
@@ -199,12 +224,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
       <Unknown index="36"/>
       <Unknown index="37"/>
       <Unknown index="38"/>
@@ -218,14 +237,14 @@
       <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="30"/>
-      <Unknown index="31"/>
-      <Unknown index="32"/>
-      <Unknown index="33"/>
-      <Unknown index="34"/>
-      <Unknown index="35"/>
       <Unknown index="36"/>
       <Unknown index="37"/>
       <Unknown index="38"/>
@@ -239,6 +258,12 @@
       <Unknown index="46"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+      <Unknown index="53"/>
+      <Unknown index="54"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

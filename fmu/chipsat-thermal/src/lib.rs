@@ -69,6 +69,13 @@ pub mod vr {
     pub const FLOW_REGIME: u32 = 56;
     pub const LIMIT_CROSSINGS: u32 = 57;
     pub const MELT_TIME: u32 = 58;
+    // parameters of gas = "custom" (fixed)
+    pub const GAS_MOLAR_MASS: u32 = 70;
+    pub const GAS_HEAT_CAPACITY_RATIO: u32 = 71;
+    pub const GAS_VISCOSITY_REF: u32 = 72;
+    pub const GAS_VISCOSITY_REF_TEMPERATURE: u32 = 73;
+    pub const GAS_SUTHERLAND_CONSTANT: u32 = 74;
+    pub const SUTTON_GRAVES_K: u32 = 75;
 }
 
 const fn unit(name: &'static str, base: BaseUnit) -> UnitDef {
@@ -144,6 +151,28 @@ static UNITS: &[UnitDef] = &[
             ..ONE
         },
     ),
+    unit(
+        "kg/mol",
+        BaseUnit {
+            kg: 1,
+            mol: -1,
+            ..ONE
+        },
+    ),
+    unit(
+        "Pa.s",
+        BaseUnit {
+            kg: 1,
+            m: -1,
+            s: -1,
+            ..ONE
+        },
+    ),
+    // kg^0.5/m: FMI 2.0 base-unit exponents are integers, so no BaseUnit.
+    UnitDef {
+        name: "kg0.5/m",
+        base: None,
+    },
 ];
 
 /// The variable table: the single source of the XML, the store, the GUID.
@@ -171,7 +200,7 @@ static VARIABLES: &[Variable] = &[
         .parameter()
         .fixed()
         .start_string("venus")
-        .describe("Planet / gas: \"venus\" (CO2, VIRA) or \"earth\" (air)"),
+        .describe("Planet / gas: \"venus\" (CO2, VIRA), \"earth\" (air) or \"custom\" (gas_molar_mass, gas_heat_capacity_ratio, gas_viscosity_ref, gas_viscosity_ref_temperature, gas_sutherland_constant, sutton_graves_k)"),
     Variable::fixed_real("energy_accommodation", vr::ENERGY_ACCOMMODATION, "1", 1.0)
         .min(0.0)
         .max(1.0)
@@ -264,6 +293,30 @@ static VARIABLES: &[Variable] = &[
         .describe("Integrator absolute tolerance on temperatures (> 0)"),
     Variable::fixed_real("atol_energy", vr::ATOL_ENERGY, "J/m2", 1e-3)
         .describe("Integrator absolute tolerance on the energy accumulators (> 0)"),
+    // ----- gas = "custom" (0 = unset; required for custom, refused for venus/earth) -----
+    Variable::fixed_real("gas_molar_mass", vr::GAS_MOLAR_MASS, "kg/mol", 0.0)
+        .min(0.0)
+        .describe("gas = \"custom\": molar mass M (> 0; CO2 0.04401); c_p = gamma/(gamma-1) R*/M"),
+    Variable::fixed_real("gas_heat_capacity_ratio", vr::GAS_HEAT_CAPACITY_RATIO, "1", 0.0)
+        .min(0.0)
+        .describe("gas = \"custom\": ratio of specific heats gamma, in (1, 5/3] (CO2 1.29 at 300 K, 1.33 at 210 K); conductivity by Eucken, k = mu (c_p + 5/4 R*/M)"),
+    Variable::fixed_real("gas_viscosity_ref", vr::GAS_VISCOSITY_REF, "Pa.s", 0.0)
+        .min(0.0)
+        .describe("gas = \"custom\": Sutherland reference viscosity mu_ref (> 0; CO2 1.370e-5), mu = mu_ref (T/T_ref)^1.5 (T_ref + S)/(T + S)"),
+    Variable::fixed_real(
+        "gas_viscosity_ref_temperature",
+        vr::GAS_VISCOSITY_REF_TEMPERATURE,
+        "K",
+        0.0,
+    )
+    .min(0.0)
+    .describe("gas = \"custom\": temperature T_ref of gas_viscosity_ref (> 0; CO2 273)"),
+    Variable::fixed_real("gas_sutherland_constant", vr::GAS_SUTHERLAND_CONSTANT, "K", 0.0)
+        .min(0.0)
+        .describe("gas = \"custom\": Sutherland constant S (> 0; CO2 222)"),
+    Variable::fixed_real("sutton_graves_k", vr::SUTTON_GRAVES_K, "kg0.5/m", 0.0)
+        .min(0.0)
+        .describe("gas = \"custom\": Sutton-Graves k of the continuum heating k sqrt(rho/nose_radius) v^3 (> 0; CO2 1.898e-4)"),
     // ----- outputs -----
     Variable::real_output("heat_flux", vr::HEAT_FLUX, "W/m2")
         .describe("Absorbed aerodynamic heat flux on the windward face (constant over a step)"),
@@ -369,6 +422,15 @@ pub const NAMES: &[(&str, &str)] = &[
     ("temperature_K", "temperature"),
     ("pressure_Pa", "pressure"),
     ("knudsen", "knudsen"),
+    ("gas_molar_mass_kg_mol", "gas_molar_mass"),
+    ("gas_heat_capacity_ratio", "gas_heat_capacity_ratio"),
+    ("gas_viscosity_ref_Pa_s", "gas_viscosity_ref"),
+    (
+        "gas_viscosity_ref_temperature_K",
+        "gas_viscosity_ref_temperature",
+    ),
+    ("gas_sutherland_constant_K", "gas_sutherland_constant"),
+    ("sutton_graves_k", "sutton_graves_k"),
 ];
 
 /// A physics error as an FMU error naming the FMU variables.
@@ -389,7 +451,7 @@ pub fn model_error(e: ThermalError) -> ModelError {
 pub fn config_from_store(s: &Values) -> Result<ThermalConfig, ModelError> {
     let gas = Gas::from_name(s.string(vr::GAS)).ok_or_else(|| {
         ModelError::error(format!(
-            "parameter 'gas' must be \"venus\" or \"earth\", got {:?}",
+            "parameter 'gas' must be \"venus\", \"earth\" or \"custom\", got {:?}",
             s.string(vr::GAS)
         ))
     })?;
@@ -432,6 +494,12 @@ pub fn config_from_store(s: &Values) -> Result<ThermalConfig, ModelError> {
         rtol: s.real(vr::RTOL),
         atol_temperature_K: s.real(vr::ATOL_TEMPERATURE),
         atol_energy_J_m2: s.real(vr::ATOL_ENERGY),
+        gas_molar_mass_kg_mol: s.real(vr::GAS_MOLAR_MASS),
+        gas_heat_capacity_ratio: s.real(vr::GAS_HEAT_CAPACITY_RATIO),
+        gas_viscosity_ref_Pa_s: s.real(vr::GAS_VISCOSITY_REF),
+        gas_viscosity_ref_temperature_K: s.real(vr::GAS_VISCOSITY_REF_TEMPERATURE),
+        gas_sutherland_constant_K: s.real(vr::GAS_SUTHERLAND_CONSTANT),
+        sutton_graves_k: s.real(vr::SUTTON_GRAVES_K),
     })
 }
 
