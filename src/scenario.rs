@@ -4,8 +4,10 @@
 //!
 //! ```toml
 //! [planet]
-//! name = "venus"                # "venus" | "earth"
+//! name = "venus"                # "venus" | "earth" | any other name (a custom planet, below)
 //! atmosphere = "vira_day"       # "vira_day" | "vira_night" | "ussa1976" | path to a CSV table
+//! # radius_m = 6051.8e3         # optional for venus/earth: overrides the built-in constants
+//! # g0_m_s2 = 8.87
 //!
 //! [vehicle]
 //! shape = "flat_plate"          # or "fixed_coefficients" (mass_kg, reference_area_m2, cd, cl)
@@ -19,6 +21,10 @@
 //! velocity_m_s = 7237.0
 //! flight_path_angle_deg = 0.0
 //! ```
+//!
+//! A planet other than Venus and Earth (`name = "mars"`, `"titan"`, ...) has no built-in
+//! constants or atmosphere: `radius_m`, `g0_m_s2` and `atmosphere` are all required (a missing
+//! one is an error naming the key), e.g. `examples/chipsat_mars.toml`.
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -203,18 +209,44 @@ pub fn atmosphere_by_name(name: &str, base_dir: &Path) -> Result<Arc<Atmosphere>
     }
 }
 
+/// The planet of the `[planet]` section: a built-in one by name, else a custom planet, which
+/// needs `radius_m`, `g0_m_s2` and `atmosphere` (the error names every missing key).
+fn planet_of(p: &PlanetSection) -> Result<Planet, String> {
+    if let Some(builtin) = Planet::by_name(&p.name) {
+        return Ok(builtin);
+    }
+    if p.name.trim().is_empty() {
+        return Err(
+            "key 'planet.name' is empty (\"venus\", \"earth\" or the name of a custom planet)"
+                .into(),
+        );
+    }
+    let missing: Vec<&str> = [
+        ("'planet.radius_m'", p.radius_m.is_some()),
+        ("'planet.g0_m_s2'", p.g0_m_s2.is_some()),
+        ("'planet.atmosphere'", p.atmosphere.is_some()),
+    ]
+    .into_iter()
+    .filter_map(|(key, given)| (!given).then_some(key))
+    .collect();
+    match (p.radius_m, p.g0_m_s2) {
+        (Some(r), Some(g)) if missing.is_empty() => Ok(Planet::custom(&p.name, r, g)),
+        _ => Err(format!(
+            "missing key{} {}: planet.name = \"{}\" is not a built-in planet (\"venus\", \"earth\"), so it needs planet.radius_m, planet.g0_m_s2 and planet.atmosphere",
+            if missing.len() > 1 { "s" } else { "" },
+            missing.join(", "),
+            p.name
+        )),
+    }
+}
+
 /// Parses scenario text; `origin` names it in messages and anchors relative paths.
 pub fn parse(text: &str, origin: &Path) -> Result<Loaded, String> {
     let scenario: Scenario =
         toml::from_str(text).map_err(|e| format!("{}: {}", origin.display(), e))?;
     let base = origin.parent().unwrap_or(Path::new("."));
-    let mut planet = Planet::by_name(&scenario.planet.name).ok_or_else(|| {
-        format!(
-            "{}: key 'planet.name': unknown planet '{}' (expected \"venus\" or \"earth\")",
-            origin.display(),
-            scenario.planet.name
-        )
-    })?;
+    let mut planet =
+        planet_of(&scenario.planet).map_err(|e| format!("{}: {e}", origin.display()))?;
     if let Some(r) = scenario.planet.radius_m {
         planet.radius_m = r;
     }
@@ -226,7 +258,7 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, String> {
             .map_err(|e| format!("{}: key 'planet.atmosphere': {e}", origin.display()))?,
         None => planet
             .default_atmosphere()
-            .expect("built-in planets have atmospheres"),
+            .expect("planet_of requires an atmosphere for a planet without a built-in one"),
     };
     let vehicle = match &scenario.vehicle {
         VehicleSection::FlatPlate {

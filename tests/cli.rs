@@ -149,3 +149,140 @@ fn a_closed_stdout_ends_the_command_without_a_panic() {
     // The results were written before the output: nothing is lost.
     assert!(out.join("trajectory.csv").is_file());
 }
+
+/// examples/chipsat_mars.toml with the atmosphere path made absolute (so that the text runs from
+/// a temporary folder) and `replace` replaced by `with`.
+fn mars_with(replace: &str, with: &str) -> String {
+    let text = std::fs::read_to_string(repo().join("examples/chipsat_mars.toml")).unwrap();
+    let text = text.replace(
+        "\"../model/data/mars_exponential.csv\"",
+        &format!(
+            "\"{}\"",
+            repo().join("model/data/mars_exponential.csv").display()
+        ),
+    );
+    assert!(text.contains(replace), "{replace}");
+    text.replace(replace, with)
+}
+
+/// Mars: the terminal speed v_t(h) = sqrt(2 m g(h) / (rho(h) C_D A)) with the table's
+/// rho = 0.020 exp(-h / 11.1 km) and Mars's g = 3.71 (3389.5 km / (3389.5 km + h))^2.
+fn mars_terminal_speed(h: f64, g0: f64, r0: f64) -> f64 {
+    let m_per_area = 2330.0 * 25e-6;
+    let rho = 0.020 * (-h / 11.1e3).exp();
+    let g = g0 * (r0 / (r0 + h)).powi(2);
+    (2.0 * m_per_area * g / (rho * 1.28)).sqrt()
+}
+
+#[test]
+fn a_mars_scenario_falls_with_mars_gravity() {
+    let out = tmp("mars");
+    let json = out.join("m.json");
+    let o = aem()
+        .args([
+            "simulate",
+            repo().join("examples/chipsat_mars.toml").to_str().unwrap(),
+            "--out",
+        ])
+        .arg(&out)
+        .arg("--json")
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let m = &m["metrics"];
+    let (g0, r0) = (3.71, 3389.5e3);
+    // at 1 km the chip falls at Mars's terminal speed (4.30 m/s), not Venus's (6.65 m/s)
+    let at_1km = &m["altitude_crossings"][1];
+    assert_eq!(at_1km["altitude_m"].as_f64(), Some(1e3));
+    let v1 = at_1km["speed_m_s"].as_f64().unwrap();
+    let vt = mars_terminal_speed(1e3, g0, r0);
+    assert!(((v1 - vt) / vt).abs() < 1e-3, "{v1} vs {vt}");
+    let vt_venus_g = mars_terminal_speed(1e3, 8.87, 6051.8e3);
+    assert!(vt_venus_g / v1 > 1.5, "{v1} vs {vt_venus_g}");
+    // 40 km -> ground at the terminal speed takes the integral of dh / v_t (Simpson)
+    let n = 400;
+    let dh = 40e3 / n as f64;
+    let integral: f64 = (0..=n)
+        .map(|i| {
+            let w = if i == 0 || i == n {
+                1.0
+            } else if i % 2 == 1 {
+                4.0
+            } else {
+                2.0
+            };
+            w / mars_terminal_speed(i as f64 * dh, g0, r0)
+        })
+        .sum::<f64>()
+        * dh
+        / 3.0;
+    let t_ground = m["time_to_ground_s"].as_f64().unwrap();
+    let t40 = m["altitude_crossings"][0]["time_s"].as_f64().unwrap();
+    assert!(
+        ((t_ground - t40 - integral) / integral).abs() < 2e-3,
+        "{} vs {integral}",
+        t_ground - t40
+    );
+    // about 1.6 h in all, Kn = 0.1 where the table's mean free path is 1 mm (58.3 km)
+    assert!(
+        t_ground > 1.4 * 3600.0 && t_ground < 1.8 * 3600.0,
+        "{t_ground}"
+    );
+    let kn01 = m["kn01_altitude_m"].as_f64().unwrap();
+    assert!((kn01 - 58.3e3).abs() < 200.0, "{kn01}");
+    // the trajectory ends on the ground at the surface terminal speed (4.11 m/s)
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(last[1].abs() < 1e-6, "h = {}", last[1]);
+    let vt0 = mars_terminal_speed(0.0, g0, r0);
+    assert!(((last[2] - vt0) / vt0).abs() < 1e-3, "{} vs {vt0}", last[2]);
+}
+
+#[test]
+fn a_custom_planet_needs_its_constants_and_a_table() {
+    for (key, line) in [
+        ("planet.radius_m", "radius_m = 3389.5e3"),
+        ("planet.g0_m_s2", "g0_m_s2 = 3.71"),
+        ("planet.atmosphere", "atmosphere = \""),
+    ] {
+        let text = mars_with(line, &format!("# {line}"));
+        let e = run_bad(&format!("mars-{key}"), &text);
+        assert!(
+            e.contains(&format!("missing key '{key}'")) && e.contains("\"mars\""),
+            "{key}: {e}"
+        );
+        // only that one is named
+        for other in ["planet.radius_m", "planet.g0_m_s2", "planet.atmosphere"] {
+            assert!(other == key || !e.contains(&format!("'{other}'")), "{e}");
+        }
+    }
+    // non-physical constants are named by the model's validation
+    let e = run_bad("mars-g0", &mars_with("g0_m_s2 = 3.71", "g0_m_s2 = -3.71"));
+    assert!(e.contains("planet.g0_m_s2") && e.contains("> 0"), "{e}");
+    // any name with constants and a table is a planet
+    let dir = tmp("titan");
+    let path = dir.join("titan.toml");
+    std::fs::write(
+        &path,
+        mars_with("name = \"mars\"", "name = \"titan\"")
+            .replace("radius_m = 3389.5e3", "radius_m = 2574.7e3")
+            .replace("g0_m_s2 = 3.71", "g0_m_s2 = 1.352"),
+    )
+    .unwrap();
+    let o = aem()
+        .args(["simulate", path.to_str().unwrap(), "--out"])
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("time to ground"));
+}
