@@ -782,6 +782,30 @@ fn every_bad_input_gets_its_status() {
             },
             "/nonexistent/atm.csv",
         ),
+        (
+            "custom-noradius",
+            Params {
+                reals: vec![(vr::SURFACE_GRAVITY, 3.71)],
+                strings: vec![(vr::PLANET, "custom"), (vr::ATMOSPHERE_FILE, MARS_CSV)],
+            },
+            "not set: 'planet_radius'",
+        ),
+        (
+            "custom-nog0",
+            Params {
+                reals: vec![(vr::PLANET_RADIUS, 3389.5e3)],
+                strings: vec![(vr::PLANET, "custom"), (vr::ATMOSPHERE_FILE, MARS_CSV)],
+            },
+            "not set: 'surface_gravity'",
+        ),
+        (
+            "custom-nofile",
+            Params {
+                reals: vec![(vr::PLANET_RADIUS, 3389.5e3), (vr::SURFACE_GRAVITY, 3.71)],
+                strings: vec![(vr::PLANET, "custom")],
+            },
+            "not set: 'atmosphere_file'",
+        ),
     ];
     for (name, p, want) in cases {
         let mut i = instantiate(&imp, name);
@@ -923,6 +947,70 @@ fn user_atmosphere_file_and_other_options_run() {
     let mut sim = EntrySim::new(&EntryConfig::ard_earth()).unwrap();
     sim.advance_to(1e6).unwrap();
     assert_rows_close("ARD impact", r[0].0, &r[0].1, &lib_row(&sim), 1e-9);
+}
+
+const MARS_CSV: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/model/data/mars_exponential.csv"
+);
+
+/// planet = "custom" with Mars's constants and the coarse Mars table: the FMU lands where the
+/// library does with `Planet::custom`; `surface_gravity` < 0 is refused by fmi2SetReal (min 0);
+/// the same table on the default planet (Venus's constants, the old behaviour) lands far sooner.
+#[test]
+fn a_custom_planet_flies_its_constants() {
+    let imp = import();
+    let mars = Params {
+        reals: vec![
+            (vr::PLANET_RADIUS, 3389.5e3),
+            (vr::SURFACE_GRAVITY, 3.71),
+            (vr::V0, 3470.0),
+        ],
+        strings: vec![(vr::PLANET, "custom"), (vr::ATMOSPHERE_FILE, MARS_CSV)],
+    };
+    let mut i = started(&imp, "mars", &mars);
+    assert_logged(
+        "mars",
+        &["planet custom: R0 = 3389500 m, g0 = 3.71 m/s2", MARS_CSV],
+    );
+    let r = run_fmu(&mut i, 0.0, 60.0, 1e6, |_| false);
+    let cfg = EntryConfig {
+        planet: aem_model::Planet::custom("custom", 3389.5e3, 3.71),
+        atmosphere: std::sync::Arc::new(
+            aem_model::Atmosphere::from_csv_file(Path::new(MARS_CSV)).unwrap(),
+        ),
+        v0_m_s: 3470.0,
+        ..EntryConfig::chipsat_venus()
+    };
+    let mut sim = EntrySim::new(&cfg).unwrap();
+    assert!(matches!(sim.advance_to(1e6).unwrap(), Advance::Impact(_)));
+    assert_rows_close("Mars impact", r[0].0, &r[0].1, &lib_row(&sim), 1e-9);
+    let t_mars = r[0].1[18];
+    assert!(t_mars > 1.4 * 3600.0 && t_mars < 1.8 * 3600.0, "{t_mars}");
+
+    let mut venus = started(
+        &imp,
+        "mars-on-venus",
+        &Params {
+            reals: vec![(vr::V0, 3470.0)],
+            strings: vec![(vr::ATMOSPHERE_FILE, MARS_CSV)],
+        },
+    );
+    assert_logged(
+        "mars-on-venus",
+        &["planet venus: R0 = 6051800 m, g0 = 8.87 m/s2"],
+    );
+    let rv = run_fmu(&mut venus, 0.0, 60.0, 1e6, |_| false);
+    assert!(rv[0].1[18] < 0.7 * t_mars, "{} vs {t_mars}", rv[0].1[18]);
+
+    let mut bad = instantiate(&imp, "mars-g-");
+    Common::setup_experiment(&mut bad, None, 0.0, None).unwrap();
+    <_ as Common>::enter_initialization_mode(&mut bad).unwrap();
+    assert!(matches!(
+        Common::set_real(&mut bad, &[vr::SURFACE_GRAVITY], &[-3.71]),
+        Err(Fmi2Error::Error)
+    ));
+    assert_logged("mars-g-", &["'surface_gravity'"]);
 }
 
 #[test]
