@@ -17,28 +17,21 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
-#[test]
-fn simulate_writes_trajectory_and_metrics() {
-    let out = tmp("ok");
+/// Runs `aem simulate` on an example scenario into `tmp(name)`; returns (stdout, the metrics
+/// JSON, the last trajectory row).
+fn simulate_example(example: &str, name: &str) -> (String, serde_json::Value, Vec<f64>) {
+    let out = tmp(name);
     let json = out.join("m.json");
     let o = aem()
-        .args([
-            "simulate",
-            repo().join("examples/chipsat_venus.toml").to_str().unwrap(),
-            "--out",
-        ])
+        .args(["simulate", repo().join(example).to_str().unwrap(), "--out"])
         .arg(&out)
         .arg("--json")
         .arg(&json)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(stdout.contains("useful time in band"), "{stdout}");
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    let useful = m["metrics"]["useful_time_s"].as_f64().unwrap();
-    assert!((useful / 3600.0 - 1.61).abs() / 1.61 < 0.05, "{useful}");
     let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
     let mut lines = csv.lines();
     assert!(lines
@@ -52,6 +45,15 @@ fn simulate_writes_trajectory_and_metrics() {
         .split(',')
         .map(|x| x.parse().unwrap())
         .collect();
+    (String::from_utf8_lossy(&o.stdout).into_owned(), m, last)
+}
+
+#[test]
+fn simulate_writes_trajectory_and_metrics() {
+    let (stdout, m, last) = simulate_example("examples/chipsat_venus.toml", "ok");
+    assert!(stdout.contains("useful time in band"), "{stdout}");
+    let useful = m["metrics"]["useful_time_s"].as_f64().unwrap();
+    assert!((useful / 3600.0 - 1.61).abs() / 1.61 < 0.05, "{useful}");
     assert!(last[1].abs() < 1e-6, "ends at the ground, h = {}", last[1]);
     assert!((last[0] / 3600.0 - 69.0).abs() / 69.0 < 0.03);
 }
@@ -165,8 +167,8 @@ fn mars_with(replace: &str, with: &str) -> String {
     text.replace(replace, with)
 }
 
-/// Mars: the terminal speed v_t(h) = sqrt(2 m g(h) / (rho(h) C_D A)) with the table's
-/// rho = 0.020 exp(-h / 11.1 km) and Mars's g = 3.71 (3389.5 km / (3389.5 km + h))^2.
+/// Mars: the terminal speed v_t(h) = sqrt(2 m g(h) / (rho(h) C_D A)) of the 25 um chip with
+/// the table's rho = 0.020 exp(-h / H), H = 11.1 km, and g = g0 (R0 / (R0 + h))^2.
 fn mars_terminal_speed(h: f64, g0: f64, r0: f64) -> f64 {
     let m_per_area = 2330.0 * 25e-6;
     let rho = 0.020 * (-h / 11.1e3).exp();
@@ -174,24 +176,19 @@ fn mars_terminal_speed(h: f64, g0: f64, r0: f64) -> f64 {
     (2.0 * m_per_area * g / (rho * 1.28)).sqrt()
 }
 
+/// The time to fall from `h1` to the ground at the terminal speed: 1/v_t = (1 + h/R0)
+/// exp(-h/L) / v_t(0), L = 2H, so t = (L (1 - e^-a) + L^2 (1 - e^-a (1 + a)) / R0) / v_t(0),
+/// a = h1 / L.
+fn mars_terminal_fall_time(h1: f64, g0: f64, r0: f64) -> f64 {
+    let l = 2.0 * 11.1e3;
+    let a = h1 / l;
+    let e = (-a).exp();
+    (l * (1.0 - e) + l * l * (1.0 - e * (1.0 + a)) / r0) / mars_terminal_speed(0.0, g0, r0)
+}
+
 #[test]
 fn a_mars_scenario_falls_with_mars_gravity() {
-    let out = tmp("mars");
-    let json = out.join("m.json");
-    let o = aem()
-        .args([
-            "simulate",
-            repo().join("examples/chipsat_mars.toml").to_str().unwrap(),
-            "--out",
-        ])
-        .arg(&out)
-        .arg("--json")
-        .arg(&json)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let m: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let (_, m, last) = simulate_example("examples/chipsat_mars.toml", "mars");
     let m = &m["metrics"];
     let (g0, r0) = (3.71, 3389.5e3);
     // at 1 km the chip falls at Mars's terminal speed (4.30 m/s), not Venus's (6.65 m/s)
@@ -202,23 +199,8 @@ fn a_mars_scenario_falls_with_mars_gravity() {
     assert!(((v1 - vt) / vt).abs() < 1e-3, "{v1} vs {vt}");
     let vt_venus_g = mars_terminal_speed(1e3, 8.87, 6051.8e3);
     assert!(vt_venus_g / v1 > 1.5, "{v1} vs {vt_venus_g}");
-    // 40 km -> ground at the terminal speed takes the integral of dh / v_t (Simpson)
-    let n = 400;
-    let dh = 40e3 / n as f64;
-    let integral: f64 = (0..=n)
-        .map(|i| {
-            let w = if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            };
-            w / mars_terminal_speed(i as f64 * dh, g0, r0)
-        })
-        .sum::<f64>()
-        * dh
-        / 3.0;
+    // 40 km -> ground at the terminal speed
+    let integral = mars_terminal_fall_time(40e3, g0, r0);
     let t_ground = m["time_to_ground_s"].as_f64().unwrap();
     let t40 = m["altitude_crossings"][0]["time_s"].as_f64().unwrap();
     assert!(
@@ -234,14 +216,6 @@ fn a_mars_scenario_falls_with_mars_gravity() {
     let kn01 = m["kn01_altitude_m"].as_f64().unwrap();
     assert!((kn01 - 58.3e3).abs() < 200.0, "{kn01}");
     // the trajectory ends on the ground at the surface terminal speed (4.11 m/s)
-    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    let last: Vec<f64> = csv
-        .lines()
-        .last()
-        .unwrap()
-        .split(',')
-        .map(|x| x.parse().unwrap())
-        .collect();
     assert!(last[1].abs() < 1e-6, "h = {}", last[1]);
     let vt0 = mars_terminal_speed(0.0, g0, r0);
     assert!(((last[2] - vt0) / vt0).abs() < 1e-3, "{} vs {vt0}", last[2]);

@@ -131,7 +131,7 @@ fn run(cfg: &EntryConfig) -> Metrics {
 }
 
 /// Near the ground the chip falls at the terminal speed of Mars's gravity and density (4.1 m/s
-/// at the surface); 40 km → ground takes ∫ dh / v_t(h) (Simpson, 400 intervals); on Venus's
+/// at the surface); 40 km → ground takes ∫ dh / v_t(h); on Venus's
 /// constants the same table gives √(g_venus / g_mars) ≈ 1.55 × the speed.
 #[test]
 fn terminal_descent_uses_the_custom_gravity() {
@@ -142,25 +142,13 @@ fn terminal_descent_uses_the_custom_gravity() {
     let vt1 = terminal_speed(&cfg, 1e3);
     assert!(rel(c1.speed_m_s, vt1) < 1e-3, "{} vs {vt1}", c1.speed_m_s);
     assert!((terminal_speed(&cfg, 0.0) - 4.11).abs() < 0.01);
-    let n = 400;
-    let dh = 40e3 / n as f64;
-    let f = |i: usize| 1.0 / terminal_speed(&cfg, i as f64 * dh);
-    let simpson: f64 = (0..=n)
-        .map(|i| {
-            f(i) * if i == 0 || i == n {
-                1.0
-            } else if i % 2 == 1 {
-                4.0
-            } else {
-                2.0
-            }
-        })
-        .sum::<f64>()
-        * dh
-        / 3.0;
+    // 1/v_t(h) = (1 + h/R0) exp(-h/2H) / v_t(0): the integral from 0 to 40 km in closed form
+    let (l, a) = (2.0 * H, 40e3 / (2.0 * H));
+    let fall = (l * (1.0 - (-a).exp()) + l * l * (1.0 - (-a).exp() * (1.0 + a)) / R_MARS)
+        / terminal_speed(&cfg, 0.0);
     let c40 = m.altitude_crossings[0].unwrap();
     let t_descent = m.time_to_ground_s.unwrap() - c40.time_s;
-    assert!(rel(t_descent, simpson) < 2e-3, "{t_descent} vs {simpson}");
+    assert!(rel(t_descent, fall) < 2e-3, "{t_descent} vs {fall}");
     // Kn = 0.1 of the 1 cm plate is where the table puts it.
     assert!((m.kn01_altitude_m.unwrap() - 58.3e3).abs() < 200.0);
 

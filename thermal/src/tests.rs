@@ -662,7 +662,8 @@ fn a_custom_gas_needs_every_constant_and_a_built_in_gas_takes_none() {
     });
     assert!(e.starts_with("gas_molar_mass_kg_mol must be set"), "{e}");
     // each one missing in turn
-    let missing: [(&str, fn(&mut ThermalConfig)); 6] = [
+    type Unset = fn(&mut ThermalConfig);
+    let missing: [(&str, Unset); 6] = [
         ("gas_molar_mass_kg_mol", |c| c.gas_molar_mass_kg_mol = 0.0),
         ("gas_heat_capacity_ratio", |c| {
             c.gas_heat_capacity_ratio = 0.0

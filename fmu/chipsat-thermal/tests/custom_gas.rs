@@ -2,8 +2,10 @@
 //! functions.
 
 mod common;
+use aem_chipsat_thermal::config_from_store;
 use aem_chipsat_thermal::vr;
-use aem_thermal::{Gas, ThermalConfig, ThermalInputs, ThermalModel};
+use aem_fmu::Values;
+use aem_thermal::{Gas, ThermalInputs, ThermalModel};
 use common::*;
 
 /// CO2: M = 0.04401 kg/mol, gamma = 1.29, Sutherland 1.370e-5 Pa s at 273 K with S = 222 K
@@ -71,17 +73,22 @@ fn custom_co2_runs_and_matches_the_physics_and_the_venus_gas() {
     // low-speed convection near the Mars surface (0.020 kg/m3, 210 K, 4 m/s): the FMU is the
     // physics model with the same custom gas
     set_inputs(&mars, 0.020, 4.0, 210.0, 5e-4);
-    let mut phys = ThermalModel::new(ThermalConfig {
-        gas: Gas::Custom,
-        gas_molar_mass_kg_mol: 0.04401,
-        gas_heat_capacity_ratio: 1.29,
-        gas_viscosity_ref_Pa_s: 1.370e-5,
-        gas_viscosity_ref_temperature_K: 273.0,
-        gas_sutherland_constant_K: 222.0,
-        sutton_graves_k: 1.898e-4,
-        ..ThermalConfig::default()
-    })
-    .unwrap();
+    // (the physics config from a store holding the same parameters)
+    let mut store = Values::new(&aem_chipsat_thermal::INFO);
+    store.set_string(vr::GAS, "custom");
+    for (v, x) in CO2 {
+        store.set_real(v, x);
+    }
+    let cfg = config_from_store(&store).unwrap();
+    assert_eq!(
+        (
+            cfg.gas,
+            cfg.custom_gas().molar_mass_kg_mol,
+            cfg.sutton_graves_k
+        ),
+        (Gas::Custom, 0.04401, 1.898e-4)
+    );
+    let mut phys = ThermalModel::new(cfg).unwrap();
     phys.set_inputs(ThermalInputs {
         density_kg_m3: 0.020,
         velocity_m_s: 4.0,
