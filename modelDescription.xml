@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{49c8852b-b28b-364c-c863-bba86d53dc68}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{9e813686-625c-6fb8-af64-13f2f3fcf58a}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -40,6 +40,9 @@
       <BaseUnit K="1"/>
       <DisplayUnit name="degC" offset="-273.15"/>
     </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
   </UnitDefinitions>
   <TypeDefinitions>
     <SimpleType name="Angle">
@@ -71,7 +74,7 @@
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
       <Real unit="s"/>
     </ScalarVariable>
-    <ScalarVariable name="planet" valueReference="1" description="Planet: &quot;venus&quot; (R0 = 6051.8 km, g0 = 8.87 m/s2) or &quot;earth&quot; (R0 = 6371 km, g0 = 9.80665 m/s2)" causality="parameter" variability="fixed">
+    <ScalarVariable name="planet" valueReference="1" description="Planet: &quot;venus&quot; (R0 = 6051.8 km, g0 = 8.87 m/s2), &quot;earth&quot; (R0 = 6371 km, g0 = 9.80665 m/s2) or &quot;custom&quot; (planet_radius, surface_gravity and atmosphere_file required)" causality="parameter" variability="fixed">
       <String start="venus"/>
     </ScalarVariable>
     <ScalarVariable name="atmosphere_file" valueReference="2" description="Atmosphere table CSV (empty: the planet's built-in table; a relative path is relative to the process working directory)" causality="parameter" variability="fixed">
@@ -142,6 +145,12 @@
     </ScalarVariable>
     <ScalarVariable name="rtol" valueReference="35" description="Integrator relative tolerance, in [1e-14, 1e-2]; a tolerance passed by the master in fmi2SetupExperiment takes precedence" causality="parameter" variability="fixed">
       <Real start="1e-8" unit="1" min="1e-14" max="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="planet_radius" valueReference="50" description="Reference radius R0 of the planet (altitude 0 of the atmosphere table); required (&gt; 0) for planet = &quot;custom&quot; (Mars: 3389.5e3); 0 = the built-in planet's, &gt; 0 overrides it" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="surface_gravity" valueReference="51" description="Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (&gt; 0) for planet = &quot;custom&quot; (Mars: 3.71); 0 = the built-in planet's, &gt; 0 overrides it" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="m/s2" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="density_scale" valueReference="40" description="Factor on the tabulated density (&gt; 0; also scales pressure, divides the mean free path); a change applies from the current communication point" causality="input" variability="continuous">
       <Real start="1.0" unit="1" min="0.0"/>
@@ -230,8 +239,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="27" dependencies=""/>
-      <Unknown index="28" dependencies=""/>
       <Unknown index="29" dependencies=""/>
       <Unknown index="30" dependencies=""/>
       <Unknown index="31" dependencies=""/>
@@ -255,35 +262,37 @@
       <Unknown index="49" dependencies=""/>
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="27" dependencies="20"/>
-      <Unknown index="28" dependencies="21"/>
-      <Unknown index="29" dependencies="22"/>
-      <Unknown index="30" dependencies=""/>
-      <Unknown index="31" dependencies="2 3 4 20 21"/>
-      <Unknown index="32" dependencies="2 3 4 5 7 17 20 26"/>
-      <Unknown index="33" dependencies="2 3 4 5 7 17 20 26"/>
-      <Unknown index="34" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 26"/>
-      <Unknown index="35" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 26"/>
-      <Unknown index="36" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
-      <Unknown index="37" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
-      <Unknown index="38" dependencies="2 3 4 20 21 26"/>
-      <Unknown index="39" dependencies="2 3 4 20 26"/>
-      <Unknown index="40" dependencies="2 3 4 20"/>
-      <Unknown index="41" dependencies="2 3 4 20 26"/>
-      <Unknown index="42" dependencies=""/>
-      <Unknown index="43" dependencies="20 23 24"/>
+      <Unknown index="29" dependencies="20"/>
+      <Unknown index="30" dependencies="21"/>
+      <Unknown index="31" dependencies="22"/>
+      <Unknown index="32" dependencies=""/>
+      <Unknown index="33" dependencies="2 3 4 20 21"/>
+      <Unknown index="34" dependencies="2 3 4 5 7 17 20 28"/>
+      <Unknown index="35" dependencies="2 3 4 5 7 17 20 28"/>
+      <Unknown index="36" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 28"/>
+      <Unknown index="37" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 28"/>
+      <Unknown index="38" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 28"/>
+      <Unknown index="39" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
+      <Unknown index="40" dependencies="2 3 4 20 21 28"/>
+      <Unknown index="41" dependencies="2 3 4 20 28"/>
+      <Unknown index="42" dependencies="2 3 4 20"/>
+      <Unknown index="43" dependencies="2 3 4 20 28"/>
       <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
-      <Unknown index="46" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
-      <Unknown index="47" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 26"/>
-      <Unknown index="48" dependencies=""/>
-      <Unknown index="49" dependencies=""/>
+      <Unknown index="45" dependencies="20 23 24"/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
+      <Unknown index="48" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
+      <Unknown index="49" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
-      <Unknown index="52" dependencies="5 7 8 9 14 15 16"/>
-      <Unknown index="53" dependencies="5 7 17"/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+      <Unknown index="54" dependencies="5 7 8 9 14 15 16"/>
+      <Unknown index="55" dependencies="5 7 17"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

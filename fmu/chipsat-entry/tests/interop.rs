@@ -94,7 +94,7 @@ fn model_structure_dependencies_are_sound() {
         ),
     ];
     for config in [FIXED.to_vec(), fixed_coefficients(), transitional()] {
-        check_dependencies(&EXPORTS, &config, &probes, 1.0);
+        check_dependencies(&EXPORTS, &config, &probes, &[], 1.0);
     }
 }
 

@@ -52,6 +52,7 @@ fn model_structure_dependencies_are_sound() {
             &EXPORTS,
             &config,
             &[("initial_voltage", Value::Real(2.6))],
+            &[],
             0.01,
         );
     }

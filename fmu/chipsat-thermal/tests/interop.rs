@@ -11,6 +11,29 @@ use common::*;
 
 const DEFAULTS: &[(&str, Value)] = &[];
 
+/// The constants of gas = "custom" (0 = unset; refused by the built-in gases).
+const CUSTOM_GAS: [&str; 6] = [
+    "gas_molar_mass",
+    "gas_heat_capacity_ratio",
+    "gas_viscosity_ref",
+    "gas_viscosity_ref_temperature",
+    "gas_sutherland_constant",
+    "sutton_graves_k",
+];
+
+/// CO2 as a custom gas (the README's Mars example).
+fn custom_co2() -> Vec<(&'static str, Value)> {
+    vec![
+        ("gas", Value::String("custom".into())),
+        ("gas_molar_mass", Value::Real(0.04401)),
+        ("gas_heat_capacity_ratio", Value::Real(1.29)),
+        ("gas_viscosity_ref", Value::Real(1.370e-5)),
+        ("gas_viscosity_ref_temperature", Value::Real(273.0)),
+        ("gas_sutherland_constant", Value::Real(222.0)),
+        ("sutton_graves_k", Value::Real(1.898e-4)),
+    ]
+}
+
 fn shielded() -> Vec<(&'static str, Value)> {
     vec![("aerogel_thickness", Value::Real(1e-3))]
 }
@@ -95,10 +118,14 @@ fn the_default_inputs_are_the_peak_heating_of_the_venus_entry() {
 
 #[test]
 fn declared_ranges_are_the_validation() {
+    let mut relational = vec!["initial_temperature", "melting_temperature"];
+    // Refused for the built-in gases (they have their own constants).
+    relational.extend(CUSTOM_GAS);
+    check_declared_ranges(&EXPORTS, &[DEFAULTS, &shielded()], &relational);
     check_declared_ranges(
         &EXPORTS,
-        &[DEFAULTS, &shielded()],
-        &["initial_temperature", "melting_temperature"],
+        &[&custom_co2()],
+        &["initial_temperature", "melting_temperature", "gas_heat_capacity_ratio"],
     );
 }
 
@@ -109,8 +136,11 @@ fn model_structure_dependencies_are_sound() {
         ("sink_mode", Value::String("fixed".into())),
     ];
     for config in [DEFAULTS.to_vec(), shielded(), continuum()] {
-        check_dependencies(&EXPORTS, &config, &probes, 0.1);
+        check_dependencies(&EXPORTS, &config, &probes, &CUSTOM_GAS, 0.1);
     }
+    let mut custom = continuum();
+    custom.extend(custom_co2());
+    check_dependencies(&EXPORTS, &custom, &[], &[], 0.1);
 }
 
 /// Chip temperature after `n` steps of `h` from 0 with the density rising as

@@ -261,8 +261,9 @@ pub fn check_initialization_values(x: &'static Exports, config: Config, probes: 
     }
 }
 
-/// A perturbed value of a known for the dependency check.
-fn perturbed(v: &Variable, probes: &[(&str, Value)]) -> Option<Value> {
+/// A perturbed value of a known for the dependency check (from its value in `config`, else
+/// its start value).
+fn perturbed(v: &Variable, probes: &[(&str, Value)], config: Config) -> Option<Value> {
     if let Some((_, p)) = probes.iter().find(|(n, _)| *n == v.name) {
         return Some(p.clone());
     }
@@ -270,7 +271,14 @@ fn perturbed(v: &Variable, probes: &[(&str, Value)]) -> Option<Value> {
         let x = v.max.map_or(x, |m| x.min(m));
         v.min.map_or(x, |m| x.max(m))
     };
-    match (v.ty, v.start) {
+    let current = match config.iter().find(|(n, _)| *n == v.name) {
+        Some((_, Value::Real(r))) => Some(Start::Real(*r)),
+        Some((_, Value::Integer(i))) => Some(Start::Integer(*i)),
+        Some((_, Value::Boolean(b))) => Some(Start::Boolean(*b)),
+        Some((_, Value::String(_))) => None,
+        None => v.start,
+    };
+    match (v.ty, current) {
         (VarType::Real, Some(Start::Real(r))) => {
             let up = clamp(r * (1.0 + 1e-3) + 1e-3);
             let p = if up != r {
@@ -294,12 +302,14 @@ fn perturbed(v: &Variable, probes: &[(&str, Value)]) -> Option<Value> {
 }
 
 /// See the module documentation. `probes` give the perturbed values of Strings (and override
-/// the default perturbation, start * (1 + 1e-3) + 1e-3 within the bounds); `step` is the
-/// communication step taken before the `Outputs` check.
+/// the default perturbation, start * (1 + 1e-3) + 1e-3 within the bounds); `unprobed` names
+/// knowns that cannot be perturbed alone in `config` (say, a custom gas constant that the
+/// built-in gas refuses); `step` is the communication step taken before the `Outputs` check.
 pub fn check_dependencies(
     x: &'static Exports,
     config: Config,
     probes: &[(&str, Value)],
+    unprobed: &[&str],
     step: f64,
 ) {
     let vars = unknowns(x);
@@ -316,8 +326,8 @@ pub fn check_dependencies(
         }
     }
     let base = read_all(&entered(x, config, 1e6), &vars, "base");
-    for k in knowns(x) {
-        let Some(value) = perturbed(k, probes) else {
+    for k in knowns(x).into_iter().filter(|k| !unprobed.contains(&k.name)) {
+        let Some(value) = perturbed(k, probes, config) else {
             continue;
         };
         let fmu = entered(x, config, 1e6);
@@ -352,7 +362,7 @@ pub fn check_dependencies(
         .into_iter()
         .filter(|v| v.causality == Causality::Input)
     {
-        let Some(value) = perturbed(k, probes) else {
+        let Some(value) = perturbed(k, probes, config) else {
             continue;
         };
         let fmu = entered(x, config, 1e6);
