@@ -14,7 +14,8 @@ What it does:
   * loads every FMU with `fmpy.extract`, `read_model_description` and `fmpy.fmi2.FMU2Slave`,
     instantiates them (visible = false, logging on) in the order of the instance names sorted
     alphabetically, calls fmi2SetupExperiment(tolerance, start, stop), sets the parameters
-    (sorted by name), enters initialisation mode, and then exits it for every FMU;
+    (sorted by name), enters initialisation mode, sets every connection's output (read in
+    Initialization Mode) on its input, sources first, and then exits it for every FMU;
   * steps on the fixed grid t = start + n*h (never accumulated; the last step ends exactly at
     the stop time), Jacobi style: before each step every connection's output is read and set
     into its input (in the order of [[connections]]), then every FMU does doStep(t, h) in the
@@ -520,9 +521,38 @@ class Prepared:
                     self._call(u, f"fmi2SetString({pname})", s.fmi2SetString, c, vr, 1,
                                (fmi2String * 1)(value.encode("utf-8")))
             self._call(u, "fmi2EnterInitializationMode", s.fmi2EnterInitializationMode, c)
+        # As OMSimulator (and master.rs): outputs read in Initialization Mode go to the
+        # connected inputs before anyone exits, sources first (topological order).
+        for k in self._init_order():
+            self._mover(lives, *self.links[k])()
         for lv in lives:
             self._call(lv.unit, "fmi2ExitInitializationMode", lv.s.fmi2ExitInitializationMode, lv.c)
         return lives
+
+    def _init_order(self) -> list[int]:
+        """The links by the topological rank of their source unit (Kahn, ties in unit order,
+        units on a cycle last), stable: master.rs's init_order."""
+        n = len(self.units)
+        edges = sorted({(fu, tu) for fu, _, tu, _ in self.links if fu != tu})
+        indegree = [0] * n
+        for _, tu in edges:
+            indegree[tu] += 1
+        rank = [None] * n
+        nxt = 0
+        while True:
+            free = [u for u in range(n) if rank[u] is None and indegree[u] == 0]
+            if not free:
+                break
+            u = free[0]
+            rank[u] = nxt
+            nxt += 1
+            for fu, tu in edges:
+                if fu == u:
+                    indegree[tu] -= 1
+        big = n + 1
+        return sorted(range(len(self.links)),
+                      key=lambda k: (rank[self.links[k][0]] if rank[self.links[k][0]] is not None else big,
+                                     self.links[k][0]))
 
     def _getter(self, lives, ui: int, v: Var):
         """A function returning the variable as a float (Booleans 1.0/0.0)."""

@@ -14,15 +14,14 @@
 
 use std::cell::RefCell;
 use std::collections::{BTreeMap, HashMap};
-use std::ffi::CString;
 use std::fmt;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use aem_fmu::import::Slave;
+use aem_fmu::Status;
 use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::fmi2::schema::{Causality, ScalarVariableElement, Variability};
-use fmi::fmi2::Fmi2Error;
 use fmi::traits::FmiImport;
 
 use crate::system::{resolve_fmu_path, split_name, MetricSpec, ParamValue, SystemFile};
@@ -223,6 +222,57 @@ struct LinkGroup {
     to_vrs: Vec<u32>,
 }
 
+fn max_output_derivative_order(u: &Unit) -> u32 {
+    u.import
+        .model_description()
+        .co_simulation
+        .as_ref()
+        .and_then(|c| c.max_output_derivative_order)
+        .unwrap_or(0)
+}
+
+fn can_interpolate_inputs(u: &Unit) -> bool {
+    u.import
+        .model_description()
+        .co_simulation
+        .as_ref()
+        .and_then(|c| c.can_interpolate_inputs)
+        .unwrap_or(false)
+}
+
+/// Link groups by the topological rank of their source FMU (Kahn's algorithm over the
+/// connection graph, ties in unit order; FMUs on a cycle come last, in unit order), stable.
+fn init_order(groups: &[LinkGroup], n_units: usize) -> Vec<usize> {
+    let mut indegree = vec![0usize; n_units];
+    let mut edges: Vec<(usize, usize)> = groups
+        .iter()
+        .filter(|g| g.from != g.to)
+        .map(|g| (g.from, g.to))
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    for &(_, to) in &edges {
+        indegree[to] += 1;
+    }
+    let mut rank = vec![usize::MAX; n_units];
+    let mut next = 0;
+    loop {
+        let Some(u) = (0..n_units).find(|&u| rank[u] == usize::MAX && indegree[u] == 0) else {
+            break;
+        };
+        rank[u] = next;
+        next += 1;
+        for &(from, to) in &edges {
+            if from == u {
+                indegree[to] -= 1;
+            }
+        }
+    }
+    let mut order: Vec<usize> = (0..groups.len()).collect();
+    order.sort_by_key(|&i| (rank[groups[i].from], groups[i].from));
+    order
+}
+
 fn group_links(links: &[Link]) -> Vec<LinkGroup> {
     let mut groups: Vec<LinkGroup> = Vec::new();
     for l in links {
@@ -357,6 +407,14 @@ pub struct Prepared {
     pub system: SystemFile,
     pub units: Vec<Unit>,
     links: Vec<LinkGroup>,
+    /// The link groups in the order they are propagated in Initialization Mode: by the
+    /// topological order of their source FMU (sources first), so that a chain
+    /// A -> B -> C reaches C with B's initial outputs computed from A's.
+    init_order: Vec<usize>,
+    /// The Real connections carried with their first derivative as well
+    /// (`experiment.input_interpolation`, a source with `maxOutputDerivativeOrder` >= 1, a
+    /// target with `canInterpolateInputs`, both continuous).
+    derivative_links: Vec<LinkGroup>,
     metrics: Vec<(String, Metric)>,
     /// For each metric in name order (the order of `RunOutcome::metrics`), its index in
     /// `metrics`.
@@ -400,6 +458,7 @@ pub fn prepare(system: SystemFile, system_dir: &Path) -> Result<Prepared, Master
 
     // Connections: output → input, same type, each input fed once.
     let mut links = Vec::new();
+    let mut derivative_links = Vec::new();
     let mut fed: HashMap<(usize, u32), String> = HashMap::new();
     for (k, c) in system.connections.iter().enumerate() {
         let what = format!("connections[{k}] ({} -> {})", c.from, c.to);
@@ -440,11 +499,23 @@ pub fn prepare(system: SystemFile, system_dir: &Path) -> Result<Prepared, Master
                 c.to
             )));
         }
-        links.push(Link {
+        let link = Link {
             from: (fu, fv.vr),
             to: (tu, tv.vr),
             ty: fv.ty,
-        });
+        };
+        // First-order coupling where both sides can: the source's output derivative at the
+        // communication point becomes the target's input derivative for the step.
+        if system.experiment.input_interpolation
+            && fv.ty == VarType::Real
+            && matches!(fv.variability, None | Some(Variability::Continuous))
+            && matches!(tv.variability, None | Some(Variability::Continuous))
+            && max_output_derivative_order(&units[fu]) >= 1
+            && can_interpolate_inputs(&units[tu])
+        {
+            derivative_links.push(link.clone());
+        }
+        links.push(link);
     }
 
     let mut metrics = Vec::new();
@@ -517,10 +588,13 @@ pub fn prepare(system: SystemFile, system_dir: &Path) -> Result<Prepared, Master
     let mut metric_by_name: Vec<usize> = (0..metrics.len()).collect();
     metric_by_name.sort_by(|&a, &b| metrics[a].0.cmp(&metrics[b].0));
     let reads = metric_reads(&metrics);
+    let links = group_links(&links);
     Ok(Prepared {
         system,
+        init_order: init_order(&links, units.len()),
         units,
-        links: group_links(&links),
+        links,
+        derivative_links: group_links(&derivative_links),
         metrics,
         metric_by_name,
         reads,
@@ -542,7 +616,7 @@ pub struct RunOutcome {
 }
 
 struct Live {
-    inst: InstanceCS,
+    inst: Slave,
     reals: Vec<u32>,
     ints: Vec<u32>,
     bools: Vec<u32>,
@@ -551,7 +625,7 @@ struct Live {
     bool_buf: Vec<i32>,
 }
 
-fn fmi_call<T>(unit: &str, call: &str, r: Result<T, Fmi2Error>) -> Result<T, MasterError> {
+fn fmi_call<T>(unit: &str, call: &str, r: Result<T, Status>) -> Result<T, MasterError> {
     r.map_err(|e| MasterError {
         call: format!("{unit}: {call}"),
         message: format!("returned {e}"),
@@ -634,14 +708,26 @@ impl Prepared {
         let exp = &self.system.experiment;
         let mut lives = Vec::new();
         for u in &self.units {
-            let inst = u
-                .import
-                .instantiate_cs(&u.name, false, true)
-                .map_err(|e| MasterError {
-                    call: format!("{}: fmi2Instantiate", u.name),
-                    message: format!("failed: {e}"),
-                    log: take_log(),
-                })?;
+            let failed = |e: String| MasterError {
+                call: format!("{}: fmi2Instantiate", u.name),
+                message: format!("failed: {e}"),
+                log: take_log(),
+            };
+            let md = u.import.model_description();
+            let id = md
+                .co_simulation
+                .as_ref()
+                .map(|c| c.model_identifier.clone())
+                .unwrap_or_default();
+            let binding = u.import.binding(&id).map_err(|e| failed(e.to_string()))?;
+            let inst = Slave::instantiate(
+                binding,
+                &u.name,
+                &md.guid,
+                &u.import.canonical_resource_path_string(),
+                true,
+            )
+            .map_err(failed)?;
             let pick = |f: &dyn Fn(VarType) -> bool| {
                 u.vars
                     .iter()
@@ -692,15 +778,13 @@ impl Prepared {
                         live.inst.set_boolean(&[v.vr], &[*b as i32])
                     }
                     (VarType::String, ParamValue::Str(s)) => {
-                        let c = CString::new(s.as_str()).map_err(|_| {
-                            config_error(format!(
+                        if s.contains('\0') {
+                            return Err(config_error(format!(
                                 "fmus.{}.parameters.{pname}: contains a NUL byte",
                                 u.name
-                            ))
-                        })?;
-                        live.inst
-                            .set_string(&[v.vr], &[c])
-                            .map(|_| fmi::fmi2::Fmi2Res::OK)
+                            )));
+                        }
+                        live.inst.set_string(&[v.vr], &[s.as_str()])
                     }
                     _ => unreachable!("checked in prepare"),
                 };
@@ -709,15 +793,20 @@ impl Prepared {
             fmi_call(
                 &u.name,
                 "fmi2EnterInitializationMode",
-                <InstanceCS as Common>::enter_initialization_mode(&mut live.inst),
+                live.inst.enter_initialization_mode(),
             )?;
             lives.push(live);
         }
+        // As OMSimulator and other masters that solve the initial system: outputs read in
+        // Initialization Mode are set on the connected inputs before anyone exits, so every
+        // FMU initializes with its inputs (and the metrics at the start time see them).
+        let (mut reals, mut ints) = (Vec::new(), Vec::new());
+        self.propagate_groups(&mut lives, &mut reals, &mut ints, &self.init_order)?;
         for (u, live) in self.units.iter().zip(lives.iter_mut()) {
             fmi_call(
                 &u.name,
                 "fmi2ExitInitializationMode",
-                <InstanceCS as Common>::exit_initialization_mode(&mut live.inst),
+                live.inst.exit_initialization_mode(),
             )?;
         }
         Ok(lives)
@@ -730,6 +819,57 @@ impl Prepared {
         ints: &mut Vec<i32>,
     ) -> Result<(), MasterError> {
         for g in &self.links {
+            self.pass(g, lives, reals, ints)?;
+        }
+        for g in &self.derivative_links {
+            let (src, dst) = (&self.units[g.from].name, &self.units[g.to].name);
+            reals.resize(g.from_vrs.len(), 0.0);
+            fmi_call(
+                src,
+                "fmi2GetRealOutputDerivatives",
+                lives[g.from]
+                    .inst
+                    .get_real_output_derivatives(&g.from_vrs, 1, reals),
+            )?;
+            fmi_call(
+                dst,
+                "fmi2SetRealInputDerivatives",
+                lives[g.to]
+                    .inst
+                    .set_real_input_derivatives(&g.to_vrs, 1, reals),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Whether connection values carry their first derivatives (see `derivative_links`).
+    pub fn interpolates_inputs(&self) -> bool {
+        !self.derivative_links.is_empty()
+    }
+
+    /// [`Prepared::propagate`] of the groups `order` (indices into the link groups).
+    fn propagate_groups(
+        &self,
+        lives: &mut [Live],
+        reals: &mut Vec<f64>,
+        ints: &mut Vec<i32>,
+        order: &[usize],
+    ) -> Result<(), MasterError> {
+        for &i in order {
+            self.pass(&self.links[i], lives, reals, ints)?;
+        }
+        Ok(())
+    }
+
+    /// One link group: one fmi2Get* from the source, one fmi2Set* into the target.
+    fn pass(
+        &self,
+        g: &LinkGroup,
+        lives: &mut [Live],
+        reals: &mut Vec<f64>,
+        ints: &mut Vec<i32>,
+    ) -> Result<(), MasterError> {
+        {
             let (src, dst) = (&self.units[g.from].name, &self.units[g.to].name);
             let n = g.from_vrs.len();
             // One fmi2Get* from the source, one fmi2Set* into the target, through `buf`.
@@ -937,7 +1077,7 @@ impl Prepared {
             for (u, live) in self.units.iter().zip(lives.iter_mut()) {
                 match live.inst.do_step(t, h, true) {
                     Ok(_) => {}
-                    Err(Fmi2Error::Discard) => {
+                    Err(Status::Discard) => {
                         let call = format!("fmi2DoStep(t = {t}, h = {h})");
                         let terminated = fmi_call(
                             &u.name,

@@ -64,6 +64,18 @@ pub struct Experiment {
     #[serde(default)]
     pub output_schedule: Vec<[f64; 2]>,
     pub tolerance: Option<f64>,
+    /// First-order coupling: a connection whose source FMU provides output derivatives
+    /// (`maxOutputDerivativeOrder` >= 1) and whose target can interpolate its inputs
+    /// (`canInterpolateInputs`) carries the output's derivative at each communication point
+    /// into `fmi2SetRealInputDerivatives`, so that the target extrapolates the input over the
+    /// step (second-order coupling error instead of the zero-order hold's first order).
+    /// Default true; false holds every input over the step.
+    #[serde(default = "yes")]
+    pub input_interpolation: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -120,6 +120,7 @@ fn case_system(
         output_interval: None,
         output_schedule: vec![],
         tolerance,
+        input_interpolation: true,
     };
     let mut parameters = o.parameters.clone();
     if let Some(t) = tolerance {

@@ -287,6 +287,81 @@ fn fmpy_mission_matches_the_rust_master_full() {
     );
 }
 
+/// OMSimulator's initialization order (tests/python/omsimulator_order.py, FMPy's low-level
+/// API): Entry's outputs read in Initialization Mode and set on Thermal's inputs, Thermal's
+/// chip temperature on Power's, before anyone exits; then 1 s steps over 0-1500 s. The
+/// initial values are real (the OMSimulator failure: they were 0), the same bits as
+/// after exit, and the peaks of heat_flux and surface_temperature equal `aem cosim`'s on the
+/// same system.
+#[test]
+fn omsimulator_initialization_order_gives_the_rust_masters_peaks() {
+    let Some(py) = setup("omsimulator_initialization_order", "fmpy") else {
+        return;
+    };
+    let dir = scratch("omsimulator");
+    let src = workspace().join("examples/venus_mission.toml");
+    let mut table: toml::Table = toml::from_str(&std::fs::read_to_string(&src).unwrap()).unwrap();
+    let exp = table["experiment"].as_table_mut().unwrap();
+    exp.insert("stop_time".into(), toml::Value::Float(1500.0));
+    // OMSimulator holds the inputs over a step (zero-order hold).
+    exp.insert("input_interpolation".into(), toml::Value::Boolean(false));
+    let mut metrics = toml::Table::new();
+    metrics.insert("peak_heat_flux".into(), "max:thermal.heat_flux".into());
+    metrics.insert(
+        "peak_surface_temperature".into(),
+        "max:thermal.surface_temperature".into(),
+    );
+    table.insert("metrics".into(), toml::Value::Table(metrics));
+    let system = dir.join("entry_thermal_power.toml");
+    std::fs::write(&system, toml::to_string(&table).unwrap()).unwrap();
+    let (rust, _) = rust_mission(&system);
+
+    let json = dir.join("omsimulator.json");
+    let o = Command::new(&py)
+        .arg(workspace().join("tests/python/omsimulator_order.py"))
+        .arg(fmu_dir())
+        .arg(&json)
+        .arg("1500")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "omsimulator_order.py: {}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let init = &r["entry_in_initialization_mode"];
+    assert_eq!(init, &r["entry_after_exit"], "Initialization Mode vs exit");
+    assert_eq!(init["altitude"].as_f64(), Some(150e3));
+    assert_eq!(init["velocity"].as_f64(), Some(7237.0));
+    let t_in = r["thermal_inputs_at_exit"]["temperature"].as_f64().unwrap();
+    assert!(
+        (t_in / 246.5 - 1.0).abs() < 5e-3,
+        "thermal temperature input {t_in}"
+    );
+    for (key, metric) in [
+        ("peak_heat_flux", "peak_heat_flux"),
+        ("peak_surface_temperature", "peak_surface_temperature"),
+    ] {
+        let py_v = r[key].as_f64().unwrap();
+        let rust_v = rust.metrics[metric].unwrap();
+        assert!(
+            close(py_v, rust_v, 1e-12),
+            "{key}: OMSimulator order {py_v}, aem cosim {rust_v}"
+        );
+    }
+    // The README's entry pulse: 9.58 kW/m2 (1/2 rho v^3 at 122.8 km) and a 572 K chip.
+    let q = r["peak_heat_flux"].as_f64().unwrap();
+    assert!((q / 9578.6 - 1.0).abs() < 1e-3, "peak heat flux {q}");
+    let ts = r["peak_surface_temperature"].as_f64().unwrap();
+    assert!(
+        (ts / 572.0 - 1.0).abs() < 5e-3,
+        "peak surface temperature {ts}"
+    );
+}
+
 fn stat_close(name: &str, a: &serde_json::Value, b: &serde_json::Value) {
     match (a.as_f64(), b.as_f64()) {
         (None, None) => assert!(a.is_null() && b.is_null(), "{name}: {a} vs {b}"),

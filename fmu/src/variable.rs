@@ -746,13 +746,14 @@ impl ModelInfo {
             if let Some(tn) = v.declared_type {
                 match self.types.iter().find(|t| t.name == tn) {
                     None => errs.push(format!("{id}: declared type {tn:?} is not defined")),
-                    Some(t) if v.ty != VarType::Real || v.unit != Some(t.unit) => errs
-                        .push(format!(
+                    Some(t) if v.ty != VarType::Real || v.unit != Some(t.unit) => {
+                        errs.push(format!(
                         "{id}: declared type {tn:?} is a Real in {:?}, the variable a {} in {:?}",
                         t.unit,
                         v.ty.as_str(),
                         v.unit
-                    )),
+                    ))
+                    }
                     _ => {}
                 }
             }
