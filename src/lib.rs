@@ -4,6 +4,7 @@
 //! ([`scenario`]), writes the trajectory CSV and prints (and optionally writes) the metrics.
 
 pub mod campaign;
+pub mod locate;
 pub mod master;
 pub mod mission;
 pub mod output;

@@ -13,6 +13,11 @@ use clap::{Parser, Subcommand};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// Folder of the FMUs (.fmu files) named by model identifier. Default: $AEM_FMU_DIR, else
+    /// the distribution's share/aem/fmu next to the executable, else the source tree's
+    /// target/fmu.
+    #[arg(long, global = true, value_name = "DIR")]
+    fmu_dir: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -87,12 +92,13 @@ enum Command {
     },
     /// Verify FMUs against the benchmark trajectories (exit code 0 only if every check passes).
     Verify {
-        /// An .fmu file or a folder of FMUs (default: the packaged FMUs, target/fmu).
+        /// An .fmu file or a folder of FMUs (default: the FMU folder, see --fmu-dir).
         target: Option<PathBuf>,
         /// Also write JUnit XML (one testcase per case and variable).
         #[arg(long)]
         junit: Option<PathBuf>,
-        /// Benchmark folder (default: tests/benchmarks).
+        /// Benchmark folder (default: the distribution's share/aem/benchmarks, or
+        /// tests/benchmarks of the source tree).
         #[arg(long)]
         benchmarks: Option<PathBuf>,
         /// Regenerate the references of the applicable cases (high-accuracy mode) instead.
@@ -138,9 +144,7 @@ fn sweep(
 ) -> Result<(), String> {
     let default = params.is_empty();
     let args = aem::campaign::SweepArgs {
-        system: system
-            .clone()
-            .unwrap_or_else(|| aem::mission::repo_root().join("examples/entry_venus.toml")),
+        system: system_or(system, "entry_venus.toml")?,
         params: split_pairs(params, "--param")?,
         metric: metric.to_string(),
         out: out.to_path_buf(),
@@ -197,7 +201,7 @@ fn montecarlo(
         split_pairs(dists, "--dist")?
     };
     let args = aem::campaign::MonteCarloArgs {
-        system: system.clone().unwrap_or_else(aem::mission::default_system),
+        system: system_or(system, "venus_mission.toml")?,
         members,
         seed,
         dists,
@@ -253,21 +257,34 @@ fn verify(
 ) -> Result<bool, String> {
     use aem::verify;
     // Relative to the working directory, not to each case's system file.
-    let target = std::path::absolute(target.clone().unwrap_or_else(aem::system::fmu_dir))
-        .map_err(|e| format!("verify: the FMU path: {e}"))?;
-    let bench = benchmarks
-        .clone()
-        .unwrap_or_else(|| aem::mission::repo_root().join("tests/benchmarks"));
-    let (fmu_dir, available) = verify::available_fmus(&target)?;
+    let (target, why) = match target {
+        Some(t) => (t.clone(), "given on the command line".to_string()),
+        None => {
+            let d = aem::locate::fmu_dir()?;
+            let o = d.origin;
+            (
+                d.path.clone(),
+                format!("the FMU folder {}: {}", o.describe(), o.fix()),
+            )
+        }
+    };
+    let target = std::path::absolute(&target).map_err(|e| format!("verify: the FMU path: {e}"))?;
+    let (fmu_dir, available) =
+        verify::available_fmus(&target).map_err(|e| format!("{e} ({why})"))?;
     if available.is_empty() {
-        return Err(format!(
-            "{}: no .fmu files (build them with `cargo xtask fmu`)",
-            target.display()
-        ));
+        return Err(format!("{}: no .fmu files ({why})", target.display()));
     }
+    let bench = match benchmarks {
+        Some(b) => b.clone(),
+        None => aem::locate::benchmarks()?,
+    };
     let cases = verify::load_cases(&bench)?;
     if generate {
-        let command = std::env::args().collect::<Vec<_>>().join(" ");
+        // As typed, but for the executable's own path.
+        let command = std::iter::once("aem".to_string())
+            .chain(std::env::args().skip(1))
+            .collect::<Vec<_>>()
+            .join(" ");
         for case in &cases {
             if verify::case_fmus(case)?
                 .iter()
@@ -295,7 +312,19 @@ fn verify(
     Ok(checks.iter().all(|c| c.passed))
 }
 
+/// The system file given, or the default one, `examples/<default>`.
+fn system_or(system: &Option<PathBuf>, default: &str) -> Result<PathBuf, String> {
+    match system {
+        Some(s) => Ok(s.clone()),
+        None => aem::locate::example(default),
+    }
+}
+
 fn cosim(system: &Path, out: &Path) -> Result<(), String> {
+    // The FMUs named by identifier, up front (a malformed file is reported by the run).
+    if let Ok(sys) = aem::system::SystemFile::load(system) {
+        aem::mission::ensure_fmus(&sys)?;
+    }
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let csv_path = out.join("results.csv");
     let file = File::create(&csv_path).map_err(|e| format!("{}: {e}", csv_path.display()))?;
@@ -377,16 +406,17 @@ fn simulate(path: &Path, out: &Path, json: Option<&PathBuf>) -> Result<(), Strin
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if let Some(d) = &cli.fmu_dir {
+        aem::locate::set_fmu_dir_flag(d.clone());
+    }
     let result = match &cli.command {
         Command::Simulate {
             scenario,
             out,
             json,
         } => simulate(scenario, out, json.as_ref()),
-        Command::Mission { out, system, quiet } => {
-            let system = system.clone().unwrap_or_else(aem::mission::default_system);
-            aem::mission::run(&system, out, !quiet).map(|_| ())
-        }
+        Command::Mission { out, system, quiet } => system_or(system, "venus_mission.toml")
+            .and_then(|system| aem::mission::run(&system, out, !quiet).map(|_| ())),
         Command::Cosim { system, out } => cosim(system, out),
         Command::Verify {
             target,

@@ -7,58 +7,28 @@ use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::json;
 
 use crate::master::{prepare, RunOutcome};
 use crate::plot::{figure, Panel, Series};
-use crate::system::{fmu_dir, SystemFile};
+use crate::system::SystemFile;
 
-/// The repository root (where `cargo xtask fmu` runs).
-pub fn repo_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// The default mission system file.
+/// The default mission system file, `examples/venus_mission.toml` of the distribution or of
+/// the source tree ([`crate::locate::example`]); that relative path when neither is found.
 pub fn default_system() -> PathBuf {
-    repo_root().join("examples").join("venus_mission.toml")
+    crate::locate::example("venus_mission.toml")
+        .unwrap_or_else(|_| PathBuf::from("examples/venus_mission.toml"))
 }
 
-/// Builds the FMUs with `cargo xtask fmu` if any FMU the system names by identifier is missing.
+/// Checks that every FMU the system names by identifier is in the FMU folder
+/// ([`crate::locate::fmu_dir`]), building them with `cargo xtask fmu` in the source tree.
 pub fn ensure_fmus(system: &SystemFile) -> Result<(), String> {
-    let missing: Vec<String> = system
-        .fmus
-        .values()
-        .filter_map(|f| f.fmu.clone())
-        .filter(|id| !fmu_dir().join(format!("{id}.fmu")).is_file())
-        .collect();
-    if missing.is_empty() {
+    let ids: Vec<String> = system.fmus.values().filter_map(|f| f.fmu.clone()).collect();
+    if ids.is_empty() {
         return Ok(());
     }
-    eprintln!(
-        "building the FMUs ({} missing): cargo xtask fmu",
-        missing.join(", ")
-    );
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo)
-        .current_dir(repo_root())
-        .args(["xtask", "fmu"])
-        .status()
-        .map_err(|e| format!("cannot run cargo xtask fmu: {e}"))?;
-    if !status.success() {
-        return Err("cargo xtask fmu failed".into());
-    }
-    for id in &missing {
-        let p = fmu_dir().join(format!("{id}.fmu"));
-        if !p.is_file() {
-            return Err(format!(
-                "{} is still missing after cargo xtask fmu",
-                p.display()
-            ));
-        }
-    }
-    Ok(())
+    crate::locate::fmu_dir()?.ensure(&ids)
 }
 
 /// The headline metrics, in the order they are printed, with their units.
@@ -133,7 +103,7 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
     for (k, v) in &metrics {
         summary.insert(k.clone(), json!(v));
     }
-    summary.insert("system".into(), json!(system_path.display().to_string()));
+    summary.insert("system".into(), json!(crate::locate::shown(system_path)));
     summary.insert("final_time_s".into(), json!(outcome.final_time));
     summary.insert("communication_steps".into(), json!(outcome.steps));
     summary.insert(

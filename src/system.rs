@@ -243,21 +243,11 @@ impl SystemFile {
     }
 }
 
-/// The folder holding the packaged FMUs: `$AEM_FMU_DIR`, else `$CARGO_TARGET_DIR/fmu`, else
-/// `target/fmu` of this repository.
-/// A relative variable is taken relative to the working directory (as the shell would), not
-/// to a system file's folder.
+/// The folder holding the packaged FMUs: [`crate::locate::fmu_dir`] (`--fmu-dir`, else
+/// `$AEM_FMU_DIR`, else the distribution's `share/aem/fmu`, else the source tree's
+/// `target/fmu`); `target/fmu` (relative to the working directory) when none is found.
 pub fn fmu_dir() -> PathBuf {
-    let from_cwd = |d: String| std::path::absolute(&d).unwrap_or_else(|_| PathBuf::from(d));
-    if let Ok(d) = std::env::var("AEM_FMU_DIR") {
-        return from_cwd(d);
-    }
-    if let Ok(d) = std::env::var("CARGO_TARGET_DIR") {
-        return from_cwd(d).join("fmu");
-    }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("target")
-        .join("fmu")
+    crate::locate::fmu_dir().map_or_else(|_| PathBuf::from("target/fmu"), |d| d.path.clone())
 }
 
 /// Where an FMU entry's file is.
