@@ -31,7 +31,8 @@ pub struct Options {
     pub description: String,
     /// Model identifier of the FMU this case verifies (single-FMU case).
     pub fmu: Option<String>,
-    /// A system file (relative to the case folder) for a coupled case.
+    /// A system file for a coupled case, relative to the case folder and inside the benchmark
+    /// set (e.g. beside `options.toml`).
     pub system: Option<PathBuf>,
     #[serde(default)]
     pub start_time: f64,
@@ -416,6 +417,16 @@ pub fn load_cases(root: &Path) -> Result<Vec<Case>, String> {
                 "{}: give exactly one of 'fmu' and 'system'",
                 opt.display()
             ));
+        }
+        if let Some(system) = &options.system {
+            // Inside the benchmark set, so that a copied set (a distribution's) still works.
+            if !crate::locate::stays_inside(system, 1) {
+                return Err(format!(
+                    "{}: system = \"{}\" is outside the benchmark folder: keep the system file inside the benchmark set, relative to the case folder, so that a copied set still works",
+                    opt.display(),
+                    system.display()
+                ));
+            }
         }
         let name = dir.file_name().unwrap().to_string_lossy().into_owned();
         cases.push(Case { name, dir, options });

@@ -162,20 +162,64 @@ fn a_relative_fmu_path_is_taken_from_the_working_directory() {
     );
 }
 
+/// `aem verify <the FMU folder> --benchmarks bench`.
+fn verify_set(bench: &Path) -> std::process::Output {
+    aem()
+        .arg("verify")
+        .arg(fmu_dir())
+        .arg("--benchmarks")
+        .arg(bench)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn a_missing_reference_fails_the_case() {
     require_fmus();
     let bench = tmp("noref");
     let case = copy_case("power_analytic", &bench);
     std::fs::remove_file(case.join("reference.csv")).unwrap();
-    let o = aem()
-        .arg("verify")
-        .arg(fmu_dir())
-        .arg("--benchmarks")
-        .arg(&bench)
-        .output()
-        .unwrap();
+    let o = verify_set(&bench);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("reference.csv"), "{stdout}");
+}
+
+/// The coupled case carries its own copy of the mission's system file, so that the benchmark
+/// set is self-contained; the copy is the example's, byte for byte.
+#[test]
+fn the_coupled_case_runs_a_copy_of_the_example_mission() {
+    let case = repo().join("tests/benchmarks/venus_mission");
+    let opts: toml::Value =
+        toml::from_str(&std::fs::read_to_string(case.join("options.toml")).unwrap()).unwrap();
+    assert_eq!(opts["system"].as_str(), Some("venus_mission.toml"));
+    assert!(
+        std::fs::read(repo().join("examples/venus_mission.toml")).unwrap()
+            == std::fs::read(case.join("venus_mission.toml")).unwrap(),
+        "copy examples/venus_mission.toml to {} (and regenerate the case's reference with \
+         `aem verify --generate` if the mission changed)",
+        case.display()
+    );
+}
+
+#[test]
+fn a_case_whose_system_leaves_the_benchmark_set_is_refused() {
+    require_fmus();
+    let bench = tmp("outside");
+    std::fs::create_dir_all(bench.join("coupled")).unwrap();
+    std::fs::write(
+        bench.join("coupled/options.toml"),
+        "system = \"../../examples/venus_mission.toml\"\nstop_time = 1.0\nstep_size = 1.0\n\
+         [[compare]]\nvariable = \"entry.altitude\"\nrtol = 1e-5\natol = 1.0\n",
+    )
+    .unwrap();
+    let o = verify_set(&bench);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(
+            "system = \"../../examples/venus_mission.toml\" is outside the benchmark folder"
+        ),
+        "{stderr}"
+    );
 }
