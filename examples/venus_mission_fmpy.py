@@ -8,7 +8,8 @@ Usage:
 
 What it does:
   * reads the same system file as the Rust master (TOML, or JSON with a .json extension):
-    [experiment], [fmus.NAME] with `fmu = "Id"` (resolved to $AEM_FMU_DIR/Id.fmu, else
+    [experiment], [fmus.NAME] with `fmu = "Id"` (resolved to $AEM_FMU_DIR/Id.fmu, else a
+    distribution's share/aem/fmu/Id.fmu (`cargo xtask dist`), else
     $CARGO_TARGET_DIR/fmu/Id.fmu, else <repo>/target/fmu/Id.fmu) or `path = ...` (relative to
     the system file), [[connections]] and [metrics];
   * loads every FMU with `fmpy.extract`, `read_model_description` and `fmpy.fmi2.FMU2Slave`,
@@ -98,9 +99,12 @@ def config_error(message: str) -> MasterError:
 
 
 def fmu_dir() -> Path:
-    """$AEM_FMU_DIR, else $CARGO_TARGET_DIR/fmu, else <repo>/target/fmu (as the Rust master)."""
+    """$AEM_FMU_DIR, else a distribution's share/aem/fmu beside this examples/ folder, else
+    $CARGO_TARGET_DIR/fmu, else <repo>/target/fmu."""
     if os.environ.get("AEM_FMU_DIR"):
         return Path(os.environ["AEM_FMU_DIR"])
+    if REPO.parent.name == "share" and (REPO / "fmu").is_dir():
+        return REPO / "fmu"
     if os.environ.get("CARGO_TARGET_DIR"):
         return Path(os.environ["CARGO_TARGET_DIR"]) / "fmu"
     return REPO / "target" / "fmu"

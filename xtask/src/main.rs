@@ -1,6 +1,10 @@
 //! `cargo xtask fmu`: build every FMU crate in release mode and package
 //! `target/fmu/<ModelIdentifier>.fmu`; also rewrite each FMU crate's
 //! checked-in `modelDescription.xml`.
+//!
+//! `cargo xtask dist DIR`: a relocatable distribution in DIR: `bin/aem` and
+//! `share/aem/{fmu,examples,benchmarks}` (see `aem::locate`, which finds them
+//! from the executable's place).
 
 use aem_fmu::{Model, ModelInfo};
 use std::path::{Path, PathBuf};
@@ -14,16 +18,22 @@ struct FmuCrate {
     info: &'static ModelInfo,
     xml: fn() -> String,
     dated_xml: fn(Option<&str>) -> String,
+    /// Shipped in a distribution (not a test model).
+    dist: bool,
 }
 
 macro_rules! fmu_crate {
     ($package:literal, $xml_path:literal, $model:ty) => {
+        fmu_crate!($package, $xml_path, $model, true)
+    };
+    ($package:literal, $xml_path:literal, $model:ty, $dist:literal) => {
         FmuCrate {
             package: $package,
             xml_path: $xml_path,
             info: <$model as Model>::INFO,
             xml: aem_fmu::model_description_xml::<$model>,
             dated_xml: aem_fmu::model_description_xml_dated::<$model>,
+            dist: $dist,
         }
     };
 }
@@ -35,7 +45,8 @@ fn fmu_crates() -> Vec<FmuCrate> {
         fmu_crate!(
             "aem-testmodel",
             "fmu/testmodel/modelDescription.xml",
-            aem_testmodel::Dahlquist
+            aem_testmodel::Dahlquist,
+            false
         ),
         fmu_crate!(
             "aem-chipsat-entry",
@@ -152,7 +163,8 @@ fn build_fmu(root: &Path, target: &Path, c: &FmuCrate) -> Result<PathBuf, String
     Ok(out)
 }
 
-fn fmu(only: &[String]) -> Result<(), String> {
+/// Builds and packages the FMUs named in `only` (every one if empty); their paths.
+fn fmu(only: &[String]) -> Result<Vec<PathBuf>, String> {
     let root = workspace_root();
     let target = target_dir(&root)?;
     let crates = fmu_crates();
@@ -164,6 +176,7 @@ fn fmu(only: &[String]) -> Result<(), String> {
             return Err(format!("unknown FMU {o:?}"));
         }
     }
+    let mut built = Vec::new();
     for c in &crates {
         if !only.is_empty()
             && !only
@@ -174,15 +187,100 @@ fn fmu(only: &[String]) -> Result<(), String> {
         }
         let out = build_fmu(&root, &target, c)?;
         println!("{}", out.display());
+        built.push(out);
     }
+    Ok(built)
+}
+
+/// Copies every file under `from` into `to` (made anew), keeping the relative paths;
+/// the number of files.
+fn copy_tree(from: &Path, to: &Path) -> Result<usize, String> {
+    let err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    std::fs::create_dir_all(to).map_err(|e| err(to, e))?;
+    let mut n = 0;
+    for e in std::fs::read_dir(from).map_err(|e| err(from, e))? {
+        let src = e.map_err(|e| err(from, e))?.path();
+        let dst = to.join(src.file_name().unwrap());
+        if src.is_dir() {
+            n += copy_tree(&src, &dst)?;
+        } else {
+            std::fs::copy(&src, &dst).map_err(|e| err(&src, e))?;
+            n += 1;
+        }
+    }
+    Ok(n)
+}
+
+/// Copies a file to `to` through a temporary name, so that a running `to` is replaced.
+fn replace_file(from: &Path, to: &Path) -> Result<(), String> {
+    let tmp = to.with_extension("new");
+    std::fs::copy(from, &tmp)
+        .map_err(|e| format!("{} -> {}: {e}", from.display(), tmp.display()))?;
+    std::fs::rename(&tmp, to).map_err(|e| format!("{}: {e}", to.display()))
+}
+
+/// `cargo xtask dist DIR`: the release `aem` and the shipped FMUs, built, then copied with
+/// the examples and the benchmark set into DIR/bin and DIR/share/aem (which it replaces).
+fn dist(dir: &Path) -> Result<(), String> {
+    let root = workspace_root();
+    let dir = std::path::absolute(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let (examples, benchmarks) = (root.join("examples"), root.join("tests/benchmarks"));
+    if dir.starts_with(&examples) || dir.starts_with(&benchmarks) {
+        return Err(format!(
+            "{}: a distribution cannot lie inside what it copies",
+            dir.display()
+        ));
+    }
+    let target = target_dir(&root)?;
+    let status = Command::new(cargo())
+        .current_dir(&root)
+        .args(["build", "--release", "-p", "aem", "--bin", "aem"])
+        .status()
+        .map_err(|e| format!("cannot run cargo build: {e}"))?;
+    if !status.success() {
+        return Err("cargo build --release -p aem failed".into());
+    }
+    let shipped: Vec<String> = fmu_crates()
+        .iter()
+        .filter(|c| c.dist)
+        .map(|c| c.package.to_string())
+        .collect();
+    let fmus = fmu(&shipped)?;
+
+    let (bin, share) = (dir.join("bin"), dir.join("share/aem"));
+    if share.exists() {
+        std::fs::remove_dir_all(&share).map_err(|e| format!("{}: {e}", share.display()))?;
+    }
+    for d in [&bin, &share.join("fmu")] {
+        std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;
+    }
+    let exe = bin.join("aem");
+    replace_file(&target.join("release/aem"), &exe)?;
+    println!("dist: {}", exe.display());
+    for f in &fmus {
+        let to = share.join("fmu").join(f.file_name().unwrap());
+        std::fs::copy(f, &to).map_err(|e| format!("{}: {e}", to.display()))?;
+        println!("dist: {}", to.display());
+    }
+    for (from, name) in [(&examples, "examples"), (&benchmarks, "benchmarks")] {
+        let to = share.join(name);
+        let n = copy_tree(from, &to)?;
+        println!("dist: {}/ ({n} files)", to.display());
+    }
+    println!(
+        "dist: done; run {} (it finds its FMUs, examples and benchmarks in {})",
+        exe.display(),
+        share.display()
+    );
     Ok(())
 }
 
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let r = match args.first().map(String::as_str) {
-        Some("fmu") => fmu(&args[1..]),
-        _ => Err("usage: cargo xtask fmu [PACKAGE|MODEL_IDENTIFIER...]\n  builds target/fmu/<ModelIdentifier>.fmu for every FMU crate".into()),
+        Some("fmu") => fmu(&args[1..]).map(|_| ()),
+        Some("dist") if args.len() == 2 => dist(Path::new(&args[1])),
+        _ => Err("usage:\n  cargo xtask fmu [PACKAGE|MODEL_IDENTIFIER...]\n    builds target/fmu/<ModelIdentifier>.fmu for every FMU crate\n  cargo xtask dist DIR\n    writes DIR/bin/aem and DIR/share/aem/{fmu,examples,benchmarks}".into()),
     };
     match r {
         Ok(()) => ExitCode::SUCCESS,
