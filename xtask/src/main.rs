@@ -211,6 +211,53 @@ fn copy_tree(from: &Path, to: &Path) -> Result<usize, String> {
     Ok(n)
 }
 
+/// The files outside `examples` that its TOML files name by a relative path (an atmosphere
+/// table, say), relative to `root`: every string value naming an existing file.
+fn referenced_files(root: &Path, examples: &Path) -> Result<Vec<PathBuf>, String> {
+    fn strings<'a>(v: &'a toml::Value, out: &mut Vec<&'a str>) {
+        match v {
+            toml::Value::String(s) => out.push(s),
+            toml::Value::Array(a) => a.iter().for_each(|v| strings(v, out)),
+            toml::Value::Table(t) => t.values().for_each(|v| strings(v, out)),
+            _ => {}
+        }
+    }
+    let err = |p: &Path, e: &dyn std::fmt::Display| format!("{}: {e}", p.display());
+    let canon = |p: &Path| p.canonicalize().map_err(|e| err(p, &e));
+    let (root, examples) = (canon(root)?, canon(examples)?);
+    let mut found = Vec::new();
+    for e in std::fs::read_dir(&examples).map_err(|e| err(&examples, &e))? {
+        let file = e.map_err(|e| err(&examples, &e))?.path();
+        if file.extension() != Some(std::ffi::OsStr::new("toml")) {
+            continue;
+        }
+        let text = std::fs::read_to_string(&file).map_err(|e| err(&file, &e))?;
+        let value: toml::Value = toml::from_str(&text).map_err(|e| err(&file, &e))?;
+        let mut values = Vec::new();
+        strings(&value, &mut values);
+        for s in values {
+            let named = examples.join(s);
+            if s.is_empty() || Path::new(s).is_absolute() || !named.is_file() {
+                continue;
+            }
+            let named = canon(&named)?;
+            if named.starts_with(&examples) {
+                continue;
+            }
+            let rel = named.strip_prefix(&root).map_err(|_| {
+                format!(
+                    "{} names {s}, outside the workspace: it cannot be shipped",
+                    file.display()
+                )
+            })?;
+            if !found.iter().any(|f| f == rel) {
+                found.push(rel.to_path_buf());
+            }
+        }
+    }
+    Ok(found)
+}
+
 /// Copies a file to `to` through a temporary name, so that a running `to` is replaced.
 fn replace_file(from: &Path, to: &Path) -> Result<(), String> {
     let tmp = to.with_extension("new");
@@ -220,7 +267,8 @@ fn replace_file(from: &Path, to: &Path) -> Result<(), String> {
 }
 
 /// `cargo xtask dist DIR`: the release `aem` and the shipped FMUs, built, then copied with
-/// the examples and the benchmark set into DIR/bin and DIR/share/aem (which it replaces).
+/// the examples (and the files they name, e.g. an atmosphere table, at the same relative
+/// place) and the benchmark set into DIR/bin and DIR/share/aem (which it replaces).
 fn dist(dir: &Path) -> Result<(), String> {
     let root = workspace_root();
     let dir = std::path::absolute(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -266,6 +314,14 @@ fn dist(dir: &Path) -> Result<(), String> {
         let to = share.join(name);
         let n = copy_tree(from, &to)?;
         println!("dist: {}/ ({n} files)", to.display());
+    }
+    // What the examples name outside examples/, at the same relative place.
+    for rel in referenced_files(&root, &examples)? {
+        let to = share.join(&rel);
+        std::fs::create_dir_all(to.parent().unwrap())
+            .map_err(|e| format!("{}: {e}", to.display()))?;
+        std::fs::copy(root.join(&rel), &to).map_err(|e| format!("{}: {e}", to.display()))?;
+        println!("dist: {} (named by an example)", to.display());
     }
     println!(
         "dist: done; run {} (it finds its FMUs, examples and benchmarks in {})",
