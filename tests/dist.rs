@@ -195,6 +195,27 @@ fn the_moved_distribution_runs_the_mission_and_verify_from_an_empty_folder() {
     }
     assert_eq!(names(&work), ["X"], "nothing written outside --out");
 
+    // Every shipped scenario runs, with the files it names (the Mars atmosphere table).
+    let examples = d.moved.join("share/aem/examples");
+    let scenarios: Vec<PathBuf> = files_under(&examples)
+        .into_iter()
+        .filter(|f| std::fs::read_to_string(f).is_ok_and(|t| t.contains("[planet]")))
+        .collect();
+    assert!(
+        scenarios.iter().any(|f| f.ends_with("chipsat_mars.toml")),
+        "{scenarios:?}"
+    );
+    for f in &scenarios {
+        let out = work.join("simulate").join(f.file_stem().unwrap());
+        let r = run(d.aem(&work).arg("simulate").arg(f).arg("--out").arg(&out));
+        assert!(
+            r.ok && out.join("trajectory.csv").is_file(),
+            "{}:\n{r}",
+            f.display()
+        );
+        d.assert_no_build_path("simulate output", r.to_string().as_bytes());
+    }
+
     // Every case of the shipped benchmark set runs and passes.
     let bench = d.moved.join("share/aem/benchmarks");
     let cases: Vec<String> = names(&bench)
