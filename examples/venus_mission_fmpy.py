@@ -19,7 +19,10 @@ What it does:
     Initialization Mode) on its input, sources first, and then exits it for every FMU;
   * steps on the fixed grid t = start + n*h (never accumulated; the last step ends exactly at
     the stop time), Jacobi style: before each step every connection's output is read and set
-    into its input (in the order of [[connections]]), then every FMU does doStep(t, h) in the
+    into its input (in the order of [[connections]]), then, with experiment.input_interpolation
+    (default true), every continuous Real connection from an FMU with
+    maxOutputDerivativeOrder >= 1 to one with canInterpolateInputs carries the output's first
+    derivative into fmi2SetRealInputDerivatives; then every FMU does doStep(t, h) in the
     sorted order; a Discard with fmi2Terminated (the entry FMU at ground impact) ends the run
     after that step, any other failure ends it with an error;
   * evaluates the metrics (final, max, max_until, min, first_true, at_fall, terminated) at the
@@ -222,7 +225,7 @@ _TYPES = {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer", "Boole
 
 
 class Var:
-    __slots__ = ("name", "vr", "type", "kind", "causality")
+    __slots__ = ("name", "vr", "type", "kind", "causality", "continuous")
 
     def __init__(self, sv):
         self.name = sv.name
@@ -230,6 +233,7 @@ class Var:
         self.type = sv.type  # Real, Integer, Enumeration, Boolean, String
         self.kind = _TYPES[sv.type]  # the get/set family
         self.causality = sv.causality
+        self.continuous = sv.variability in (None, "continuous")
 
 
 class Unit:
@@ -353,6 +357,7 @@ class Prepared:
                 check_parameter(u, pname, value)
 
         self.links = []
+        self.derivative_links = []
         fed = {}
         for k, c in enumerate(self.system.get("connections", [])):
             what = f"connections[{k}] ({c['from']} -> {c['to']})"
@@ -372,6 +377,13 @@ class Prepared:
             if tv.name in self.system["fmus"][self.units[tu].name].get("parameters", {}):
                 raise config_error(f"{what}: input '{c['to']}' is connected and also set")
             self.links.append((fu, fv, tu, tv))
+            # First-order coupling (master.rs's derivative_links): the source's output
+            # derivative goes into the target's fmi2SetRealInputDerivatives before each step.
+            src_cs, dst_cs = self.units[fu].md.coSimulation, self.units[tu].md.coSimulation
+            if (self.exp.get("input_interpolation", True) and fv.type == "Real"
+                    and fv.continuous and tv.continuous
+                    and (src_cs.maxOutputDerivativeOrder or 0) >= 1 and dst_cs.canInterpolateInputs):
+                self.derivative_links.append((fu, fv, tu, tv))
 
         self.metrics = []  # (name, kind, data) in sorted name order (a BTreeMap in Rust)
         for name in sorted(self.system.get("metrics", {})):
@@ -641,10 +653,33 @@ class Prepared:
 
         return write
 
+    def _derivative_mover(self, lives, fu: int, fv: Var, tu: int, tv: Var):
+        """A function copying one output's first derivative into the input's (master.rs)."""
+        src, dst = lives[fu], lives[tu]
+        fvr = (fmi2ValueReference * 1)(fv.vr)
+        tvr = (fmi2ValueReference * 1)(tv.vr)
+        order = (fmi2Integer * 1)(1)
+        buf = (fmi2Real * 1)()
+
+        def move():
+            try:
+                src.s.fmi2GetRealOutputDerivatives(src.c, fvr, 1, order, buf)
+            except FMICallException as e:
+                raise MasterError(f"{src.unit.name}: fmi2GetRealOutputDerivatives", f"returned {_STATUS[e.status]}",
+                                  src.unit.take_log()) from None
+            try:
+                dst.s.fmi2SetRealInputDerivatives(dst.c, tvr, 1, order, buf)
+            except FMICallException as e:
+                raise MasterError(f"{dst.unit.name}: fmi2SetRealInputDerivatives", f"returned {_STATUS[e.status]}",
+                                  dst.unit.take_log()) from None
+
+        return move
+
     def _run_inner(self, lives, out, csv, all_variables, progress):
         exp = self.exp
         start, h, stop = float(exp["start_time"]), float(exp["step_size"]), float(exp["stop_time"])
         movers = [self._mover(lives, *link) for link in self.links]
+        movers += [self._derivative_mover(lives, *link) for link in self.derivative_links]
         metrics = out["metrics"]
 
         # Metric updaters (in the sorted name order of the Rust master).

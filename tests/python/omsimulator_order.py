@@ -55,7 +55,7 @@ for name in ORDER:
     for p, x in PARAMS[name].items():
         vr = [vrs[name][p]]
         if types[name][p] == "String":
-            s.setString(vr, [x.encode()])
+            s.setString(vr, [x])
         else:
             s.setReal(vr, [float(x)])
 for name in ORDER:

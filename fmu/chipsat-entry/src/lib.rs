@@ -270,31 +270,8 @@ mod deps {
         MASS,
     ];
     pub const AREA: &[u32] = &[SHAPE, SIDE_LENGTH, REFERENCE_AREA];
-    /// Ballistic coefficient m / (C_D A).
-    pub const BALLISTIC: &[u32] = &[
-        PLANET,
-        ATMOSPHERE_FILE,
-        UPPER_ATMOSPHERE,
-        H0,
-        V0,
-        DENSITY_SCALE,
-        SHAPE,
-        SIDE_LENGTH,
-        REFERENCE_AREA,
-        TRANSITIONAL_MODEL,
-        ANGLE_OF_ATTACK,
-        ETA_N,
-        ETA_T,
-        CD_CONTINUUM,
-        CD,
-        CL,
-        THICKNESS,
-        MATERIAL_DENSITY,
-        SHIELD_THICKNESS,
-        SHIELD_DENSITY,
-        MASS,
-    ];
-    /// The acceleration load (and its running peak): also g0 through the planet.
+    /// The acceleration load (and its running peak), with g0 through the planet, and the
+    /// ballistic coefficient m / (C_D A) (all of these but g0).
     pub const LOAD: &[u32] = &[
         PLANET,
         ATMOSPHERE_FILE,
@@ -445,7 +422,7 @@ static VARIABLES: &[Variable] = &[
         .describe("Flow regime: 0 free molecular, 1 transitional, 2 continuum"),
     out(Variable::real_output("drag_coefficient", vr::DRAG_COEFFICIENT, "1"), deps::AERO).describe("C_D"),
     out(Variable::real_output("lift_coefficient", vr::LIFT_COEFFICIENT, "1"), deps::AERO).describe("C_L"),
-    out(Variable::real_output("ballistic_coefficient", vr::BALLISTIC_COEFFICIENT, "kg/m2"), deps::BALLISTIC)
+    out(Variable::real_output("ballistic_coefficient", vr::BALLISTIC_COEFFICIENT, "kg/m2"), deps::LOAD)
         .describe("m / (C_D A)"),
     out(Variable::real_output("acceleration_load", vr::ACCELERATION_LOAD, "1"), deps::LOAD)
         .describe("Aerodynamic acceleration |D + L| / m in units of the planet's g0"),
