@@ -1156,6 +1156,24 @@ mod tests {
         Link { from, to, ty }
     }
 
+    /// Initialization Mode propagates sources first: a chain listed backwards (power <- thermal
+    /// <- entry, units 2 <- 1 <- 0 written as 1 -> 2 before 0 -> 1) is reordered; the FMUs of a
+    /// cycle (3 <-> 4) come last, in unit order, after everything that feeds them.
+    #[test]
+    fn initialization_propagates_sources_first() {
+        let g = group_links(&[
+            link((1, 1), (2, 10), VarType::Real),
+            link((0, 2), (1, 11), VarType::Real),
+            link((4, 3), (3, 12), VarType::Real),
+            link((3, 4), (4, 13), VarType::Real),
+            link((0, 5), (3, 14), VarType::Real),
+        ]);
+        let order = init_order(&g, 5);
+        let from: Vec<usize> = order.iter().map(|&i| g[i].from).collect();
+        assert_eq!(from, vec![0, 0, 1, 3, 4]);
+        assert_eq!(order[..2], [1, 4]);
+    }
+
     /// Consecutive links of one type between one pair of FMUs share a call; a change of pair or
     /// type, or a link back into the same FMU, starts a new group; the order is kept.
     #[test]
