@@ -183,3 +183,32 @@ fn output_derivative_calls_outside_the_capability_are_refused() {
     assert_eq!(fmu.set_input_derivative(vr::DENSITY_SCALE, 1, 0.1), ERROR);
     assert_logged(&["fmi2SetRealInputDerivatives", "canInterpolateInputs"]);
 }
+
+#[test]
+fn the_default_experiment_shows_the_peak_load_as_fmpy_samples_it() {
+    // FMPy's Co-Simulation default: the output interval is the default stepSize, doubled
+    // while it would give more than 1000 points; it steps and samples on that grid.
+    let d = aem_chipsat_entry::INFO.default_experiment.unwrap();
+    let (start, stop) = (d.start_time.unwrap(), d.stop_time.unwrap());
+    let mut dt = d.step_size.unwrap();
+    while (stop - start) / dt > 1000.0 {
+        dt *= 2.0;
+    }
+    let fmu = Fmu::instantiate();
+    assert_eq!(fmu.setup(start, stop), OK);
+    assert_eq!(fmu.enter(), OK);
+    assert_eq!(fmu.exit(), OK);
+    let n = ((stop - start) / dt).round() as usize;
+    let mut sampled = fmu.real(vr::ACCELERATION_LOAD);
+    for k in 0..n {
+        assert_eq!(fmu.step(start + k as f64 * dt, dt), OK);
+        sampled = sampled.max(fmu.real(vr::ACCELERATION_LOAD));
+    }
+    // The true peak (located on the integrator's steps) is the 10.81 g of the README.
+    let peak = fmu.real(vr::PEAK_ACCELERATION_LOAD);
+    assert!((peak - 10.81).abs() < 0.01, "peak {peak}");
+    assert!(
+        sampled <= peak * (1.0 + 1e-9) && sampled > 0.98 * peak,
+        "sampled {sampled}, peak {peak}"
+    );
+}
