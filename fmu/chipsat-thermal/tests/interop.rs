@@ -125,7 +125,11 @@ fn declared_ranges_are_the_validation() {
     check_declared_ranges(
         &EXPORTS,
         &[&custom_co2()],
-        &["initial_temperature", "melting_temperature", "gas_heat_capacity_ratio"],
+        &[
+            "initial_temperature",
+            "melting_temperature",
+            "gas_heat_capacity_ratio",
+        ],
     );
 }
 

@@ -326,7 +326,10 @@ pub fn check_dependencies(
         }
     }
     let base = read_all(&entered(x, config, 1e6), &vars, "base");
-    for k in knowns(x).into_iter().filter(|k| !unprobed.contains(&k.name)) {
+    for k in knowns(x)
+        .into_iter()
+        .filter(|k| !unprobed.contains(&k.name))
+    {
         let Some(value) = perturbed(k, probes, config) else {
             continue;
         };
