@@ -163,25 +163,6 @@ impl Values {
     pub fn real_derivative(&self, vr: u32) -> f64 {
         self.derivatives[self.pos(vr, VarType::Real)]
     }
-    /// The Real input `vr` extrapolated `dt` past the current communication point with the
-    /// derivative the master gave ([`Values::real_derivative`]): `u + u' dt`, or for a
-    /// quantity that must stay positive (`positive`, with `u > 0`) `u exp(dt u'/u)`, which has
-    /// the same first derivative, is exact for an exponential profile (a density through a
-    /// scale height) and never reaches 0. Without a derivative: exactly the value.
-    #[inline]
-    pub fn real_extrapolated(&self, vr: u32, dt: f64, positive: bool) -> f64 {
-        let p = self.pos(vr, VarType::Real);
-        let (u, du) = (self.reals[p], self.derivatives[p]);
-        if du == 0.0 || dt == 0.0 {
-            u
-        } else if positive && u > 0.0 {
-            u * (dt * du / u).exp()
-        } else if positive {
-            (u + du * dt).max(0.0)
-        } else {
-            u + du * dt
-        }
-    }
     /// Forget every input derivative (after a step: the next step holds the
     /// inputs unless the master gives derivatives again).
     pub(crate) fn clear_derivatives(&mut self) {

@@ -12,6 +12,7 @@ pub mod aero;
 pub mod atmosphere;
 pub mod cvode;
 pub mod entry;
+pub mod extrapolate;
 pub mod planet;
 pub mod rosenbrock;
 

@@ -291,6 +291,24 @@ impl Default for PowerInputs {
 }
 
 impl PowerInputs {
+    /// The inputs `dt` later, extrapolated with the first derivatives of the chip temperature
+    /// and the harvested power (both non-negative: geometrically, bounded, see
+    /// [`aem_model::extrapolate::positive`]); `payload_enable` is held.
+    #[allow(non_snake_case)]
+    pub fn extrapolated(
+        &self,
+        chip_temperature_rate_K_s: f64,
+        harvest_power_rate_W_s: f64,
+        dt: f64,
+    ) -> PowerInputs {
+        use aem_model::extrapolate::positive;
+        PowerInputs {
+            payload_enable: self.payload_enable,
+            chip_temperature_K: positive(self.chip_temperature_K, chip_temperature_rate_K_s, dt),
+            harvest_power_W: positive(self.harvest_power_W, harvest_power_rate_W_s, dt),
+        }
+    }
+
     fn validate(&self) -> Result<(), PowerError> {
         if !(self.chip_temperature_K.is_finite() && self.chip_temperature_K > 0.0) {
             return Err(PowerError::InvalidInput {

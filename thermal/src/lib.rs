@@ -424,13 +424,6 @@ fn check_rates(r: &ThermalInputs) -> Result<(), ThermalError> {
     }
 }
 
-/// The largest change of ln(u) an extrapolation makes: beyond a factor e within one step the
-/// first derivative says little about the input (an entry pulse peaks and turns), so the
-/// extrapolation stops there instead of running away exponentially.
-pub const MAX_LOG_CHANGE: f64 = 1.0;
-/// The largest relative change of the speed an extrapolation makes (it never reverses it).
-pub const MAX_RELATIVE_SPEED_CHANGE: f64 = 0.5;
-
 impl ThermalInputs {
     /// All zero (no rates of change).
     pub const ZERO: ThermalInputs = ThermalInputs {
@@ -583,24 +576,12 @@ impl ThermalInputs {
     /// The inputs `dt` after these, extrapolated with the first derivatives `rates`: density,
     /// temperature, pressure and Knudsen number geometrically (`u exp(dt u'/u)`: the same
     /// derivative, exact through an exponential atmosphere, never <= 0), the speed linearly;
-    /// bounded by [`MAX_LOG_CHANGE`] and [`MAX_RELATIVE_SPEED_CHANGE`].
+    /// bounded as in [`aem_model::extrapolate`].
     pub fn extrapolated(&self, rates: &ThermalInputs, dt: f64) -> ThermalInputs {
-        fn positive(u: f64, du: f64, dt: f64) -> f64 {
-            if du == 0.0 {
-                u
-            } else if u > 0.0 {
-                u * (dt * du / u).clamp(-MAX_LOG_CHANGE, MAX_LOG_CHANGE).exp()
-            } else {
-                (u + du * dt).max(0.0)
-            }
-        }
+        use aem_model::extrapolate::{positive, signed};
         ThermalInputs {
             density_kg_m3: positive(self.density_kg_m3, rates.density_kg_m3, dt),
-            velocity_m_s: self.velocity_m_s
-                + (rates.velocity_m_s * dt).clamp(
-                    -MAX_RELATIVE_SPEED_CHANGE * self.velocity_m_s.abs(),
-                    MAX_RELATIVE_SPEED_CHANGE * self.velocity_m_s.abs(),
-                ),
+            velocity_m_s: signed(self.velocity_m_s, rates.velocity_m_s, dt),
             temperature_K: positive(self.temperature_K, rates.temperature_K, dt),
             pressure_Pa: positive(self.pressure_Pa, rates.pressure_Pa, dt),
             knudsen: positive(self.knudsen, rates.knudsen, dt),

@@ -462,18 +462,22 @@ pub fn config_from_store(s: &Values) -> PowerConfig {
 
 /// The physics inputs from the input variables in the store.
 pub fn inputs_from_store(s: &Values) -> PowerInputs {
-    inputs_at(s, 0.0)
+    PowerInputs {
+        payload_enable: s.boolean(vr::PAYLOAD_ENABLE),
+        chip_temperature_K: s.real(vr::CHIP_TEMPERATURE),
+        harvest_power_W: s.real(vr::HARVEST_POWER),
+    }
 }
 
 /// The inputs `dt` after the communication point, extrapolated with the derivatives the master
-/// gave (`fmi2SetRealInputDerivatives`; both are non-negative quantities, see
-/// `Values::real_extrapolated`). Without derivatives these are the values in the store.
+/// gave (`fmi2SetRealInputDerivatives`, see `PowerInputs::extrapolated`). Without derivatives
+/// these are the values in the store.
 fn inputs_at(s: &Values, dt: f64) -> PowerInputs {
-    PowerInputs {
-        payload_enable: s.boolean(vr::PAYLOAD_ENABLE),
-        chip_temperature_K: s.real_extrapolated(vr::CHIP_TEMPERATURE, dt, true),
-        harvest_power_W: s.real_extrapolated(vr::HARVEST_POWER, dt, true),
-    }
+    inputs_from_store(s).extrapolated(
+        s.real_derivative(vr::CHIP_TEMPERATURE),
+        s.real_derivative(vr::HARVEST_POWER),
+        dt,
+    )
 }
 
 /// The running simulation (exists from fmi2ExitInitializationMode on).
