@@ -36,8 +36,9 @@ pub use snapshot::FmuState;
 pub use status::Status;
 pub use store::Values;
 pub use variable::{
-    types, BaseUnit, Capabilities, Causality, DefaultExperiment, DisplayUnit, Initial, ModelInfo,
-    Start, TableError, TypeDef, UnitDef, VarType, Variability, Variable, DEG, DEG_C, KM, MM, UM,
+    join, types, BaseUnit, Capabilities, Causality, DefaultExperiment, DisplayUnit, Initial,
+    ModelInfo, Start, TableError, TypeDef, UnitDef, VarType, Variability, Variable, DEG, DEG_C, KM,
+    MM, UM,
 };
 pub use xml::{
     check_model_description_file, generation_date_and_time, model_description_xml,

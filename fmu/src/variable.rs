@@ -477,6 +477,30 @@ pub mod types {
         TypeDef::new("Temperature", "ThermodynamicTemperature", "K", Some("degC"));
 }
 
+/// The value references of `a` then `b`, for building dependency lists from shared parts in
+/// `const` context: `const KN: [u32; 5] = join(ATM, [SHAPE, SIDE_LENGTH])` (`C` must be
+/// `A + B`; checked at compile time).
+pub const fn join<const A: usize, const B: usize, const C: usize>(
+    a: [u32; A],
+    b: [u32; B],
+) -> [u32; C] {
+    assert!(
+        A + B == C,
+        "join: the result's length must be the sum of the parts'"
+    );
+    let mut out = [0u32; C];
+    let mut i = 0;
+    while i < A {
+        out[i] = a[i];
+        i += 1;
+    }
+    while i < C {
+        out[i] = b[i - A];
+        i += 1;
+    }
+    out
+}
+
 /// Co-Simulation capabilities beyond the ones every AEM FMU has.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Capabilities {

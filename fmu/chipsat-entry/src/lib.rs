@@ -217,85 +217,52 @@ const fn out_discrete(name: &'static str, vr: u32, unit: &'static str) -> Variab
 /// output depends directly on the input: a new `density_scale` acts from the next step.
 mod deps {
     use super::vr::*;
+    use aem_fmu::join;
     /// The atmosphere table at the initial altitude.
-    pub const ATM: &[u32] = &[PLANET, ATMOSPHERE_FILE, UPPER_ATMOSPHERE, H0];
-    pub const STATE_ATM: &[u32] = &[PLANET, ATMOSPHERE_FILE, UPPER_ATMOSPHERE, H0, V0];
-    pub const SCALED_ATM: &[u32] = &[PLANET, ATMOSPHERE_FILE, UPPER_ATMOSPHERE, H0, DENSITY_SCALE];
-    pub const Q: &[u32] = &[
-        PLANET,
-        ATMOSPHERE_FILE,
-        UPPER_ATMOSPHERE,
-        H0,
-        V0,
-        DENSITY_SCALE,
-    ];
-    /// Knudsen number and regime: the mean free path and the vehicle's length.
-    pub const KN: &[u32] = &[
-        PLANET,
-        ATMOSPHERE_FILE,
-        UPPER_ATMOSPHERE,
-        H0,
-        DENSITY_SCALE,
-        SHAPE,
-        SIDE_LENGTH,
-        REFERENCE_AREA,
-    ];
-    /// Aerodynamic coefficients (the regime, Storch's formula at v0, the bridge).
-    pub const AERO: &[u32] = &[
-        PLANET,
-        ATMOSPHERE_FILE,
-        UPPER_ATMOSPHERE,
-        H0,
-        V0,
-        DENSITY_SCALE,
-        SHAPE,
-        SIDE_LENGTH,
-        REFERENCE_AREA,
-        TRANSITIONAL_MODEL,
-        ANGLE_OF_ATTACK,
-        ETA_N,
-        ETA_T,
-        CD_CONTINUUM,
-        CD,
-        CL,
-    ];
-    /// Mass of the vehicle.
-    pub const MASS_DEPS: &[u32] = &[
-        SHAPE,
-        SIDE_LENGTH,
+    const ATM_A: [u32; 4] = [PLANET, ATMOSPHERE_FILE, UPPER_ATMOSPHERE, H0];
+    const STATE_ATM_A: [u32; 5] = join(ATM_A, [V0]);
+    const SCALED_ATM_A: [u32; 5] = join(ATM_A, [DENSITY_SCALE]);
+    const Q_A: [u32; 6] = join(STATE_ATM_A, [DENSITY_SCALE]);
+    /// The vehicle's length (the Knudsen number's) and area.
+    const GEOMETRY: [u32; 3] = [SHAPE, SIDE_LENGTH, REFERENCE_AREA];
+    const KN_A: [u32; 8] = join(SCALED_ATM_A, GEOMETRY);
+    const AERO_A: [u32; 16] = join(
+        join::<6, 3, 9>(Q_A, GEOMETRY),
+        [
+            TRANSITIONAL_MODEL,
+            ANGLE_OF_ATTACK,
+            ETA_N,
+            ETA_T,
+            CD_CONTINUUM,
+            CD,
+            CL,
+        ],
+    );
+    /// What sets the mass besides the shape and side length.
+    const MASS_PARTS: [u32; 5] = [
         THICKNESS,
         MATERIAL_DENSITY,
         SHIELD_THICKNESS,
         SHIELD_DENSITY,
         MASS,
     ];
-    pub const AREA: &[u32] = &[SHAPE, SIDE_LENGTH, REFERENCE_AREA];
+    const MASS_A: [u32; 7] = join([SHAPE, SIDE_LENGTH], MASS_PARTS);
+    const LOAD_A: [u32; 22] = join(join::<16, 5, 21>(AERO_A, MASS_PARTS), [SURFACE_GRAVITY]);
+
+    pub const ATM: &[u32] = &ATM_A;
+    pub const STATE_ATM: &[u32] = &STATE_ATM_A;
+    pub const SCALED_ATM: &[u32] = &SCALED_ATM_A;
+    pub const Q: &[u32] = &Q_A;
+    /// Knudsen number and regime: the mean free path and the vehicle's length.
+    pub const KN: &[u32] = &KN_A;
+    /// Aerodynamic coefficients (the regime, Storch's formula at v0, the bridge).
+    pub const AERO: &[u32] = &AERO_A;
+    /// Mass of the vehicle.
+    pub const MASS_DEPS: &[u32] = &MASS_A;
+    pub const AREA: &[u32] = &GEOMETRY;
     /// The acceleration load (and its running peak), with g0 through the planet, and the
     /// ballistic coefficient m / (C_D A) (all of these but g0).
-    pub const LOAD: &[u32] = &[
-        PLANET,
-        ATMOSPHERE_FILE,
-        UPPER_ATMOSPHERE,
-        H0,
-        V0,
-        DENSITY_SCALE,
-        SHAPE,
-        SIDE_LENGTH,
-        REFERENCE_AREA,
-        TRANSITIONAL_MODEL,
-        ANGLE_OF_ATTACK,
-        ETA_N,
-        ETA_T,
-        CD_CONTINUUM,
-        CD,
-        CL,
-        THICKNESS,
-        MATERIAL_DENSITY,
-        SHIELD_THICKNESS,
-        SHIELD_DENSITY,
-        MASS,
-        SURFACE_GRAVITY,
-    ];
+    pub const LOAD: &[u32] = &LOAD_A;
     pub const BAND: &[u32] = &[H0, BAND_LOW, BAND_HIGH];
     pub const NONE: &[u32] = &[];
 }
