@@ -397,55 +397,55 @@ static VARIABLES: &[Variable] = &[
     // ----- outputs -----
     Variable::real_output("heat_flux", vr::HEAT_FLUX, "W/m2")
         .initial_deps(deps::FLUX)
-    .output_deps(deps::INPUTS)
-    .describe("Absorbed aerodynamic heat flux on the windward face (held over a step, or following the inputs extrapolated with their derivatives)"),
+        .output_deps(deps::INPUTS)
+        .describe("Absorbed aerodynamic heat flux on the windward face (held over a step, or following the inputs extrapolated with their derivatives)"),
     Variable::real_output("surface_temperature", vr::SURFACE_TEMPERATURE, "K")
         .declared_type("Temperature")
-    .initial_deps(deps::T0)
-    .output_deps(deps::NONE)
-    .describe("Windward surface temperature (= chip temperature for a bare chip)"),
+        .initial_deps(deps::T0)
+        .output_deps(deps::NONE)
+        .describe("Windward surface temperature (= chip temperature for a bare chip)"),
     Variable::real_output("chip_temperature", vr::CHIP_TEMPERATURE, "K")
         .declared_type("Temperature")
-    .initial_deps(deps::T0)
-    .output_deps(deps::NONE)
-    .describe("Chip temperature"),
+        .initial_deps(deps::T0)
+        .output_deps(deps::NONE)
+        .describe("Chip temperature"),
     Variable::real_output("heat_load", vr::HEAT_LOAD, "J/m2")
         .initial_deps(deps::NONE)
-    .output_deps(deps::NONE)
-    .describe("Time integral of heat_flux (exact)"),
+        .output_deps(deps::NONE)
+        .describe("Time integral of heat_flux (exact)"),
     Variable::real_output("peak_chip_temperature", vr::PEAK_CHIP_TEMPERATURE, "K")
         .declared_type("Temperature")
-    .initial_deps(deps::T0)
-    .output_deps(deps::NONE)
-    .describe("Highest chip temperature so far (internal steps and interior maxima included)"),
+        .initial_deps(deps::T0)
+        .output_deps(deps::NONE)
+        .describe("Highest chip temperature so far (internal steps and interior maxima included)"),
     Variable::boolean("chip_over_limit", vr::CHIP_OVER_LIMIT)
         .output()
         .discrete()
         .initial_deps(&[vr::INITIAL_TEMPERATURE, vr::TEMPERATURE_LIMIT])
-    .output_deps(deps::NONE)
-    .describe("The chip is above temperature_limit now"),
+        .output_deps(deps::NONE)
+        .describe("The chip is above temperature_limit now"),
     Variable::boolean("melted", vr::MELTED)
         .output()
         .discrete()
         .initial_deps(deps::NONE)
-    .output_deps(deps::NONE)
-    .describe("The chip has reached melting_temperature (latched; latent heat not modelled)"),
+        .output_deps(deps::NONE)
+        .describe("The chip has reached melting_temperature (latched; latent heat not modelled)"),
     Variable::real_output("absorbed_energy", vr::ABSORBED_ENERGY, "J/m2")
         .initial_deps(deps::NONE)
-    .output_deps(deps::NONE)
-    .describe("Absorbed aerodynamic energy (= heat_load)"),
+        .output_deps(deps::NONE)
+        .describe("Absorbed aerodynamic energy (= heat_load)"),
     Variable::real_output("radiated_energy", vr::RADIATED_ENERGY, "J/m2")
         .initial_deps(deps::NONE)
-    .output_deps(deps::NONE)
-    .describe("Energy radiated away (net of sink back-radiation)"),
+        .output_deps(deps::NONE)
+        .describe("Energy radiated away (net of sink back-radiation)"),
     Variable::real_output("convected_energy", vr::CONVECTED_ENERGY, "J/m2")
         .initial_deps(deps::NONE)
-    .output_deps(deps::NONE)
-    .describe("Energy lost to the gas by convection (negative when the gas heats the chip)"),
+        .output_deps(deps::NONE)
+        .describe("Energy lost to the gas by convection (negative when the gas heats the chip)"),
     Variable::real_output("stored_energy", vr::STORED_ENERGY, "J/m2")
         .initial_deps(deps::NONE)
-    .output_deps(deps::NONE)
-    .describe("Heat stored since the start (exact enthalpy change)"),
+        .output_deps(deps::NONE)
+        .describe("Heat stored since the start (exact enthalpy change)"),
     Variable::real_output(
         "energy_balance_residual",
         vr::ENERGY_BALANCE_RESIDUAL,
@@ -461,8 +461,8 @@ static VARIABLES: &[Variable] = &[
     ),
     Variable::real_output("radiated_flux", vr::RADIATED_FLUX, "W/m2")
         .initial_deps(deps::RADIATION)
-    .output_deps(deps::INPUTS)
-    .describe("Net radiated flux from both faces (positive = cooling)"),
+        .output_deps(deps::INPUTS)
+        .describe("Net radiated flux from both faces (positive = cooling)"),
     Variable::real_output("convective_flux", vr::CONVECTIVE_FLUX, "W/m2").initial_deps(deps::CONVECTION)
     .output_deps(deps::INPUTS)
     .describe(
@@ -480,18 +480,18 @@ static VARIABLES: &[Variable] = &[
         .output()
         .discrete()
         .initial_deps(&[vr::KNUDSEN])
-    .output_deps(&[vr::KNUDSEN])
-    .describe("Flow regime of the inputs: 0 free molecular, 1 transitional, 2 continuum"),
+        .output_deps(&[vr::KNUDSEN])
+        .describe("Flow regime of the inputs: 0 free molecular, 1 transitional, 2 continuum"),
     Variable::integer("limit_crossings", vr::LIMIT_CROSSINGS)
         .output()
         .discrete()
         .initial_deps(deps::NONE)
-    .output_deps(deps::NONE)
-    .describe("Number of crossings of temperature_limit by the chip (either direction)"),
+        .output_deps(deps::NONE)
+        .describe("Number of crossings of temperature_limit by the chip (either direction)"),
     Variable::real_output("melt_time", vr::MELT_TIME, "s")
         .initial_deps(deps::NONE)
-    .output_deps(deps::NONE)
-    .describe("Time the chip reached melting_temperature; 0 while melted is false"),
+        .output_deps(deps::NONE)
+        .describe("Time the chip reached melting_temperature; 0 while melted is false"),
 ];
 
 pub static INFO: ModelInfo = ModelInfo {
