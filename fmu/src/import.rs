@@ -10,7 +10,7 @@
 
 use crate::status::Status;
 use crate::sys;
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_void, CString};
 use std::fmt;
 
 extern "C" {
@@ -311,14 +311,6 @@ impl Slave {
             )
         })?;
         Ok(t)
-    }
-
-    /// `fmi2GetTypesPlatform` of the loaded binary.
-    pub fn types_platform(&self) -> String {
-        // SAFETY: the function returns a static NUL-terminated string.
-        unsafe { CStr::from_ptr(self.binding.fmi2GetTypesPlatform()) }
-            .to_string_lossy()
-            .into_owned()
     }
 }
 

@@ -264,16 +264,8 @@ impl<M: Model> Instance<M> {
         }
         // The initial values already computed for an fmi2Get* in
         // Initialization Mode stand (bit-identical) unless something was set since.
-        let computed = if self.init_dirty {
-            let setup = self.setup.clone();
-            self.model
-                .exit_initialization(&setup, &mut self.store, &mut self.log)
-        } else {
-            Ok(())
-        };
-        match computed {
+        match self.initialize_if_dirty() {
             Ok(()) => {
-                self.init_dirty = false;
                 self.state = State::StepComplete;
                 self.last_successful_time = self.time;
                 self.log
@@ -337,23 +329,26 @@ impl<M: Model> Instance<M> {
     /// log line naming it; the instance stays in Initialization Mode, so a
     /// master may correct the value and ask again.
     fn compute_initial_values(&mut self, fname: &str) -> Result<(), Status> {
-        if self.state != State::InitializationMode || !self.init_dirty {
+        if self.state != State::InitializationMode {
             return Ok(());
         }
-        let setup = self.setup.clone();
-        match self
-            .model
-            .exit_initialization(&setup, &mut self.store, &mut self.log)
-        {
-            Ok(()) => {
-                self.init_dirty = false;
-                Ok(())
-            }
-            Err(e) => Err(self.error(&format!(
+        self.initialize_if_dirty().map_err(|e| {
+            self.error(&format!(
                 "{fname}: cannot compute the initial values: {}",
                 e.message
-            ))),
+            ))
+        })
+    }
+
+    /// The model's initialization, if a parameter or input was set since it last ran.
+    fn initialize_if_dirty(&mut self) -> Result<(), ModelError> {
+        if self.init_dirty {
+            let setup = self.setup.clone();
+            self.model
+                .exit_initialization(&setup, &mut self.store, &mut self.log)?;
+            self.init_dirty = false;
         }
+        Ok(())
     }
 
     fn get_common<T: Copy>(
