@@ -1,20 +1,17 @@
-//! GUID derived from a SHA-256 of the complete model description data, so any
-//! change of the variable table (or identity, units...) changes the GUID.
+//! The GUID: a SHA-256 of the canonical model description, so that it changes exactly when
+//! the description (variable table, units, identity, default experiment...) changes.
 
 use crate::variable::ModelInfo;
+use crate::xml::model_description_with_guid;
 use sha2::{Digest, Sha256};
 
-/// `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}` from SHA-256 over the model
-/// identifier and the `Debug` rendering of the whole [`ModelInfo`] (all
-/// variables with vr, type, causality, variability, initial, start, unit,
-/// bounds and description; units; default experiment).
+/// `{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}` from SHA-256 over the generated
+/// `modelDescription.xml` with an empty `guid` and no `generationDateAndTime`: every
+/// attribute of every variable, the units, types, capabilities and default experiment, in a
+/// canonical text.
 pub fn guid(info: &ModelInfo) -> String {
-    let mut h = Sha256::new();
-    h.update(b"aem-fmu guid v1\0");
-    h.update(info.model_identifier.as_bytes());
-    h.update(b"\0");
-    h.update(format!("{info:?}").as_bytes());
-    let d = h.finalize();
+    let canonical = model_description_with_guid(info, "", None);
+    let d = Sha256::digest(canonical.as_bytes());
     let x: String = d[..16].iter().map(|b| format!("{b:02x}")).collect();
     format!(
         "{{{}-{}-{}-{}-{}}}",

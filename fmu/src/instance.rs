@@ -58,6 +58,21 @@ fn panic_message(p: &(dyn Any + Send)) -> String {
     }
 }
 
+/// The GUID of model type `M`, computed once per process (it hashes the whole description).
+fn model_guid<M: Model>() -> String {
+    use std::any::TypeId;
+    use std::sync::Mutex;
+    static CACHE: Mutex<Vec<(TypeId, String)>> = Mutex::new(Vec::new());
+    let mut cache = CACHE.lock().unwrap_or_else(|e| e.into_inner());
+    let key = TypeId::of::<M>();
+    if let Some((_, g)) = cache.iter().find(|(k, _)| *k == key) {
+        return g.clone();
+    }
+    let g = guid(M::info());
+    cache.push((key, g.clone()));
+    g
+}
+
 /// Describe a variable for error messages.
 fn var_id(v: &Variable) -> String {
     format!("variable '{}' (vr={})", v.name, v.vr)
@@ -73,7 +88,7 @@ impl<M: Model> Instance<M> {
         sink: Option<Box<dyn LogSink>>,
         logging_on: bool,
     ) -> Result<Self, String> {
-        let info = M::INFO;
+        let info = M::info();
         if let Err(e) = info.validate() {
             return Err(format!("fmi2Instantiate: {e}"));
         }
@@ -83,7 +98,7 @@ impl<M: Model> Instance<M> {
                 info.model_identifier
             ));
         }
-        let g = guid(info);
+        let g = model_guid::<M>();
         match fmu_guid {
             None => return Err("fmi2Instantiate: fmuGUID must not be NULL".into()),
             Some(x) if x != g => {
@@ -529,7 +544,7 @@ impl<M: Model> Instance<M> {
         vals: &[f64],
     ) -> Status {
         const F: &str = "fmi2SetRealInputDerivatives";
-        if !M::INFO.capabilities.can_interpolate_inputs {
+        if !M::info().capabilities.can_interpolate_inputs {
             return self.unsupported(
                 F,
                 mask::SET_REAL_INPUT_DERIVATIVES,
@@ -595,7 +610,7 @@ impl<M: Model> Instance<M> {
         out: &mut [f64],
     ) -> Status {
         const F: &str = "fmi2GetRealOutputDerivatives";
-        let max = M::INFO.capabilities.max_output_derivative_order;
+        let max = M::info().capabilities.max_output_derivative_order;
         if max == 0 {
             return self.unsupported(
                 F,
@@ -830,7 +845,7 @@ impl<M: Model> Instance<M> {
     pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, Status> {
         const F: &str = "fmi2DeSerializeFMUstate";
         self.check(mask::DESERIALIZE_FMU_STATE, F)?;
-        FmuState::deserialize(bytes, M::INFO, &self.guid)
+        FmuState::deserialize(bytes, M::info(), &self.guid)
             .map_err(|e| self.error(&format!("{F}: {e}")))
     }
 

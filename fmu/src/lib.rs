@@ -11,6 +11,8 @@
 //! [`export_fmu!`], and on the master side in [`import`] (a slave over a loaded binding).
 
 pub mod abi;
+mod adapter;
+pub mod binding;
 mod doc;
 pub mod guid;
 pub mod import;
@@ -19,6 +21,7 @@ pub mod log;
 mod model;
 pub mod names;
 pub mod package;
+pub mod saved;
 mod snapshot;
 pub mod state;
 mod status;
@@ -26,6 +29,7 @@ pub mod store;
 mod variable;
 pub mod xml;
 
+pub use adapter::{OneStep, OneStepPhysics};
 pub use doc::documentation_html;
 pub use guid::guid;
 pub use instance::{Instance, StatusKind, TIME_EPSILON};
@@ -52,6 +56,9 @@ pub use fmi_sys::fmi2 as sys;
 pub const COPYRIGHT: &str = "Copyright (c) 2026 the AEM developers";
 /// `license` of every AEM FMU's model description (the workspace license).
 pub const LICENSE: &str = "MIT";
+
+#[doc(hidden)]
+pub use paste as __paste;
 
 /// Name and version written as `generationTool`.
 pub const GENERATION_TOOL: &str = concat!("aem-fmu ", env!("CARGO_PKG_VERSION"));

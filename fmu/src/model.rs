@@ -81,13 +81,13 @@ pub struct Setup {
 
 /// A co-simulation model exported through [`crate::export_fmu!`].
 ///
-/// The layer owns the value store ([`Values`]) built from [`Model::INFO`]; it
+/// The layer owns the value store ([`Values`]) built from [`Model::info`]; it
 /// validates every `fmi2Set*` (state, type, causality, finiteness, min/max)
 /// before the model sees a value, and answers every `fmi2Get*` from the store,
 /// so the model writes its outputs into the store at the end of each step.
 pub trait Model: Sized + 'static {
-    /// The static description: identity, units and variable table.
-    const INFO: &'static ModelInfo;
+    /// The description: identity, units and variable table (built once per process).
+    fn info() -> &'static ModelInfo;
 
     /// A fresh, uninitialized model (called by `fmi2Instantiate`).
     fn new() -> Self;
@@ -130,7 +130,7 @@ pub trait Model: Sized + 'static {
     }
 
     /// `fmi2GetRealOutputDerivatives`: write into `out[i]` the `orders[i]`-th
-    /// time derivative (1 ..= `INFO.capabilities.max_output_derivative_order`,
+    /// time derivative (1 ..= `info().capabilities.max_output_derivative_order`,
     /// checked by the layer) of the Real output `vrs[i]` at the current
     /// communication point. Only called when the capability is declared.
     fn output_derivatives(
@@ -145,8 +145,10 @@ pub trait Model: Sized + 'static {
         ))
     }
 
-    /// Serialize everything that is not in the store (integrator state...).
-    fn save_state(&self) -> Vec<u8>;
+    /// Serialize everything that is not in the store (integrator state...), with a format
+    /// version (see [`crate::saved`]). `&mut`: a model may have to bring its integrator to a
+    /// restartable point first.
+    fn save_state(&mut self) -> Vec<u8>;
 
     /// Restore from bytes produced by [`Model::save_state`] of the same model
     /// type; `store` already holds the restored values. Must validate `bytes`

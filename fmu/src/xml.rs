@@ -323,6 +323,16 @@ pub fn model_description_xml_for(info: &ModelInfo) -> String {
 /// packaged FMUs carry one; the checked-in descriptions do not, so that they
 /// do not change with every commit).
 pub fn model_description_xml_dated_for(info: &ModelInfo, date: Option<&str>) -> String {
+    model_description_with_guid(info, &guid(info), date)
+}
+
+/// The description with the given `guid` attribute ([`crate::guid`] hashes it with an empty
+/// one).
+pub(crate) fn model_description_with_guid(
+    info: &ModelInfo,
+    guid: &str,
+    date: Option<&str>,
+) -> String {
     if let Err(e) = info.validate() {
         panic!("{} : {e}", info.model_identifier);
     }
@@ -407,7 +417,7 @@ pub fn model_description_xml_dated_for(info: &ModelInfo, date: Option<&str>) -> 
     let doc = Fmd {
         fmi_version: "2.0",
         model_name: info.model_name,
-        guid: guid(info),
+        guid: guid.to_owned(),
         description: info.description,
         author: info.author,
         version: info.version,
@@ -502,13 +512,13 @@ pub fn model_description_xml_dated_for(info: &ModelInfo, date: Option<&str>) -> 
 
 /// Generate `modelDescription.xml` for the model type `M`.
 pub fn model_description_xml<M: Model>() -> String {
-    model_description_xml_for(M::INFO)
+    model_description_xml_for(M::info())
 }
 
 /// Generate `modelDescription.xml` for the model type `M` with a
 /// `generationDateAndTime` (see [`model_description_xml_dated_for`]).
 pub fn model_description_xml_dated<M: Model>(date: Option<&str>) -> String {
-    model_description_xml_dated_for(M::INFO, date)
+    model_description_xml_dated_for(M::info(), date)
 }
 
 /// Compare a checked-in `modelDescription.xml` with the generated one
@@ -538,6 +548,6 @@ pub fn check_model_description_file<M: Model>(
     Err(format!(
         "{} is out of date with the {} variable table (first difference at line {line}); run `cargo xtask fmu` to regenerate it",
         path.display(),
-        M::INFO.model_identifier
+        M::info().model_identifier
     ))
 }

@@ -97,13 +97,13 @@ impl Default for PowerConfig {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PowerError {
     /// A parameter is out of range; `parameter` is the config field name.
-    #[error("{parameter} {message}")]
+    #[error("parameter '{parameter}' {message}")]
     InvalidParameter {
         parameter: &'static str,
         message: String,
     },
     /// An input is out of range.
-    #[error("input {input} {message}")]
+    #[error("input '{input}' {message}")]
     InvalidInput {
         input: &'static str,
         message: String,

@@ -32,6 +32,15 @@ impl Gas {
         }
     }
 
+    /// The keyword of the gas: "venus", "earth" or "custom".
+    pub fn name(self) -> &'static str {
+        match self {
+            Gas::Venus => "venus",
+            Gas::Earth => "earth",
+            Gas::Custom => "custom",
+        }
+    }
+
     /// Sutton-Graves constant of a built-in gas, kg^0.5/m (`None` for [`Gas::Custom`]: a
     /// parameter).
     pub fn sutton_graves_k(self) -> Option<f64> {
@@ -40,6 +49,20 @@ impl Gas {
             Gas::Earth => Some(1.7415e-4),
             Gas::Custom => None,
         }
+    }
+}
+
+impl std::str::FromStr for Gas {
+    type Err = String;
+    /// [`Gas::from_name`]; the error says what is allowed.
+    fn from_str(s: &str) -> Result<Gas, String> {
+        Gas::from_name(s).ok_or_else(|| r#"must be "venus", "earth" or "custom""#.to_owned())
+    }
+}
+
+impl std::fmt::Display for Gas {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
     }
 }
 

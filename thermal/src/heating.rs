@@ -19,6 +19,15 @@ pub enum FlowRegime {
 }
 
 impl FlowRegime {
+    /// 0 free molecular, 1 transitional, 2 continuum.
+    pub fn code(self) -> i32 {
+        match self {
+            FlowRegime::FreeMolecular => 0,
+            FlowRegime::Transitional => 1,
+            FlowRegime::Continuum => 2,
+        }
+    }
+
     pub fn from_knudsen(kn: f64) -> FlowRegime {
         if kn > KN_FREE_MOLECULAR {
             FlowRegime::FreeMolecular

@@ -35,6 +35,27 @@ pub enum SinkMode {
     Fixed,
 }
 
+impl std::str::FromStr for SinkMode {
+    type Err = String;
+    /// "ambient" or "fixed" (case-insensitive); the error says what is allowed.
+    fn from_str(s: &str) -> Result<SinkMode, String> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "ambient" => Ok(SinkMode::Ambient),
+            "fixed" => Ok(SinkMode::Fixed),
+            _ => Err(r#"must be "ambient" or "fixed""#.to_owned()),
+        }
+    }
+}
+
+impl std::fmt::Display for SinkMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SinkMode::Ambient => "ambient",
+            SinkMode::Fixed => "fixed",
+        })
+    }
+}
+
 /// Parameters of the thermal model. Every field has a default (see [`Default`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -143,13 +164,13 @@ impl Default for ThermalConfig {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ThermalError {
     /// A parameter is out of range; `parameter` is the config field name.
-    #[error("{parameter} {message}")]
+    #[error("parameter '{parameter}' {message}")]
     InvalidParameter {
         parameter: &'static str,
         message: String,
     },
     /// An input is out of range; `input` is the input field name.
-    #[error("input {input} {message}")]
+    #[error("input '{input}' {message}")]
     InvalidInput {
         input: &'static str,
         message: String,
@@ -404,6 +425,43 @@ pub struct ThermalInputs {
     pub pressure_Pa: f64,
     /// Knudsen number, -.
     pub knudsen: f64,
+}
+
+/// The outputs of the thermal model at one time ([`ThermalModel::outputs`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThermalOutputs {
+    /// [`ThermalModel::heat_flux_W_m2`].
+    pub heat_flux_W_m2: f64,
+    /// [`ThermalModel::surface_temperature_K`].
+    pub surface_temperature_K: f64,
+    /// [`ThermalModel::chip_temperature_K`].
+    pub chip_temperature_K: f64,
+    /// [`ThermalModel::heat_load_J_m2`].
+    pub heat_load_J_m2: f64,
+    /// [`ThermalModel::peak_chip_temperature_K`].
+    pub peak_chip_temperature_K: f64,
+    /// [`ThermalModel::chip_over_limit`].
+    pub chip_over_limit: bool,
+    /// [`ThermalModel::melted`].
+    pub melted: bool,
+    /// [`ThermalModel::absorbed_energy_J_m2`].
+    pub absorbed_energy_J_m2: f64,
+    /// [`ThermalModel::radiated_energy_J_m2`].
+    pub radiated_energy_J_m2: f64,
+    /// [`ThermalModel::convected_energy_J_m2`].
+    pub convected_energy_J_m2: f64,
+    /// [`ThermalModel::stored_energy_J_m2`].
+    pub stored_energy_J_m2: f64,
+    /// [`ThermalModel::energy_balance_residual_J_m2`].
+    pub energy_balance_residual_J_m2: f64,
+    /// [`ThermalModel::radiated_flux_W_m2`].
+    pub radiated_flux_W_m2: f64,
+    /// [`ThermalModel::convective_flux_W_m2`].
+    pub convective_flux_W_m2: f64,
+    /// [`ThermalModel::heat_transfer_coefficient_W_m2K`].
+    pub heat_transfer_coefficient_W_m2K: f64,
+    /// [`ThermalModel::flow_regime`] as its [`FlowRegime::code`].
+    pub flow_regime: i32,
 }
 
 /// Input rates must be finite.
@@ -1144,6 +1202,27 @@ impl ThermalModel {
             - self.radiated_energy_J_m2()
             - self.convected_energy_J_m2()
             - self.stored_energy_J_m2()
+    }
+    /// Every output at the current time.
+    pub fn outputs(&self) -> ThermalOutputs {
+        ThermalOutputs {
+            heat_flux_W_m2: self.heat_flux_W_m2(),
+            surface_temperature_K: self.surface_temperature_K(),
+            chip_temperature_K: self.chip_temperature_K(),
+            heat_load_J_m2: self.heat_load_J_m2(),
+            peak_chip_temperature_K: self.peak_chip_temperature_K(),
+            chip_over_limit: self.chip_over_limit(),
+            melted: self.melted(),
+            absorbed_energy_J_m2: self.absorbed_energy_J_m2(),
+            radiated_energy_J_m2: self.radiated_energy_J_m2(),
+            convected_energy_J_m2: self.convected_energy_J_m2(),
+            stored_energy_J_m2: self.stored_energy_J_m2(),
+            energy_balance_residual_J_m2: self.energy_balance_residual_J_m2(),
+            radiated_flux_W_m2: self.radiated_flux_W_m2(),
+            convective_flux_W_m2: self.convective_flux_W_m2(),
+            heat_transfer_coefficient_W_m2K: self.heat_transfer_coefficient_W_m2K(),
+            flow_regime: self.flow_regime().code(),
+        }
     }
     /// Cumulative integrator statistics.
     pub fn solver_stats(&self) -> Ros3Stats {

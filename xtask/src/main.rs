@@ -30,7 +30,7 @@ macro_rules! fmu_crate {
         FmuCrate {
             package: $package,
             xml_path: $xml_path,
-            info: <$model as Model>::INFO,
+            info: <$model as Model>::info(),
             xml: aem_fmu::model_description_xml::<$model>,
             dated_xml: aem_fmu::model_description_xml_dated::<$model>,
             dist: $dist,

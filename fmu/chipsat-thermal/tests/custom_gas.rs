@@ -2,7 +2,7 @@
 //! functions.
 
 mod common;
-use aem_chipsat_thermal::config_from_store;
+use aem_chipsat_thermal::config;
 use aem_chipsat_thermal::vr;
 use aem_fmu::Values;
 use aem_thermal::{Gas, ThermalInputs, ThermalModel};
@@ -79,7 +79,7 @@ fn custom_co2_runs_and_matches_the_physics_and_the_venus_gas() {
     for (v, x) in CO2 {
         store.set_real(v, x);
     }
-    let cfg = config_from_store(&store).unwrap();
+    let cfg = config::read(&store).unwrap();
     assert_eq!(
         (
             cfg.gas,

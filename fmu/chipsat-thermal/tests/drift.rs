@@ -1,7 +1,7 @@
 //! The checked-in modelDescription.xml equals the generated one; the table is
 //! valid; the start values are the physics defaults.
 
-use aem_chipsat_thermal::{config_from_store, ChipSatThermal, INFO, NAMES};
+use aem_chipsat_thermal::{config, ChipSatThermal, INFO, NAMES};
 use aem_fmu::Values;
 use aem_thermal::ThermalConfig;
 
@@ -19,7 +19,7 @@ fn table_is_valid() {
 #[test]
 fn start_values_are_the_physics_defaults() {
     let store = Values::new(&INFO);
-    assert_eq!(config_from_store(&store).unwrap(), ThermalConfig::default());
+    assert_eq!(config::read(&store).unwrap(), ThermalConfig::default());
     assert_eq!(
         store.real(aem_chipsat_thermal::vr::TEMPERATURE_LIMIT),
         398.15
@@ -38,7 +38,7 @@ fn every_renamed_field_is_an_fmu_variable() {
     let json = serde_json::to_value(ThermalConfig::default()).unwrap();
     for field in json.as_object().unwrap().keys() {
         assert!(
-            NAMES.iter().any(|(rust, _)| rust == field) || field == "gas",
+            NAMES.iter().any(|(rust, _)| rust == field),
             "config field {field} has no FMU name"
         );
     }

@@ -144,7 +144,9 @@ impl Dahlquist {
 }
 
 impl Model for Dahlquist {
-    const INFO: &'static ModelInfo = &INFO;
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
 
     fn new() -> Self {
         Self::default()
@@ -214,23 +216,17 @@ impl Model for Dahlquist {
         Ok(StepOutcome::Complete)
     }
 
-    fn save_state(&self) -> Vec<u8> {
-        let mut b = self.x.to_le_bytes().to_vec();
-        b.extend_from_slice(&self.steps.to_le_bytes());
-        b
+    fn save_state(&mut self) -> Vec<u8> {
+        aem_fmu::saved::encode(STATE_VERSION, &(self.x, self.steps))
     }
 
     fn restore_state(&mut self, bytes: &[u8], _s: &Values) -> Result<(), ModelError> {
-        if bytes.len() != 12 {
-            return Err(ModelError::error(format!(
-                "model state has {} bytes, expected 12",
-                bytes.len()
-            )));
-        }
-        self.x = f64::from_le_bytes(bytes[..8].try_into().unwrap());
-        self.steps = i32::from_le_bytes(bytes[8..].try_into().unwrap());
+        (self.x, self.steps) = aem_fmu::saved::decode("AemDahlquist", STATE_VERSION, bytes)?;
         Ok(())
     }
 }
+
+/// Format version of the saved model state (x, steps).
+const STATE_VERSION: u32 = 1;
 
 aem_fmu::export_fmu!(Dahlquist);
