@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{727d11e8-f528-16f9-1bc9-a96fb33ee028}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{f7bd1297-b7d4-77b6-50ce-ad9ecec0dab4}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatPower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -160,9 +160,6 @@
     <ScalarVariable name="brownout" valueReference="44" description="Browned out now: every load is off" causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
-    <ScalarVariable name="brownout_time" valueReference="45" description="Time of the first brown-out (exact); 0 while brownout_count = 0" causality="output" variability="continuous">
-      <Real unit="s"/>
-    </ScalarVariable>
     <ScalarVariable name="brownout_count" valueReference="46" description="Number of brown-outs so far" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
@@ -205,6 +202,9 @@
     <ScalarVariable name="current" valueReference="59" description="Current from the capacitor to the terminals (negative = charging)" causality="output" variability="continuous">
       <Real unit="A"/>
     </ScalarVariable>
+    <ScalarVariable name="brownout_time" valueReference="45" description="Time of the first brown-out (exact); 0 while brownout_count = 0" causality="output" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -214,14 +214,14 @@
       <Unknown index="30" dependencies="2 3 4"/>
       <Unknown index="31" dependencies="2 3 4"/>
       <Unknown index="32" dependencies="2 3 4"/>
-      <Unknown index="33" dependencies="2 3 4"/>
+      <Unknown index="33" dependencies=""/>
       <Unknown index="34" dependencies=""/>
       <Unknown index="35" dependencies=""/>
       <Unknown index="36" dependencies=""/>
-      <Unknown index="37" dependencies=""/>
-      <Unknown index="38" dependencies="2 3 4"/>
+      <Unknown index="37" dependencies="2 3 4"/>
+      <Unknown index="38" dependencies=""/>
       <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies=""/>
+      <Unknown index="40" dependencies="2 3 4"/>
       <Unknown index="41" dependencies="2 3 4"/>
       <Unknown index="42" dependencies="2 3 4"/>
       <Unknown index="43" dependencies="2 3 4"/>
@@ -236,16 +236,16 @@
       <Unknown index="30" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
       <Unknown index="31" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
       <Unknown index="32" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="33" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="33" dependencies=""/>
       <Unknown index="34" dependencies=""/>
       <Unknown index="35" dependencies=""/>
       <Unknown index="36" dependencies=""/>
-      <Unknown index="37" dependencies=""/>
-      <Unknown index="38" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="37" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="38" dependencies=""/>
       <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies=""/>
-      <Unknown index="41" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="42" dependencies="3 5 6 7 8 20 21"/>
+      <Unknown index="40" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="41" dependencies="3 5 6 7 8 20 21"/>
+      <Unknown index="42" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
       <Unknown index="43" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
       <Unknown index="44" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
       <Unknown index="45" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>

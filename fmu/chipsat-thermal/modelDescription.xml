@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{5249b7e3-6ba3-3fe4-0a84-e6a593a547c5}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{510d0a18-f7d5-f8f1-39cc-d79819034512}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -76,21 +76,6 @@
   <ModelVariables>
     <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
       <Real unit="s"/>
-    </ScalarVariable>
-    <ScalarVariable name="density" valueReference="1" description="Ambient gas density" causality="input" variability="continuous">
-      <Real start="2.6303071723057904e-7" unit="kg/m3" min="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="velocity" valueReference="2" description="Speed relative to the gas (sign ignored)" causality="input" variability="continuous">
-      <Real start="4176.1451016167275" unit="m/s"/>
-    </ScalarVariable>
-    <ScalarVariable name="temperature" valueReference="3" description="Ambient gas temperature (&gt; 0); the radiative sink when sink_mode = &quot;ambient&quot;" causality="input" variability="continuous">
-      <Real declaredType="Temperature" start="193.9633451793007" unit="K" displayUnit="degC" min="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="pressure" valueReference="4" description="Ambient pressure (validated; not used by the present correlations)" causality="input" variability="continuous">
-      <Real start="0.0100050492974617" unit="Pa" min="0.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="knudsen" valueReference="5" description="Knudsen number (&gt; 0): free molecular above 10, continuum below 0.1" causality="input" variability="continuous">
-      <Real start="55.55695415856577" unit="1" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="gas" valueReference="10" description="Planet / gas: &quot;venus&quot; (CO2, VIRA), &quot;earth&quot; (air) or &quot;custom&quot; (gas_molar_mass, gas_heat_capacity_ratio, gas_viscosity_ref, gas_viscosity_ref_temperature, gas_sutherland_constant, sutton_graves_k)" causality="parameter" variability="fixed">
       <String start="venus"/>
@@ -179,6 +164,21 @@
     <ScalarVariable name="sutton_graves_k" valueReference="75" description="gas = &quot;custom&quot;: Sutton-Graves k of the continuum heating k sqrt(rho/nose_radius) v^3 (&gt; 0; CO2 1.898e-4)" causality="parameter" variability="fixed">
       <Real start="0.0" unit="kg0.5/m" min="0.0"/>
     </ScalarVariable>
+    <ScalarVariable name="density" valueReference="1" description="Ambient gas density" causality="input" variability="continuous">
+      <Real start="2.6303071723057904e-7" unit="kg/m3" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="velocity" valueReference="2" description="Speed relative to the gas (sign ignored)" causality="input" variability="continuous">
+      <Real start="4176.1451016167275" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="temperature" valueReference="3" description="Ambient gas temperature (&gt; 0); the radiative sink when sink_mode = &quot;ambient&quot;" causality="input" variability="continuous">
+      <Real declaredType="Temperature" start="193.9633451793007" unit="K" displayUnit="degC" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="pressure" valueReference="4" description="Ambient pressure (validated; not used by the present correlations)" causality="input" variability="continuous">
+      <Real start="0.0100050492974617" unit="Pa" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="knudsen" valueReference="5" description="Knudsen number (&gt; 0): free molecular above 10, continuum below 0.1" causality="input" variability="continuous">
+      <Real start="55.55695415856577" unit="1" min="0.0"/>
+    </ScalarVariable>
     <ScalarVariable name="heat_flux" valueReference="40" description="Absorbed aerodynamic heat flux on the windward face (held over a step, or following the inputs extrapolated with their derivatives)" causality="output" variability="continuous">
       <Real unit="W/m2"/>
     </ScalarVariable>
@@ -215,9 +215,6 @@
     <ScalarVariable name="energy_balance_residual" valueReference="51" description="absorbed - radiated - convected - stored (0 up to integration error)" causality="output" variability="continuous">
       <Real unit="J/m2"/>
     </ScalarVariable>
-    <ScalarVariable name="peak_heat_flux" valueReference="52" description="Maximum of heat_flux over the run (exact: heat_flux is constant over each step)" causality="output" variability="continuous">
-      <Real unit="W/m2"/>
-    </ScalarVariable>
     <ScalarVariable name="radiated_flux" valueReference="53" description="Net radiated flux from both faces (positive = cooling)" causality="output" variability="continuous">
       <Real unit="W/m2"/>
     </ScalarVariable>
@@ -230,6 +227,9 @@
     <ScalarVariable name="flow_regime" valueReference="56" description="Flow regime of the inputs: 0 free molecular, 1 transitional, 2 continuum" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
+    <ScalarVariable name="peak_heat_flux" valueReference="52" description="Maximum of heat_flux over the run (exact: heat_flux is constant over each step)" causality="output" variability="continuous">
+      <Real unit="W/m2"/>
+    </ScalarVariable>
     <ScalarVariable name="limit_crossings" valueReference="57" description="Number of crossings of temperature_limit by the chip (either direction)" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
@@ -239,7 +239,7 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="36" dependencies="2 3 4 6"/>
+      <Unknown index="36" dependencies="31 32 33 35"/>
       <Unknown index="37" dependencies=""/>
       <Unknown index="38" dependencies=""/>
       <Unknown index="39" dependencies=""/>
@@ -251,32 +251,32 @@
       <Unknown index="45" dependencies=""/>
       <Unknown index="46" dependencies=""/>
       <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies="2 3 4 6"/>
-      <Unknown index="49" dependencies="2 3 4 6"/>
-      <Unknown index="50" dependencies="2 3 4 6"/>
-      <Unknown index="51" dependencies="2 3 4 6"/>
-      <Unknown index="52" dependencies="6"/>
+      <Unknown index="48" dependencies="31 32 33 35"/>
+      <Unknown index="49" dependencies="31 32 33 35"/>
+      <Unknown index="50" dependencies="31 32 33 35"/>
+      <Unknown index="51" dependencies="35"/>
+      <Unknown index="52" dependencies="31 32 33 35"/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="36" dependencies="2 3 4 6 7 8 9 10 11 12 30 31 32 33 34 35"/>
-      <Unknown index="37" dependencies="24"/>
-      <Unknown index="38" dependencies="24"/>
+      <Unknown index="36" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 33 35"/>
+      <Unknown index="37" dependencies="19"/>
+      <Unknown index="38" dependencies="19"/>
       <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies="24"/>
-      <Unknown index="41" dependencies="24 25"/>
+      <Unknown index="40" dependencies="19"/>
+      <Unknown index="41" dependencies="19 20"/>
       <Unknown index="42" dependencies=""/>
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
       <Unknown index="45" dependencies=""/>
       <Unknown index="46" dependencies=""/>
       <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies="2 3 4 6 7 8 9 10 11 12 30 31 32 33 34 35"/>
-      <Unknown index="49" dependencies="4 21 22 23 24"/>
-      <Unknown index="50" dependencies="2 3 4 6 7 10 11 24 30 31 32 33 34"/>
-      <Unknown index="51" dependencies="2 3 4 6 7 8 9 10 11 12 30 31 32 33 34 35"/>
-      <Unknown index="52" dependencies="6"/>
+      <Unknown index="48" dependencies="16 17 18 19 33"/>
+      <Unknown index="49" dependencies="2 5 6 19 25 26 27 28 29 31 32 33 35"/>
+      <Unknown index="50" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 33 35"/>
+      <Unknown index="51" dependencies="35"/>
+      <Unknown index="52" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 33 35"/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
     </InitialUnknowns>

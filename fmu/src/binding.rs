@@ -12,7 +12,7 @@
 //! - per group a module with `read` (the struct from the store, every field, errors naming the
 //!   variable), `write` (the struct into the store) and for inputs `rates` (the input
 //!   derivatives a master gave);
-//! - `NAMES`, (Rust field, FMU variable) pairs, for physics error messages
+//! - `NAMES`, (Rust field, FMU variable) pairs of the parameters and inputs, for physics error messages
 //!   ([`named_error`]).
 //!
 //! Reading builds the struct with a struct literal and writing destructures it: a field of
@@ -20,6 +20,8 @@
 
 use std::fmt::Display;
 use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
 
 use crate::model::ModelError;
 use crate::store::Values;
@@ -35,6 +37,10 @@ pub trait FmuValue: Sized {
     fn read(store: &Values, vr: u32) -> Result<Self, String>;
     /// Writes `self` into the store.
     fn write(&self, store: &mut Values, vr: u32);
+    /// The value as a Real, if it is one.
+    fn as_real(&self) -> Option<f64> {
+        None
+    }
 }
 
 impl FmuValue for f64 {
@@ -47,6 +53,9 @@ impl FmuValue for f64 {
     }
     fn write(&self, store: &mut Values, vr: u32) {
         store.set_real(vr, *self);
+    }
+    fn as_real(&self) -> Option<f64> {
+        Some(*self)
     }
 }
 
@@ -133,6 +142,9 @@ impl Plain {
     pub fn write<T: FmuValue>(v: &T, store: &mut Values, vr: u32) {
         v.write(store, vr)
     }
+    pub fn real<T: FmuValue>(v: &T) -> Option<f64> {
+        v.as_real()
+    }
 }
 
 /// The codec of a keyword: a physics enum carried by a String variable, parsed with its
@@ -160,6 +172,59 @@ impl Keyword {
     }
     pub fn write<T: Display>(v: &T, store: &mut Values, vr: u32) {
         store.set_string(vr, &v.to_string())
+    }
+    pub fn real<T>(_: &T) -> Option<f64> {
+        None
+    }
+}
+
+/// The codec of an output enum carried by an Integer variable: its integer code
+/// (`Into<i32>`, e.g. a flow regime 0, 1, 2).
+pub struct Code;
+
+impl Code {
+    pub fn type_of<S, T>(_field: for<'a> fn(&'a S) -> &'a T) -> VarType {
+        VarType::Integer
+    }
+    pub fn write<T: Copy + Into<i32>>(v: &T, store: &mut Values, vr: u32) {
+        store.set_integer(vr, (*v).into())
+    }
+    pub fn real<T>(_: &T) -> Option<f64> {
+        None
+    }
+}
+
+/// One parameter's value in a [`ParameterKey`] (a Real by its bits).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum KeyValue {
+    Real(u64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+/// The values of every parameter (causality `parameter`) in the store: what identifies the
+/// simulation they build, e.g. to tell whether a restored FMU state belongs to the
+/// simulation an instance runs. Derived from the variable table, so it covers every
+/// parameter there is.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ParameterKey(pub Vec<KeyValue>);
+
+impl ParameterKey {
+    pub fn of(store: &Values) -> ParameterKey {
+        let key = store
+            .info()
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+            .map(|v| match v.ty {
+                VarType::Real => KeyValue::Real(store.real(v.vr).to_bits()),
+                VarType::Integer => KeyValue::Integer(store.integer(v.vr)),
+                VarType::Boolean => KeyValue::Boolean(store.boolean(v.vr)),
+                VarType::String => KeyValue::String(store.string(v.vr).to_owned()),
+            })
+            .collect();
+        ParameterKey(key)
     }
 }
 
@@ -246,6 +311,7 @@ macro_rules! bind {
     (
         $(
             $kind:ident $group:ident : $ty:ident $(= $default:block)? {
+                $(.. $($skip:ident),+ ;)?
                 $( $field:ident => $name:ident = $vr:literal $(as $codec:ident)?
                     : $( . $m:ident ( $($a:expr),* $(,)? ) )* ),* $(,)?
             }
@@ -260,10 +326,9 @@ macro_rules! bind {
             }
         }
 
-        /// (physics field, FMU variable) of every binding line: for error messages.
-        pub const NAMES: &[(&str, &str)] = &[
-            $( $( (stringify!($field), stringify!($name)), )* )*
-        ];
+        /// (physics field, FMU variable) of every parameter and input: for error messages.
+        pub static NAMES: ::std::sync::LazyLock<::std::vec::Vec<(&'static str, &'static str)>> =
+            ::std::sync::LazyLock::new(|| [$( $group::NAMES ),*].concat());
 
         /// The variable table, in declaration order, `time` first.
         pub fn variables() -> ::std::vec::Vec<$crate::Variable> {
@@ -277,6 +342,7 @@ macro_rules! bind {
 
         $(
             $crate::bind!(@group $kind $group : $ty $(= $default)? {
+                skip $($($skip),+)? ;
                 $( $field => $name = $vr $(as $codec)? : $( . $m ( $($a),* ) )* ),*
             });
         )*
@@ -284,6 +350,7 @@ macro_rules! bind {
 
     (@codec) => { $crate::binding::Plain };
     (@codec keyword) => { $crate::binding::Keyword };
+    (@codec code) => { $crate::binding::Code };
     (@causality parameters) => { $crate::Causality::Parameter };
     (@causality inputs) => { $crate::Causality::Input };
     (@causality outputs) => { $crate::Causality::Output };
@@ -291,6 +358,7 @@ macro_rules! bind {
 
     // Parameters and inputs: starts from the default, `read` (and `rates` for inputs).
     (@group $kind:ident $group:ident : $ty:ident = $default:block {
+        skip ;
         $( $field:ident => $name:ident = $vr:literal $(as $codec:ident)? : $( . $m:ident ( $($a:expr),* ) )* ),*
     }) => {
         #[doc = concat!("The `", stringify!($kind), "` bound to `", stringify!($ty), "`.")]
@@ -298,6 +366,9 @@ macro_rules! bind {
             #[allow(unused_imports)]
             use super::*;
             const KIND: $crate::Causality = $crate::bind!(@causality $kind);
+
+            /// (physics field, FMU variable) of the group's binding lines.
+            pub const NAMES: &[(&str, &str)] = &[$( (stringify!($field), stringify!($name)) ),*];
 
             /// The group's default value: the start values.
             pub fn default_value() -> $ty $default
@@ -346,6 +417,7 @@ macro_rules! bind {
 
     // Outputs: no start values, `write`.
     (@group $kind:ident $group:ident : $ty:ident {
+        skip $($skip:ident),* ;
         $( $field:ident => $name:ident = $vr:literal $(as $codec:ident)? : $( . $m:ident ( $($a:expr),* ) )* ),*
     }) => {
         #[doc = concat!("The `", stringify!($kind), "` bound to `", stringify!($ty), "`.")]
@@ -353,6 +425,10 @@ macro_rules! bind {
             #[allow(unused_imports)]
             use super::*;
             const KIND: $crate::Causality = $crate::bind!(@causality $kind);
+
+            /// Outputs are not named in the physics' errors: no renaming (a field name such
+            /// as `pressure_Pa` may also be, say, a table column a message quotes).
+            pub const NAMES: &[(&str, &str)] = &[];
 
             /// The group's variables.
             pub fn variables() -> ::std::vec::Vec<$crate::Variable> {
@@ -365,10 +441,19 @@ macro_rules! bind {
                 ),*]
             }
 
-            /// The struct into the store.
+            /// The struct into the store (the fields after `skip` are not outputs).
             pub fn write(value: &$ty, store: &mut $crate::Values) {
-                let $ty { $($field),* } = value;
+                let $ty { $($field,)* $($skip: _,)* } = value;
                 $( <$crate::bind!(@codec $($codec)?)>::write($field, store, $vr); )*
+            }
+
+            /// The value of the Real field bound to `vr`, if there is one.
+            #[allow(dead_code)]
+            pub fn real(value: &$ty, vr: u32) -> Option<f64> {
+                match vr {
+                    $( $vr => <$crate::bind!(@codec $($codec)?)>::real(&value.$field), )*
+                    _ => None,
+                }
             }
         }
     };

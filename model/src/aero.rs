@@ -21,6 +21,13 @@ pub enum Regime {
     Continuum = 2,
 }
 
+impl From<Regime> for i32 {
+    /// The integer code: 0 free molecular, 1 transitional, 2 continuum.
+    fn from(r: Regime) -> i32 {
+        r as i32
+    }
+}
+
 impl Regime {
     /// The regime for a Knudsen number (Table 1 of the paper).
     pub fn from_knudsen(kn: f64) -> Regime {

@@ -13,6 +13,7 @@ pub mod atmosphere;
 pub mod cvode;
 pub mod entry;
 pub mod extrapolate;
+pub mod parameters;
 pub mod planet;
 pub mod rosenbrock;
 
@@ -22,4 +23,5 @@ pub use entry::{
     simulate, Advance, EntryConfig, EntryOutputs, EntrySim, EntrySnapshot, Metrics, ModelError,
     Vehicle,
 };
+pub use parameters::EntryParameters;
 pub use planet::Planet;

@@ -470,6 +470,49 @@ impl OneStepSystem for PowerSystem {
     }
 }
 
+/// The outputs of the power model at one time ([`PowerModel::outputs`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PowerOutputs {
+    /// [`PowerModel::voltage_V`].
+    pub voltage_V: f64,
+    /// [`PowerModel::terminal_voltage_V`].
+    pub terminal_voltage_V: f64,
+    /// [`PowerModel::stored_energy_J`].
+    pub stored_energy_J: f64,
+    /// [`PowerModel::state_of_charge`].
+    pub state_of_charge: f64,
+    /// [`PowerModel::brownout`].
+    pub brownout: bool,
+    /// [`PowerModel::brownout_count`].
+    pub brownout_count: u32,
+    /// [`PowerModel::energy_delivered_J`].
+    pub energy_delivered_J: f64,
+    /// [`PowerModel::energy_harvested_J`].
+    pub energy_harvested_J: f64,
+    /// [`PowerModel::esr_loss_J`].
+    pub esr_loss_J: f64,
+    /// [`PowerModel::leakage_loss_J`].
+    pub leakage_loss_J: f64,
+    /// [`PowerModel::derating_energy_J`].
+    pub derating_energy_J: f64,
+    /// [`PowerModel::bits_transmitted`].
+    pub bits_transmitted: f64,
+    /// [`PowerModel::payload_on_time_s`].
+    pub payload_on_time_s: f64,
+    /// [`PowerModel::load_power_W`].
+    pub load_power_W: f64,
+    /// [`PowerModel::capacitance_F`].
+    pub capacitance_F: f64,
+    /// [`PowerModel::charge_C`].
+    pub charge_C: f64,
+    /// [`PowerModel::at_charge_limit`].
+    pub at_charge_limit: bool,
+    /// [`PowerModel::energy_balance_residual_J`].
+    pub energy_balance_residual_J: f64,
+    /// [`OperatingPoint::current_A`] of [`PowerModel::operating_point`].
+    pub current_A: f64,
+}
+
 /// What happened during one [`PowerModel::advance_to`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PowerOutcome {
@@ -962,6 +1005,31 @@ impl PowerModel {
             - self.energy_delivered_J
             - self.esr_loss_J()
             - self.leakage_loss_J()
+    }
+    /// Every output at the current time.
+    pub fn outputs(&self) -> PowerOutputs {
+        let op = self.operating_point();
+        PowerOutputs {
+            voltage_V: self.voltage_V(),
+            terminal_voltage_V: op.terminal_voltage_V,
+            stored_energy_J: self.stored_energy_J(),
+            state_of_charge: self.state_of_charge(),
+            brownout: self.brownout(),
+            brownout_count: self.brownout_count(),
+            energy_delivered_J: self.energy_delivered_J(),
+            energy_harvested_J: self.energy_harvested_J(),
+            esr_loss_J: self.esr_loss_J(),
+            leakage_loss_J: self.leakage_loss_J(),
+            derating_energy_J: self.derating_energy_J(),
+            bits_transmitted: self.bits_transmitted(),
+            payload_on_time_s: self.payload_on_time_s(),
+            load_power_W: self.load_power_W(),
+            capacitance_F: self.capacitance_F(),
+            charge_C: self.charge_C(),
+            at_charge_limit: self.at_charge_limit(),
+            energy_balance_residual_J: self.energy_balance_residual_J(),
+            current_A: op.current_A,
+        }
     }
     /// Cumulative integrator statistics.
     pub fn solver_stats(&self) -> Ros3Stats {

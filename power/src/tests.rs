@@ -385,7 +385,7 @@ fn bad_parameters_are_rejected_by_name() {
                 area_m2: -1.0,
                 ..Default::default()
             },
-            "area_m2 must be > 0, got -1",
+            "parameter 'area_m2' must be > 0, got -1",
         ),
         (
             PowerConfig {

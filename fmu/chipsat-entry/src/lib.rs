@@ -1,13 +1,13 @@
 //! `ChipSatEntry`: the AEM entry model ([`aem_model::EntrySim`]) as an FMI 2.0
 //! Co-Simulation FMU on the `aem-fmu` export layer.
 //!
-//! The variable table below is a public contract: value references are pinned
+//! The binding below ([`aem_fmu::bind!`]) is a public contract: value references are pinned
 //! constants ([`vr`]) and are never renumbered or reused.
 //!
 //! Behaviour:
 //! - `fmi2ExitInitializationMode` builds the [`EntryConfig`] from the parameters
-//!   (starting from [`EntryConfig::chipsat_venus`], so the event lists are the
-//!   library's defaults) and validates it; an invalid value is `fmi2Error`
+//!   ([`EntryParameters::config`], starting from [`EntryConfig::chipsat_venus`], so the event
+//!   lists are the library's defaults) and validates it; an invalid value is `fmi2Error`
 //!   with a message naming the variable. The integrator's relative tolerance is
 //!   the `rtol` parameter, or the master's tolerance when it passes one in
 //!   `fmi2SetupExperiment` (clamped to [1e-14, 1e-2] with a warning).
@@ -24,85 +24,15 @@
 //! - Outputs that do not exist yet (time to ground before impact, altitudes of
 //!   crossings not reached yet) are -1.
 
-use std::cell::RefCell;
-use std::path::Path;
+use std::sync::LazyLock;
 
+use aem_fmu::binding::ParameterKey;
 use aem_fmu::{
     BaseUnit, DefaultExperiment, Logger, Model, ModelError, ModelInfo, Setup, StepOutcome, UnitDef,
-    Values, Variable,
+    Values,
 };
-use aem_model::{
-    Advance, Atmosphere, BuiltinAtmosphere, EntryConfig, EntrySim, EntrySnapshot, Planet,
-    TransitionalModel, Vehicle,
-};
+use aem_model::{Advance, EntryConfig, EntryOutputs, EntryParameters, EntrySim, EntrySnapshot};
 use serde::{Deserialize, Serialize};
-
-/// Pinned value references (the FMU's public contract).
-pub mod vr {
-    pub const TIME: u32 = 0;
-    // String parameters
-    pub const PLANET: u32 = 1;
-    pub const ATMOSPHERE_FILE: u32 = 2;
-    pub const UPPER_ATMOSPHERE: u32 = 3;
-    pub const SHAPE: u32 = 4;
-    pub const TRANSITIONAL_MODEL: u32 = 5;
-    // Flat plate
-    pub const SIDE_LENGTH: u32 = 10;
-    pub const THICKNESS: u32 = 11;
-    pub const MATERIAL_DENSITY: u32 = 12;
-    pub const ANGLE_OF_ATTACK: u32 = 13;
-    pub const ETA_N: u32 = 14;
-    pub const ETA_T: u32 = 15;
-    pub const CD_CONTINUUM: u32 = 16;
-    pub const SHIELD_THICKNESS: u32 = 17;
-    pub const SHIELD_DENSITY: u32 = 18;
-    // Fixed coefficients
-    pub const MASS: u32 = 20;
-    pub const REFERENCE_AREA: u32 = 21;
-    pub const CD: u32 = 22;
-    pub const CL: u32 = 23;
-    // Entry state and mission
-    pub const H0: u32 = 30;
-    pub const V0: u32 = 31;
-    pub const GAMMA0: u32 = 32;
-    pub const BAND_LOW: u32 = 33;
-    pub const BAND_HIGH: u32 = 34;
-    pub const RTOL: u32 = 35;
-    // Input
-    pub const DENSITY_SCALE: u32 = 40;
-    // Planet constants (planet = "custom"; overrides for the built-in planets)
-    pub const PLANET_RADIUS: u32 = 50;
-    pub const SURFACE_GRAVITY: u32 = 51;
-    // Outputs
-    pub const ALTITUDE: u32 = 100;
-    pub const VELOCITY: u32 = 101;
-    pub const FLIGHT_PATH_ANGLE: u32 = 102;
-    pub const DOWNRANGE: u32 = 103;
-    pub const MACH: u32 = 104;
-    pub const KNUDSEN: u32 = 105;
-    pub const REGIME: u32 = 106;
-    pub const DRAG_COEFFICIENT: u32 = 107;
-    pub const LIFT_COEFFICIENT: u32 = 108;
-    pub const BALLISTIC_COEFFICIENT: u32 = 109;
-    pub const ACCELERATION_LOAD: u32 = 110;
-    pub const DYNAMIC_PRESSURE: u32 = 111;
-    pub const DENSITY: u32 = 112;
-    pub const TEMPERATURE: u32 = 113;
-    pub const PRESSURE: u32 = 114;
-    pub const TIME_IN_BAND: u32 = 115;
-    pub const IN_BAND: u32 = 116;
-    pub const IMPACT: u32 = 117;
-    pub const PEAK_ACCELERATION_LOAD: u32 = 120;
-    pub const PEAK_ACCELERATION_ALTITUDE: u32 = 121;
-    pub const PEAK_ACCELERATION_TIME: u32 = 122;
-    pub const TIME_TO_GROUND: u32 = 123;
-    pub const MACH1_ALTITUDE: u32 = 124;
-    pub const KN10_ALTITUDE: u32 = 125;
-    pub const KN01_ALTITUDE: u32 = 126;
-    // Calculated parameters
-    pub const VEHICLE_MASS: u32 = 200;
-    pub const VEHICLE_REFERENCE_AREA: u32 = 201;
-}
 
 const fn unit(name: &'static str, base: BaseUnit) -> UnitDef {
     UnitDef::new(name, base)
@@ -198,20 +128,6 @@ static UNITS: &[UnitDef] = &[
     ),
 ];
 
-/// π·1.4² m²: the ARD's 2.8 m diameter.
-const ARD_AREA_M2: f64 = std::f64::consts::PI * 1.4 * 1.4;
-
-/// Value of an output that does not exist yet (crossing not reached, no impact).
-pub const NOT_YET: f64 = -1.0;
-
-const fn par_real(name: &'static str, vr: u32, start: f64, unit: &'static str) -> Variable {
-    Variable::fixed_real(name, vr, unit, start)
-}
-
-const fn out_discrete(name: &'static str, vr: u32, unit: &'static str) -> Variable {
-    Variable::real(name, vr).output().discrete().unit(unit)
-}
-
 /// `InitialUnknowns` dependencies: the parameters and inputs each initial value is computed
 /// from (checked by perturbing every known in `tests/interop.rs`). After initialization no
 /// output depends directly on the input: a new `density_scale` acts from the next step.
@@ -267,191 +183,190 @@ mod deps {
     pub const NONE: &[u32] = &[];
 }
 
-/// An output whose initial value depends on `initial` and which no input changes before the
-/// next step.
-const fn out(v: Variable, initial: &'static [u32]) -> Variable {
-    v.initial_deps(initial).output_deps(&[])
+/// Value of an output that does not exist yet (crossing not reached, no impact).
+pub const NOT_YET: f64 = -1.0;
+
+/// The input.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Inputs {
+    /// Factor on the tabulated density.
+    pub density_scale: f64,
 }
 
-static VARIABLES: &[Variable] = &[
-    Variable::real("time", vr::TIME)
-        .independent()
-        .unit("s")
-        .describe("Simulation time"),
-    // ----- parameters -----
-    Variable::fixed_string("planet", vr::PLANET, "venus")
-        .describe("Planet: \"venus\" (R0 = 6051.8 km, g0 = 8.87 m/s2), \"earth\" (R0 = 6371 km, g0 = 9.80665 m/s2) or \"custom\" (planet_radius, surface_gravity and atmosphere_file required)"),
-    Variable::fixed_string("atmosphere_file", vr::ATMOSPHERE_FILE, "")
-        .describe("Atmosphere table CSV (empty: the planet's built-in table; a relative path is relative to the process working directory)"),
-    Variable::fixed_string("upper_atmosphere", vr::UPPER_ATMOSPHERE, "day")
-        .describe("Venus built-in table only: \"day\" or \"night\" side upper atmosphere (Keating 1985)"),
-    Variable::fixed_string("shape", vr::SHAPE, "flat_plate")
-        .describe("Vehicle: \"flat_plate\" (side_length, thickness, material_density, angle_of_attack, eta_n, eta_t, cd_continuum) or \"fixed_coefficients\" (mass, reference_area, cd, cl)"),
-    Variable::fixed_string("transitional_model", vr::TRANSITIONAL_MODEL, "linear_altitude")
-        .describe("Transitional C_D rule: \"linear_altitude\" (the paper's) or \"sine_squared_bridge\" (Wilmoth et al. 1997)"),
-    par_real("side_length", vr::SIDE_LENGTH, 0.01, "m")
-        .min(0.0)
-        .declared_type("Length")
-        .describe("Flat plate side length, also the Knudsen length (> 0)"),
-    par_real("thickness", vr::THICKNESS, 25e-6, "m")
-        .min(0.0)
-        .declared_type("Thickness")
-        .describe("Flat plate thickness (> 0)"),
-    par_real("material_density", vr::MATERIAL_DENSITY, 2330.0, "kg/m3")
-        .min(0.0)
-        .describe("Flat plate material density (> 0; silicon 2330)"),
-    par_real(
-        "angle_of_attack",
-        vr::ANGLE_OF_ATTACK,
-        std::f64::consts::FRAC_PI_2,
-        "rad",
-    )
-    .range(0.0, std::f64::consts::FRAC_PI_2)
-    .declared_type("Angle")
-    .describe("Flat plate angle of attack, in (0, pi/2]; pi/2 = face on"),
-    par_real("eta_n", vr::ETA_N, 1.0, "1")
-        .range(0.0, 1.0)
-        .describe("Normal momentum accommodation coefficient, in [0, 1]"),
-    par_real("eta_t", vr::ETA_T, 1.0, "1")
-        .range(0.0, 1.0)
-        .describe("Tangential momentum accommodation coefficient, in [0, 1]"),
-    par_real("cd_continuum", vr::CD_CONTINUUM, 1.28, "1")
-        .min(0.0)
-        .describe("Flat plate continuum drag coefficient (> 0)"),
-    par_real("shield_thickness", vr::SHIELD_THICKNESS, 0.0, "m")
-        .min(0.0)
-        .declared_type("Thickness")
-        .describe("Flat plate: thickness of a heat shield (aerogel) on the face (>= 0; 0 = bare chip); adds shield_density * shield_thickness per area to the mass (set it with ChipSatThermal's aerogel_thickness)"),
-    par_real("shield_density", vr::SHIELD_DENSITY, 100.0, "kg/m3")
-        .min(0.0)
-        .describe("Flat plate: density of the heat shield (>= 0; silica aerogel 100, as ChipSatThermal's aerogel_density)"),
-    par_real("mass", vr::MASS, 2800.0, "kg")
-        .min(0.0)
-        .describe("fixed_coefficients only: vehicle mass (> 0)"),
-    par_real("reference_area", vr::REFERENCE_AREA, ARD_AREA_M2, "m2")
-        .min(0.0)
-        .describe("fixed_coefficients only: reference area (> 0; Kn length = diameter of a disc of this area)"),
-    par_real("cd", vr::CD, 1.0, "1")
-        .min(0.0)
-        .describe("fixed_coefficients only: drag coefficient (> 0)"),
-    par_real("cl", vr::CL, 0.0, "1").describe("fixed_coefficients only: lift coefficient"),
-    par_real("h0", vr::H0, 150e3, "m")
-        .min(0.0)
-        .declared_type("Altitude")
-        .describe("Initial altitude (> 0)"),
-    par_real("v0", vr::V0, 7237.0, "m/s")
-        .min(0.0)
-        .describe("Initial speed (> 0)"),
-    par_real("gamma0", vr::GAMMA0, 0.0, "rad")
-        .range(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2)
-        .declared_type("Angle")
-        .describe("Initial flight-path angle, positive below the horizontal, in [-pi/2, pi/2]"),
-    par_real("band_low", vr::BAND_LOW, 47e3, "m")
-        .min(0.0)
-        .declared_type("Altitude")
-        .describe("Lower edge of the science altitude band (>= 0)"),
-    par_real("band_high", vr::BAND_HIGH, 51e3, "m")
-        .min(0.0)
-        .declared_type("Altitude")
-        .describe("Upper edge of the science altitude band (> band_low)"),
-    par_real("rtol", vr::RTOL, 1e-8, "1")
-        .range(1e-14, 1e-2)
-        .describe("Integrator relative tolerance, in [1e-14, 1e-2]; a tolerance passed by the master in fmi2SetupExperiment takes precedence"),
-    par_real("planet_radius", vr::PLANET_RADIUS, 0.0, "m")
-        .min(0.0)
-        .describe("Reference radius R0 of the planet (altitude 0 of the atmosphere table); required (> 0) for planet = \"custom\" (Mars: 3389.5e3); 0 = the built-in planet's, > 0 overrides it"),
-    par_real("surface_gravity", vr::SURFACE_GRAVITY, 0.0, "m/s2")
-        .min(0.0)
-        .describe("Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (> 0) for planet = \"custom\" (Mars: 3.71); 0 = the built-in planet's, > 0 overrides it"),
-    // ----- input -----
-    Variable::real("density_scale", vr::DENSITY_SCALE)
-        .input()
-        .continuous()
-        .start_real(1.0)
-        .unit("1")
-        .min(0.0)
-        .describe("Factor on the tabulated density (> 0; also scales pressure, divides the mean free path); a change applies from the current communication point"),
-    // ----- outputs -----
-    out(Variable::real_output("altitude", vr::ALTITUDE, "m"), &[vr::H0])
-        .declared_type("Altitude")
-        .describe("Altitude above the reference radius"),
-    out(Variable::real_output("velocity", vr::VELOCITY, "m/s"), &[vr::V0]).describe("Speed"),
-    out(Variable::real_output("flight_path_angle", vr::FLIGHT_PATH_ANGLE, "rad"), &[vr::GAMMA0])
-        .declared_type("Angle")
-        .describe("Flight-path angle, positive below the horizontal"),
-    out(Variable::real_output("downrange", vr::DOWNRANGE, "m"), deps::NONE)
-        .declared_type("Altitude")
-        .describe("Ground track at the reference radius"),
-    out(Variable::real_output("mach", vr::MACH, "1"), deps::STATE_ATM).describe("Mach number"),
-    out(Variable::real_output("knudsen", vr::KNUDSEN, "1"), deps::KN)
-        .describe("Knudsen number (mean free path / characteristic length)"),
-    out(Variable::integer("regime", vr::REGIME).output().discrete(), deps::KN)
-        .describe("Flow regime: 0 free molecular, 1 transitional, 2 continuum"),
-    out(Variable::real_output("drag_coefficient", vr::DRAG_COEFFICIENT, "1"), deps::AERO).describe("C_D"),
-    out(Variable::real_output("lift_coefficient", vr::LIFT_COEFFICIENT, "1"), deps::AERO).describe("C_L"),
-    out(Variable::real_output("ballistic_coefficient", vr::BALLISTIC_COEFFICIENT, "kg/m2"), deps::LOAD)
-        .describe("m / (C_D A)"),
-    out(Variable::real_output("acceleration_load", vr::ACCELERATION_LOAD, "1"), deps::LOAD)
-        .describe("Aerodynamic acceleration |D + L| / m in units of the planet's g0"),
-    out(Variable::real_output("dynamic_pressure", vr::DYNAMIC_PRESSURE, "Pa"), deps::Q).describe("rho v^2 / 2"),
-    out(Variable::real_output("density", vr::DENSITY, "kg/m3"), deps::SCALED_ATM)
-        .describe("Atmospheric density (scaled)"),
-    out(Variable::real_output("temperature", vr::TEMPERATURE, "K"), deps::ATM)
-        .declared_type("Temperature")
-        .describe("Atmospheric temperature"),
-    out(Variable::real_output("pressure", vr::PRESSURE, "Pa"), deps::SCALED_ATM)
-        .describe("Atmospheric pressure (scaled)"),
-    out(Variable::real_output("time_in_band", vr::TIME_IN_BAND, "s"), deps::NONE)
-        .describe("Time spent in [band_low, band_high] so far (the paper's useful time)"),
-    out(Variable::boolean("in_band", vr::IN_BAND).output().discrete(), deps::BAND)
-        .describe("Inside the science altitude band"),
-    out(Variable::boolean("impact", vr::IMPACT).output().discrete(), deps::NONE)
-        .describe("The vehicle reached the ground"),
-    out(Variable::real_output("peak_acceleration_load", vr::PEAK_ACCELERATION_LOAD, "1"), deps::LOAD)
-        .describe("Peak acceleration load so far (g0 units)"),
-    out(Variable::real_output("peak_acceleration_altitude", vr::PEAK_ACCELERATION_ALTITUDE, "m"), deps::LOAD)
-        .declared_type("Altitude")
-        .describe("Altitude of the peak acceleration load so far"),
-    out(Variable::real_output("peak_acceleration_time", vr::PEAK_ACCELERATION_TIME, "s"), deps::LOAD)
-        .describe("Time of the peak acceleration load so far"),
-    out(out_discrete("time_to_ground", vr::TIME_TO_GROUND, "s"), deps::NONE)
-        .describe("Time from the start to ground impact; -1 until impact"),
-    out(out_discrete("mach1_altitude", vr::MACH1_ALTITUDE, "m"), deps::NONE)
-        .declared_type("Altitude")
-        .describe("Altitude of the first decreasing Mach 1 crossing; -1 until it happens"),
-    out(out_discrete("kn10_altitude", vr::KN10_ALTITUDE, "m"), deps::NONE)
-        .declared_type("Altitude")
-        .describe("Altitude of the first downward Kn = 10 crossing; -1 until it happens"),
-    out(out_discrete("kn01_altitude", vr::KN01_ALTITUDE, "m"), deps::NONE)
-        .declared_type("Altitude")
-        .describe("Altitude of the first downward Kn = 0.1 crossing; -1 until it happens"),
-    // ----- calculated parameters -----
-    Variable::real("vehicle_mass", vr::VEHICLE_MASS)
-        .calculated_parameter()
-        .fixed()
-        .unit("kg")
-        .initial_deps(deps::MASS_DEPS)
-        .describe("Mass of the vehicle (flat plate: (material_density * thickness + shield_density * shield_thickness) * side_length^2)"),
-    Variable::real("vehicle_reference_area", vr::VEHICLE_REFERENCE_AREA)
-        .calculated_parameter()
-        .fixed()
-        .unit("m2")
-        .initial_deps(deps::AREA)
-        .describe("Reference area of the vehicle (flat plate: side_length^2)"),
-];
+/// The mission metrics as outputs: [`NOT_YET`] for what has not happened.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(non_snake_case)]
+pub struct Record {
+    pub peak_acceleration_load: f64,
+    pub peak_acceleration_altitude_m: f64,
+    pub peak_acceleration_time_s: f64,
+    pub time_to_ground_s: f64,
+    pub mach1_altitude_m: f64,
+    pub kn10_altitude_m: f64,
+    pub kn01_altitude_m: f64,
+}
 
-pub static INFO: ModelInfo = ModelInfo {
+impl Record {
+    fn of(sim: &EntrySim) -> Record {
+        let m = sim.metrics();
+        let or_not_yet = |x: Option<f64>| x.unwrap_or(NOT_YET);
+        Record {
+            peak_acceleration_load: m.peak_acceleration_load,
+            peak_acceleration_altitude_m: m.peak_acceleration_altitude_m,
+            peak_acceleration_time_s: m.peak_acceleration_time_s,
+            time_to_ground_s: or_not_yet(m.time_to_ground_s),
+            mach1_altitude_m: or_not_yet(m.mach1_altitude_m),
+            kn10_altitude_m: or_not_yet(m.kn10_altitude_m),
+            kn01_altitude_m: or_not_yet(m.kn01_altitude_m),
+        }
+    }
+}
+
+/// The calculated parameters: the vehicle the parameters describe.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(non_snake_case)]
+pub struct VehicleSummary {
+    pub mass_kg: f64,
+    pub reference_area_m2: f64,
+}
+
+// The binding: each field and its FMU variable, once. Parameter start values are
+// `EntryParameters::default()` (the paper's Venus case).
+aem_fmu::bind! {
+    parameters config: EntryParameters = { EntryParameters::default() } {
+        planet => planet = 1 as keyword: .describe("Planet: \"venus\" (R0 = 6051.8 km, g0 = 8.87 m/s2), \"earth\" (R0 = 6371 km, g0 = 9.80665 m/s2) or \"custom\" (planet_radius, surface_gravity and atmosphere_file required)"),
+        atmosphere_file => atmosphere_file = 2: .describe("Atmosphere table CSV (empty: the planet's built-in table; a relative path is relative to the process working directory)"),
+        upper_atmosphere => upper_atmosphere = 3 as keyword: .describe("Venus built-in table only: \"day\" or \"night\" side upper atmosphere (Keating 1985)"),
+        shape => shape = 4 as keyword: .describe("Vehicle: \"flat_plate\" (side_length, thickness, material_density, angle_of_attack, eta_n, eta_t, cd_continuum) or \"fixed_coefficients\" (mass, reference_area, cd, cl)"),
+        transitional_model => transitional_model = 5 as keyword: .describe("Transitional C_D rule: \"linear_altitude\" (the paper's) or \"sine_squared_bridge\" (Wilmoth et al. 1997)"),
+        side_length_m => side_length = 10: .unit("m").min(0.0).declared_type("Length")
+            .describe("Flat plate side length, also the Knudsen length (> 0)"),
+        thickness_m => thickness = 11: .unit("m").min(0.0).declared_type("Thickness")
+            .describe("Flat plate thickness (> 0)"),
+        material_density_kg_m3 => material_density = 12: .unit("kg/m3").min(0.0)
+            .describe("Flat plate material density (> 0; silicon 2330)"),
+        angle_of_attack_rad => angle_of_attack = 13: .unit("rad").range(0.0, std::f64::consts::FRAC_PI_2).declared_type("Angle")
+            .describe("Flat plate angle of attack, in (0, pi/2]; pi/2 = face on"),
+        eta_n => eta_n = 14: .unit("1").range(0.0, 1.0)
+            .describe("Normal momentum accommodation coefficient, in [0, 1]"),
+        eta_t => eta_t = 15: .unit("1").range(0.0, 1.0)
+            .describe("Tangential momentum accommodation coefficient, in [0, 1]"),
+        cd_continuum => cd_continuum = 16: .unit("1").min(0.0)
+            .describe("Flat plate continuum drag coefficient (> 0)"),
+        shield_thickness_m => shield_thickness = 17: .unit("m").min(0.0).declared_type("Thickness")
+            .describe("Flat plate: thickness of a heat shield (aerogel) on the face (>= 0; 0 = bare chip); adds shield_density * shield_thickness per area to the mass (set it with ChipSatThermal's aerogel_thickness)"),
+        shield_density_kg_m3 => shield_density = 18: .unit("kg/m3").min(0.0)
+            .describe("Flat plate: density of the heat shield (>= 0; silica aerogel 100, as ChipSatThermal's aerogel_density)"),
+        mass_kg => mass = 20: .unit("kg").min(0.0)
+            .describe("fixed_coefficients only: vehicle mass (> 0)"),
+        reference_area_m2 => reference_area = 21: .unit("m2").min(0.0)
+            .describe("fixed_coefficients only: reference area (> 0; Kn length = diameter of a disc of this area)"),
+        cd => cd = 22: .unit("1").min(0.0)
+            .describe("fixed_coefficients only: drag coefficient (> 0)"),
+        cl => cl = 23: .unit("1").describe("fixed_coefficients only: lift coefficient"),
+        h0_m => h0 = 30: .unit("m").min(0.0).declared_type("Altitude")
+            .describe("Initial altitude (> 0)"),
+        v0_m_s => v0 = 31: .unit("m/s").min(0.0)
+            .describe("Initial speed (> 0)"),
+        gamma0_rad => gamma0 = 32: .unit("rad").range(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2).declared_type("Angle")
+            .describe("Initial flight-path angle, positive below the horizontal, in [-pi/2, pi/2]"),
+        band_low_m => band_low = 33: .unit("m").min(0.0).declared_type("Altitude")
+            .describe("Lower edge of the science altitude band (>= 0)"),
+        band_high_m => band_high = 34: .unit("m").min(0.0).declared_type("Altitude")
+            .describe("Upper edge of the science altitude band (> band_low)"),
+        rtol => rtol = 35: .unit("1").range(1e-14, 1e-2)
+            .describe("Integrator relative tolerance, in [1e-14, 1e-2]; a tolerance passed by the master in fmi2SetupExperiment takes precedence"),
+        planet_radius_m => planet_radius = 50: .unit("m").min(0.0)
+            .describe("Reference radius R0 of the planet (altitude 0 of the atmosphere table); required (> 0) for planet = \"custom\" (Mars: 3389.5e3); 0 = the built-in planet's, > 0 overrides it"),
+        surface_gravity_m_s2 => surface_gravity = 51: .unit("m/s2").min(0.0)
+            .describe("Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (> 0) for planet = \"custom\" (Mars: 3.71); 0 = the built-in planet's, > 0 overrides it"),
+    }
+    inputs inputs: Inputs = { Inputs { density_scale: 1.0 } } {
+        density_scale => density_scale = 40: .unit("1").min(0.0)
+            .describe("Factor on the tabulated density (> 0; also scales pressure, divides the mean free path); a change applies from the current communication point"),
+    }
+    // Initial dependencies as declared; no output depends directly on the input (a new
+    // density_scale acts from the next step).
+    outputs outputs: EntryOutputs {
+        .. time_s;
+        altitude_m => altitude = 100: .unit("m").declared_type("Altitude").initial_deps(&[vr::H0]).output_deps(deps::NONE)
+            .describe("Altitude above the reference radius"),
+        velocity_m_s => velocity = 101: .unit("m/s").initial_deps(&[vr::V0]).output_deps(deps::NONE).describe("Speed"),
+        flight_path_angle_rad => flight_path_angle = 102: .unit("rad").declared_type("Angle").initial_deps(&[vr::GAMMA0]).output_deps(deps::NONE)
+            .describe("Flight-path angle, positive below the horizontal"),
+        downrange_m => downrange = 103: .unit("m").declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE)
+            .describe("Ground track at the reference radius"),
+        mach => mach = 104: .unit("1").initial_deps(deps::STATE_ATM).output_deps(deps::NONE).describe("Mach number"),
+        knudsen => knudsen = 105: .unit("1").initial_deps(deps::KN).output_deps(deps::NONE)
+            .describe("Knudsen number (mean free path / characteristic length)"),
+        regime => regime = 106 as code: .initial_deps(deps::KN).output_deps(deps::NONE)
+            .describe("Flow regime: 0 free molecular, 1 transitional, 2 continuum"),
+        drag_coefficient => drag_coefficient = 107: .unit("1").initial_deps(deps::AERO).output_deps(deps::NONE).describe("C_D"),
+        lift_coefficient => lift_coefficient = 108: .unit("1").initial_deps(deps::AERO).output_deps(deps::NONE).describe("C_L"),
+        ballistic_coefficient_kg_m2 => ballistic_coefficient = 109: .unit("kg/m2").initial_deps(deps::LOAD).output_deps(deps::NONE)
+            .describe("m / (C_D A)"),
+        acceleration_load => acceleration_load = 110: .unit("1").initial_deps(deps::LOAD).output_deps(deps::NONE)
+            .describe("Aerodynamic acceleration |D + L| / m in units of the planet's g0"),
+        dynamic_pressure_Pa => dynamic_pressure = 111: .unit("Pa").initial_deps(deps::Q).output_deps(deps::NONE).describe("rho v^2 / 2"),
+        density_kg_m3 => density = 112: .unit("kg/m3").initial_deps(deps::SCALED_ATM).output_deps(deps::NONE)
+            .describe("Atmospheric density (scaled)"),
+        temperature_K => temperature = 113: .unit("K").declared_type("Temperature").initial_deps(deps::ATM).output_deps(deps::NONE)
+            .describe("Atmospheric temperature"),
+        pressure_Pa => pressure = 114: .unit("Pa").initial_deps(deps::SCALED_ATM).output_deps(deps::NONE)
+            .describe("Atmospheric pressure (scaled)"),
+        time_in_band_s => time_in_band = 115: .unit("s").initial_deps(deps::NONE).output_deps(deps::NONE)
+            .describe("Time spent in [band_low, band_high] so far (the paper's useful time)"),
+        in_band => in_band = 116: .initial_deps(deps::BAND).output_deps(deps::NONE)
+            .describe("Inside the science altitude band"),
+        impact => impact = 117: .initial_deps(deps::NONE).output_deps(deps::NONE)
+            .describe("The vehicle reached the ground"),
+    }
+    outputs record: Record {
+        peak_acceleration_load => peak_acceleration_load = 120: .unit("1").initial_deps(deps::LOAD).output_deps(deps::NONE)
+            .describe("Peak acceleration load so far (g0 units)"),
+        peak_acceleration_altitude_m => peak_acceleration_altitude = 121: .unit("m").declared_type("Altitude").initial_deps(deps::LOAD).output_deps(deps::NONE)
+            .describe("Altitude of the peak acceleration load so far"),
+        peak_acceleration_time_s => peak_acceleration_time = 122: .unit("s").initial_deps(deps::LOAD).output_deps(deps::NONE)
+            .describe("Time of the peak acceleration load so far"),
+        time_to_ground_s => time_to_ground = 123: .unit("s").discrete().initial_deps(deps::NONE).output_deps(deps::NONE)
+            .describe("Time from the start to ground impact; -1 until impact"),
+        mach1_altitude_m => mach1_altitude = 124: .unit("m").discrete().declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE)
+            .describe("Altitude of the first decreasing Mach 1 crossing; -1 until it happens"),
+        kn10_altitude_m => kn10_altitude = 125: .unit("m").discrete().declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE)
+            .describe("Altitude of the first downward Kn = 10 crossing; -1 until it happens"),
+        kn01_altitude_m => kn01_altitude = 126: .unit("m").discrete().declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE)
+            .describe("Altitude of the first downward Kn = 0.1 crossing; -1 until it happens"),
+    }
+    calculated vehicle: VehicleSummary {
+        mass_kg => vehicle_mass = 200: .unit("kg").initial_deps(deps::MASS_DEPS)
+            .describe("Mass of the vehicle (flat plate: (material_density * thickness + shield_density * shield_thickness) * side_length^2)"),
+        reference_area_m2 => vehicle_reference_area = 201: .unit("m2").initial_deps(deps::AREA)
+            .describe("Reference area of the vehicle (flat plate: side_length^2)"),
+    }
+}
+
+/// The model description, built once from the binding.
+pub static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
     model_name: "ChipSatEntry",
     model_identifier: "ChipSatEntry",
     description: "ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE",
     author: "AEM",
     version: env!("CARGO_PKG_VERSION"),
     copyright: aem_fmu::COPYRIGHT,
-        license: aem_fmu::LICENSE,
-        units: UNITS,
-        types: &[aem_fmu::types::ANGLE, aem_fmu::types::ALTITUDE, aem_fmu::types::LENGTH, aem_fmu::types::THICKNESS, aem_fmu::types::TEMPERATURE],
-        capabilities: aem_fmu::Capabilities { can_interpolate_inputs: false, max_output_derivative_order: 1 },
-    variables: VARIABLES,
+    license: aem_fmu::LICENSE,
+    units: UNITS,
+    types: &[
+        aem_fmu::types::ANGLE,
+        aem_fmu::types::ALTITUDE,
+        aem_fmu::types::LENGTH,
+        aem_fmu::types::THICKNESS,
+        aem_fmu::types::TEMPERATURE,
+    ],
+    capabilities: aem_fmu::Capabilities {
+        can_interpolate_inputs: false,
+        max_output_derivative_order: 1,
+    },
+    variables: variables().leak(),
     // The entry pulse (the peak heat flux at t = 396 s, the 10.81 g peak at 410 s, Kn = 10,
     // Mach 1, Kn = 0.1) on a 1 s grid, so that a tool's default run (FMPy samples at most 1000
     // points) shows it; the whole 69 h descent needs stop_time = 300000 s.
@@ -461,71 +376,11 @@ pub static INFO: ModelInfo = ModelInfo {
         tolerance: Some(1e-8),
         step_size: Some(1.0),
     }),
-};
+});
 
-/// Everything the configuration is built from: the parameters in the store,
-/// the start time and the effective tolerance. Equal keys give equal configs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct ConfigKey {
-    strings: Vec<String>,
-    reals: Vec<f64>,
-    t0: f64,
-    rtol: f64,
-}
-
-const KEY_STRINGS: [u32; 5] = [
-    vr::PLANET,
-    vr::ATMOSPHERE_FILE,
-    vr::UPPER_ATMOSPHERE,
-    vr::SHAPE,
-    vr::TRANSITIONAL_MODEL,
-];
-const KEY_REALS: [u32; 20] = [
-    vr::SIDE_LENGTH,
-    vr::THICKNESS,
-    vr::SHIELD_THICKNESS,
-    vr::SHIELD_DENSITY,
-    vr::MATERIAL_DENSITY,
-    vr::ANGLE_OF_ATTACK,
-    vr::ETA_N,
-    vr::ETA_T,
-    vr::CD_CONTINUUM,
-    vr::MASS,
-    vr::REFERENCE_AREA,
-    vr::CD,
-    vr::CL,
-    vr::H0,
-    vr::V0,
-    vr::GAMMA0,
-    vr::BAND_LOW,
-    vr::BAND_HIGH,
-    vr::PLANET_RADIUS,
-    vr::SURFACE_GRAVITY,
-];
-
-impl ConfigKey {
-    fn from_store(s: &Values, t0: f64, rtol: f64) -> ConfigKey {
-        ConfigKey {
-            strings: KEY_STRINGS
-                .iter()
-                .map(|&v| s.string(v).to_owned())
-                .collect(),
-            // Not density_scale: an input, its current value lives in the snapshot.
-            reals: KEY_REALS.iter().map(|&v| s.real(v)).collect(),
-            t0,
-            rtol,
-        }
-    }
-}
-
-fn bad(name: &str, value: &str, allowed: &str) -> ModelError {
-    ModelError::error(format!(
-        "parameter '{name}' = \"{value}\" is not one of {allowed}"
-    ))
-}
-
-fn keyword(s: &Values, vr: u32) -> String {
-    s.string(vr).trim().to_ascii_lowercase()
+/// A physics error as an FMU error naming the FMU variables.
+pub fn model_error(e: aem_model::ModelError) -> ModelError {
+    aem_fmu::binding::named_error(&e.to_string(), &NAMES)
 }
 
 /// The integrator tolerance in force: the master's (clamped to the range the
@@ -547,259 +402,74 @@ fn effective_rtol(setup: &Setup, s: &Values, log: Option<&mut Logger>) -> f64 {
     }
 }
 
-/// The planet: "venus" or "earth" with their constants (a `planet_radius` or
-/// `surface_gravity` > 0 overrides the built-in value), or "custom", which needs
-/// both constants > 0 and an `atmosphere_file`. The error names every missing one.
-fn planet_from_values(s: &Values) -> Result<Planet, ModelError> {
-    // Both are >= 0 (their `min`) and finite (fmi2SetReal refuses the rest); 0 = unset.
-    let (radius, g0) = (s.real(vr::PLANET_RADIUS), s.real(vr::SURFACE_GRAVITY));
-    let name = keyword(s, vr::PLANET);
-    if name == "custom" {
-        let missing: Vec<&str> = [
-            ("'planet_radius'", radius > 0.0),
-            ("'surface_gravity'", g0 > 0.0),
-            (
-                "'atmosphere_file'",
-                !s.string(vr::ATMOSPHERE_FILE).is_empty(),
-            ),
-        ]
-        .into_iter()
-        .filter_map(|(n, set)| (!set).then_some(n))
-        .collect();
-        if !missing.is_empty() {
-            return Err(ModelError::error(format!(
-                "parameter 'planet' = \"custom\" needs planet_radius > 0 (m), surface_gravity > 0 (m/s2) and an atmosphere_file; not set: {}",
-                missing.join(", ")
-            )));
-        }
-        return Ok(Planet::custom("custom", radius, g0));
-    }
-    let mut planet = Planet::by_name(&name).ok_or_else(|| {
-        bad(
-            "planet",
-            s.string(vr::PLANET),
-            "\"venus\", \"earth\", \"custom\"",
-        )
-    })?;
-    if radius > 0.0 {
-        planet.radius_m = radius;
-    }
-    if g0 > 0.0 {
-        planet.g0_m_s2 = g0;
-    }
-    Ok(planet)
-}
-
-/// Builds the model configuration from the parameters in `s`. Errors name the
-/// offending variable. Does not validate the physical ranges
-/// ([`EntryConfig::validate`] does, with the FMU's variable names).
+/// The model configuration from the parameters and the input in the store, starting at `t0`
+/// with the relative tolerance `rtol`. Errors name the offending variable. Does not validate
+/// the physical ranges ([`EntryConfig::validate`] does).
 pub fn config_from_values(s: &Values, t0: f64, rtol: f64) -> Result<EntryConfig, ModelError> {
-    let planet = planet_from_values(s)?;
-    let upper = keyword(s, vr::UPPER_ATMOSPHERE);
-    if upper != "day" && upper != "night" {
-        return Err(bad(
-            "upper_atmosphere",
-            s.string(vr::UPPER_ATMOSPHERE),
-            "\"day\", \"night\"",
-        ));
-    }
-    let file = s.string(vr::ATMOSPHERE_FILE);
-    let atmosphere = if !file.is_empty() {
-        if upper == "night" {
-            return Err(ModelError::error(
-                "parameter 'upper_atmosphere' = \"night\" applies only to the built-in Venus table, not to atmosphere_file",
-            ));
-        }
-        let a = Atmosphere::from_csv_file(Path::new(file)).map_err(|e| {
-            ModelError::error(format!("parameter 'atmosphere_file' = \"{file}\": {e}"))
-        })?;
-        std::sync::Arc::new(a)
-    } else if planet.name == "venus" {
-        if upper == "night" {
-            BuiltinAtmosphere::VenusViraNight.load()
-        } else {
-            BuiltinAtmosphere::VenusViraDay.load()
-        }
-    } else {
-        if upper == "night" {
-            return Err(ModelError::error(format!(
-                "parameter 'upper_atmosphere' = \"night\" applies only to the built-in Venus table, not to planet \"{}\"",
-                planet.name
-            )));
-        }
-        planet.default_atmosphere().ok_or_else(|| {
-            ModelError::error(format!(
-                "planet '{}' has no built-in atmosphere; set atmosphere_file",
-                planet.name
-            ))
-        })?
-    };
-    let vehicle = match keyword(s, vr::SHAPE).as_str() {
-        "flat_plate" => Vehicle::FlatPlate {
-            side_length_m: s.real(vr::SIDE_LENGTH),
-            thickness_m: s.real(vr::THICKNESS),
-            material_density_kg_m3: s.real(vr::MATERIAL_DENSITY),
-            angle_of_attack_rad: s.real(vr::ANGLE_OF_ATTACK),
-            eta_n: s.real(vr::ETA_N),
-            eta_t: s.real(vr::ETA_T),
-            // Both are >= 0 (their `min`, enforced by fmi2SetReal).
-            shield_areal_mass_kg_m2: s.real(vr::SHIELD_DENSITY) * s.real(vr::SHIELD_THICKNESS),
-        },
-        "fixed_coefficients" => Vehicle::FixedCoefficients {
-            mass_kg: s.real(vr::MASS),
-            reference_area_m2: s.real(vr::REFERENCE_AREA),
-            cd: s.real(vr::CD),
-            cl: s.real(vr::CL),
-        },
-        _ => {
-            return Err(bad(
-                "shape",
-                s.string(vr::SHAPE),
-                "\"flat_plate\", \"fixed_coefficients\"",
-            ))
-        }
-    };
-    let transitional = match keyword(s, vr::TRANSITIONAL_MODEL).as_str() {
-        "linear_altitude" => TransitionalModel::LinearAltitude,
-        "sine_squared_bridge" => TransitionalModel::SineSquaredBridge,
-        _ => {
-            return Err(bad(
-                "transitional_model",
-                s.string(vr::TRANSITIONAL_MODEL),
-                "\"linear_altitude\", \"sine_squared_bridge\"",
-            ))
-        }
-    };
-    Ok(EntryConfig {
-        planet,
-        atmosphere,
-        vehicle,
-        cd_continuum: s.real(vr::CD_CONTINUUM),
-        transitional,
-        h0_m: s.real(vr::H0),
-        v0_m_s: s.real(vr::V0),
-        gamma0_rad: s.real(vr::GAMMA0),
-        t0_s: t0,
-        band_low_m: s.real(vr::BAND_LOW),
-        band_high_m: s.real(vr::BAND_HIGH),
-        density_scale: s.real(vr::DENSITY_SCALE),
-        rtol,
-        ..EntryConfig::chipsat_venus()
-    })
+    config::read(s)?
+        .config(t0, rtol, s.real(vr::DENSITY_SCALE))
+        .map_err(model_error)
 }
 
-fn model_err(e: aem_model::ModelError) -> ModelError {
-    ModelError::error(e.to_string())
+/// What identifies a running simulation: every parameter, the start time and the effective
+/// tolerance. Equal keys build equal simulations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimKey {
+    pub parameters: ParameterKey,
+    pub t0: f64,
+    pub rtol: f64,
 }
 
-fn or_not_yet(x: Option<f64>) -> f64 {
-    x.unwrap_or(NOT_YET)
-}
-
-/// Outputs that change only now and then (metrics, flags): written to the
-/// store only when they change, to keep a communication step cheap.
-const SLOW: [u32; 10] = [
-    vr::PEAK_ACCELERATION_LOAD,
-    vr::PEAK_ACCELERATION_ALTITUDE,
-    vr::PEAK_ACCELERATION_TIME,
-    vr::TIME_TO_GROUND,
-    vr::MACH1_ALTITUDE,
-    vr::KN10_ALTITUDE,
-    vr::KN01_ALTITUDE,
-    vr::REGIME,
-    vr::IN_BAND,
-    vr::IMPACT,
-];
-
-/// The values of [`SLOW`] last written to the store (`None`: unknown, write all).
-type Written = Option<[f64; SLOW.len()]>;
-
-fn write_outputs(sim: &EntrySim, s: &mut Values, written: &mut Written) {
-    let o = sim.outputs();
-    let m = sim.metrics();
-    s.set_real(vr::ALTITUDE, o.altitude_m);
-    s.set_real(vr::VELOCITY, o.velocity_m_s);
-    s.set_real(vr::FLIGHT_PATH_ANGLE, o.flight_path_angle_rad);
-    s.set_real(vr::DOWNRANGE, o.downrange_m);
-    s.set_real(vr::MACH, o.mach);
-    s.set_real(vr::KNUDSEN, o.knudsen);
-    s.set_real(vr::DRAG_COEFFICIENT, o.drag_coefficient);
-    s.set_real(vr::LIFT_COEFFICIENT, o.lift_coefficient);
-    s.set_real(vr::BALLISTIC_COEFFICIENT, o.ballistic_coefficient_kg_m2);
-    s.set_real(vr::ACCELERATION_LOAD, o.acceleration_load);
-    s.set_real(vr::DYNAMIC_PRESSURE, o.dynamic_pressure_Pa);
-    s.set_real(vr::DENSITY, o.density_kg_m3);
-    s.set_real(vr::TEMPERATURE, o.temperature_K);
-    s.set_real(vr::PRESSURE, o.pressure_Pa);
-    s.set_real(vr::TIME_IN_BAND, o.time_in_band_s);
-    let slow = [
-        m.peak_acceleration_load,
-        m.peak_acceleration_altitude_m,
-        m.peak_acceleration_time_s,
-        m.time_to_ground_s.unwrap_or(NOT_YET),
-        or_not_yet(m.mach1_altitude_m),
-        or_not_yet(m.kn10_altitude_m),
-        or_not_yet(m.kn01_altitude_m),
-        o.regime as i32 as f64,
-        o.in_band as i32 as f64,
-        o.impact as i32 as f64,
-    ];
-    let old = written.unwrap_or([f64::NAN; SLOW.len()]);
-    for (i, (&v, &x)) in SLOW.iter().zip(&slow).enumerate() {
-        if x.to_bits() == old[i].to_bits() {
-            continue;
-        }
-        match v {
-            vr::REGIME => s.set_integer(v, x as i32),
-            vr::IN_BAND | vr::IMPACT => s.set_boolean(v, x != 0.0),
-            _ => s.set_real(v, x),
+impl SimKey {
+    pub fn of(s: &Values, t0: f64, rtol: f64) -> SimKey {
+        // Not density_scale: an input, its current value lives in the snapshot.
+        SimKey {
+            parameters: ParameterKey::of(s),
+            t0,
+            rtol,
         }
     }
-    *written = Some(slow);
 }
 
-/// What `fmi2GetFMUstate` stores besides the value store (format version 1).
+fn write_outputs(sim: &EntrySim, s: &mut Values) {
+    outputs::write(&sim.outputs(), s);
+    record::write(&Record::of(sim), s);
+}
+
+/// What `fmi2GetFMUstate` stores besides the value store.
 #[derive(Debug, Serialize, Deserialize)]
-struct SavedState {
-    format: u32,
-    key: Option<ConfigKey>,
-    snapshot: Option<EntrySnapshot>,
+struct Saved {
+    key: SimKey,
+    snapshot: EntrySnapshot,
 }
 
-const STATE_FORMAT: u32 = 1;
+/// Format version of [`Saved`].
+const STATE_VERSION: u32 = 2;
 
 /// The running simulation and what it was built from.
 struct Running {
-    key: ConfigKey,
+    key: SimKey,
     sim: EntrySim,
-    written: Written,
 }
 
-/// The `ChipSatEntry` model. `None` before `fmi2ExitInitializationMode`.
-/// (`RefCell`: taking a snapshot restarts the integrator, and the layer's
-/// `save_state` takes `&self`.)
-#[derive(Default)]
-pub struct Entry {
-    run: RefCell<Option<Running>>,
-}
-
-impl Entry {
-    fn build(s: &Values, key: ConfigKey) -> Result<(Running, Vehicle), ModelError> {
+impl Running {
+    fn build(s: &Values, key: SimKey) -> Result<(Running, EntryConfig), ModelError> {
         let cfg = config_from_values(s, key.t0, key.rtol)?;
-        let sim = EntrySim::new(&cfg).map_err(model_err)?;
-        Ok((
-            Running {
-                key,
-                sim,
-                written: None,
-            },
-            cfg.vehicle,
-        ))
+        let sim = EntrySim::new(&cfg).map_err(model_error)?;
+        Ok((Running { key, sim }, cfg))
     }
 }
 
+/// The `ChipSatEntry` model. `None` before `fmi2ExitInitializationMode`.
+#[derive(Default)]
+pub struct Entry {
+    run: Option<Running>,
+}
+
 impl Model for Entry {
-    const INFO: &'static ModelInfo = &INFO;
+    fn info() -> &'static ModelInfo {
+        &INFO
+    }
 
     fn new() -> Self {
         Self::default()
@@ -812,12 +482,16 @@ impl Model for Entry {
         log: &mut Logger,
     ) -> Result<(), ModelError> {
         let rtol = effective_rtol(setup, s, Some(log));
-        let key = ConfigKey::from_store(s, setup.start_time, rtol);
-        let (mut run, vehicle) = Entry::build(s, key)?;
-        let mass = vehicle.mass_kg();
-        s.set_real(vr::VEHICLE_MASS, mass);
-        s.set_real(vr::VEHICLE_REFERENCE_AREA, vehicle.reference_area_m2());
-        write_outputs(&run.sim, s, &mut run.written);
+        let key = SimKey::of(s, setup.start_time, rtol);
+        let (run, cfg) = Running::build(s, key)?;
+        let v = &cfg.vehicle;
+        let mass = v.mass_kg();
+        let summary = VehicleSummary {
+            mass_kg: mass,
+            reference_area_m2: v.reference_area_m2(),
+        };
+        vehicle::write(&summary, s);
+        write_outputs(&run.sim, s);
         log.event(&format!(
             "ChipSatEntry: {} entry of a {} ({mass:e} kg) from h0 = {} m at v0 = {} m/s, t0 = {} s, rtol = {rtol:e}",
             s.string(vr::PLANET),
@@ -827,20 +501,19 @@ impl Model for Entry {
             setup.start_time,
         ));
         // The constants in force, so that a table of another planet is not silently flown
-        // on Venus's (built succeeded: the planet parameters are valid).
-        if let Ok(p) = planet_from_values(s) {
-            log.event(&format!(
-                "ChipSatEntry: planet {}: R0 = {} m, g0 = {} m/s2, atmosphere {}",
-                p.name,
-                p.radius_m,
-                p.g0_m_s2,
-                match s.string(vr::ATMOSPHERE_FILE) {
-                    "" => "built in",
-                    file => file,
-                }
-            ));
-        }
-        *self.run.get_mut() = Some(run);
+        // on Venus's.
+        let p = &cfg.planet;
+        log.event(&format!(
+            "ChipSatEntry: planet {}: R0 = {} m, g0 = {} m/s2, atmosphere {}",
+            p.name,
+            p.radius_m,
+            p.g0_m_s2,
+            match s.string(vr::ATMOSPHERE_FILE) {
+                "" => "built in",
+                file => file,
+            }
+        ));
+        self.run = Some(run);
         Ok(())
     }
 
@@ -851,18 +524,18 @@ impl Model for Entry {
         s: &mut Values,
         log: &mut Logger,
     ) -> Result<StepOutcome, ModelError> {
-        let Some(run) = self.run.get_mut().as_mut() else {
+        let Some(run) = self.run.as_mut() else {
             return Err(ModelError::error("the model is not initialized"));
         };
         let sim = &mut run.sim;
-        let scale = s.real(vr::DENSITY_SCALE);
+        let scale = inputs::read(s)?.density_scale;
         if scale != sim.density_scale() {
-            sim.set_density_scale(scale).map_err(model_err)?;
+            sim.set_density_scale(scale).map_err(model_error)?;
             log.event(&format!("density_scale = {scale} from t = {t} s"));
         }
         let target = (t + h).max(sim.time_s());
-        let outcome = sim.advance_to(target).map_err(model_err)?;
-        write_outputs(sim, s, &mut run.written);
+        let outcome = sim.advance_to(target).map_err(model_error)?;
+        write_outputs(sim, s);
         match outcome {
             Advance::Reached => Ok(StepOutcome::Complete),
             Advance::Impact(t_impact) => {
@@ -901,80 +574,43 @@ impl Model for Entry {
         _s: &Values,
         out: &mut [f64],
     ) -> Result<(), ModelError> {
-        let Some(run) = self.run.get_mut().as_mut() else {
+        let Some(run) = self.run.as_mut() else {
             return Err(ModelError::error("the model is not initialized"));
         };
-        let r = run.sim.output_rates();
-        for (o, v) in out.iter_mut().zip(vrs) {
-            *o = match *v {
-                vr::ALTITUDE => r.altitude_m,
-                vr::VELOCITY => r.velocity_m_s,
-                vr::FLIGHT_PATH_ANGLE => r.flight_path_angle_rad,
-                vr::DOWNRANGE => r.downrange_m,
-                vr::MACH => r.mach,
-                vr::KNUDSEN => r.knudsen,
-                vr::DRAG_COEFFICIENT => r.drag_coefficient,
-                vr::LIFT_COEFFICIENT => r.lift_coefficient,
-                vr::BALLISTIC_COEFFICIENT => r.ballistic_coefficient_kg_m2,
-                vr::ACCELERATION_LOAD => r.acceleration_load,
-                vr::DYNAMIC_PRESSURE => r.dynamic_pressure_Pa,
-                vr::DENSITY => r.density_kg_m3,
-                vr::TEMPERATURE => r.temperature_K,
-                vr::PRESSURE => r.pressure_Pa,
-                vr::TIME_IN_BAND => r.time_in_band_s,
-                _ => 0.0,
-            };
+        let rates = run.sim.output_rates();
+        for (o, &v) in out.iter_mut().zip(vrs) {
+            *o = outputs::real(&rates, v).unwrap_or(0.0);
         }
         Ok(())
     }
 
-    fn save_state(&self) -> Vec<u8> {
-        let mut run = self.run.borrow_mut();
-        let saved = match run.as_mut() {
-            None => SavedState {
-                format: STATE_FORMAT,
-                key: None,
-                snapshot: None,
-            },
-            Some(r) => SavedState {
-                format: STATE_FORMAT,
-                key: Some(r.key.clone()),
-                // A failure here is a model bug; the layer turns the panic into fmi2Error.
-                snapshot: Some(
-                    r.sim
-                        .snapshot()
-                        .unwrap_or_else(|e| panic!("cannot take a model snapshot: {e}")),
-                ),
-            },
-        };
-        serde_json::to_vec(&saved).expect("snapshot serializes")
+    fn save_state(&mut self) -> Vec<u8> {
+        // Taking a snapshot restarts the integrator at the current point, so that continuing
+        // and restoring follow bit-identical paths.
+        let saved = self.run.as_mut().map(|r| Saved {
+            key: r.key.clone(),
+            // A failure here is a model bug; the layer turns the panic into fmi2Error.
+            snapshot: r
+                .sim
+                .snapshot()
+                .unwrap_or_else(|e| panic!("cannot take a model snapshot: {e}")),
+        });
+        aem_fmu::saved::encode(STATE_VERSION, &saved)
     }
 
     fn restore_state(&mut self, bytes: &[u8], s: &Values) -> Result<(), ModelError> {
-        let saved: SavedState = serde_json::from_slice(bytes)
-            .map_err(|e| ModelError::error(format!("ChipSatEntry state is corrupt: {e}")))?;
-        if saved.format != STATE_FORMAT {
-            return Err(ModelError::error(format!(
-                "ChipSatEntry state format {} is not supported (expected {STATE_FORMAT})",
-                saved.format
-            )));
-        }
-        let (Some(key), Some(snap)) = (saved.key, saved.snapshot) else {
-            *self.run.get_mut() = None;
+        let saved: Option<Saved> = aem_fmu::saved::decode("ChipSatEntry", STATE_VERSION, bytes)?;
+        let Some(Saved { key, snapshot }) = saved else {
+            self.run = None;
             return Ok(());
         };
-        let run = self.run.get_mut();
-        match run {
-            Some(r) if r.key == key => {
-                // the layer puts the saved store back: what was written is unknown
-                r.written = None;
-                r.sim.restore(&snap).map_err(model_err)
-            }
-            _ => {
-                // Another configuration (a state from another instance, or this
-                // one before initialization): rebuild from the restored store.
-                let (mut fresh, _) = Entry::build(s, key)?;
-                fresh.sim.restore(&snap).map_err(model_err)?;
+        match &mut self.run {
+            Some(r) if r.key == key => r.sim.restore(&snapshot).map_err(model_error),
+            run => {
+                // Another simulation (a state from another instance, or this one before
+                // initialization): rebuild from the restored store.
+                let (mut fresh, _) = Running::build(s, key)?;
+                fresh.sim.restore(&snapshot).map_err(model_error)?;
                 *run = Some(fresh);
                 Ok(())
             }
@@ -983,208 +619,3 @@ impl Model for Entry {
 }
 
 aem_fmu::export_fmu!(Entry);
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn table_is_valid() {
-        INFO.validate().unwrap();
-    }
-
-    #[test]
-    fn checked_in_model_description_is_up_to_date() {
-        aem_fmu::check_model_description_file::<Entry>(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../modelDescription.xml"
-        ))
-        .unwrap();
-    }
-
-    #[test]
-    fn default_parameters_give_the_library_venus_case() {
-        let s = Values::new(&INFO);
-        let cfg = config_from_values(&s, 0.0, s.real(vr::RTOL)).unwrap();
-        let lib = EntryConfig::chipsat_venus();
-        assert_eq!(cfg.vehicle, lib.vehicle);
-        assert_eq!(cfg.planet, lib.planet);
-        assert_eq!(
-            (cfg.h0_m, cfg.v0_m_s, cfg.gamma0_rad, cfg.rtol),
-            (lib.h0_m, lib.v0_m_s, lib.gamma0_rad, lib.rtol)
-        );
-        assert_eq!(
-            (cfg.band_low_m, cfg.band_high_m),
-            (lib.band_low_m, lib.band_high_m)
-        );
-        assert_eq!(cfg.cd_continuum, lib.cd_continuum);
-        assert_eq!(cfg.transitional, lib.transitional);
-        assert_eq!(cfg.event_altitudes_m, lib.event_altitudes_m);
-        assert_eq!(cfg.atmosphere.name(), lib.atmosphere.name());
-    }
-
-    #[test]
-    fn ard_defaults_match_the_library_ard_case() {
-        let s = Values::new(&INFO);
-        let ard = EntryConfig::ard_earth();
-        assert_eq!(
-            ard.vehicle,
-            Vehicle::FixedCoefficients {
-                mass_kg: s.real(vr::MASS),
-                reference_area_m2: s.real(vr::REFERENCE_AREA),
-                cd: s.real(vr::CD),
-                cl: s.real(vr::CL),
-            }
-        );
-    }
-
-    const MARS_CSV: &str = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../model/data/mars_exponential.csv"
-    );
-
-    fn custom(radius: f64, g0: f64, file: &str) -> Values {
-        let mut s = Values::new(&INFO);
-        s.set_string(vr::PLANET, "custom");
-        s.set_real(vr::PLANET_RADIUS, radius);
-        s.set_real(vr::SURFACE_GRAVITY, g0);
-        s.set_string(vr::ATMOSPHERE_FILE, file);
-        s
-    }
-
-    #[test]
-    fn a_custom_planet_names_what_it_is_missing() {
-        for (radius, g0, file, missing, present) in [
-            (
-                0.0,
-                0.0,
-                "",
-                &["'planet_radius'", "'surface_gravity'", "'atmosphere_file'"][..],
-                &[][..],
-            ),
-            (
-                3389.5e3,
-                0.0,
-                MARS_CSV,
-                &["'surface_gravity'"][..],
-                &["'planet_radius'", "'atmosphere_file'"][..],
-            ),
-            (
-                0.0,
-                3.71,
-                MARS_CSV,
-                &["'planet_radius'"][..],
-                &["'surface_gravity'", "'atmosphere_file'"][..],
-            ),
-            (
-                3389.5e3,
-                3.71,
-                "",
-                &["'atmosphere_file'"][..],
-                &["'planet_radius'", "'surface_gravity'"][..],
-            ),
-        ] {
-            let e = config_from_values(&custom(radius, g0, file), 0.0, 1e-8)
-                .err()
-                .unwrap();
-            let m = &e.message;
-            assert!(m.contains("\"custom\""), "{m}");
-            for n in missing {
-                assert!(m.contains(n), "{n}: {m}");
-            }
-            for n in present {
-                assert!(!m.contains(n), "{n}: {m}");
-            }
-        }
-        // a nonphysical table names its file, line and column
-        let dir = std::env::temp_dir().join(format!("aem-entry-custom-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let bad = dir.join("mars_hpa.csv");
-        // pressure in hPa instead of Pa on the second row
-        std::fs::write(
-            &bad,
-            "altitude_km,temperature_K,pressure_Pa,density_kg_m3,mean_free_path_m\n0,210,805.7,0.020,5.2e-6\n5,210,5.135,0.0127,8.2e-6\n",
-        )
-        .unwrap();
-        let e = config_from_values(&custom(3389.5e3, 3.71, bad.to_str().unwrap()), 0.0, 1e-8)
-            .err()
-            .unwrap();
-        assert!(
-            e.message.contains("'atmosphere_file'")
-                && e.message.contains("mars_hpa.csv:3: column 'pressure_Pa'")
-                && e.message.contains("molar mass"),
-            "{}",
-            e.message
-        );
-        let _ = std::fs::remove_dir_all(&dir);
-    }
-
-    #[test]
-    fn a_custom_planet_flies_its_own_constants() {
-        let s = custom(3389.5e3, 3.71, MARS_CSV);
-        let cfg = config_from_values(&s, 0.0, 1e-8).unwrap();
-        assert_eq!(cfg.planet, Planet::custom("custom", 3389.5e3, 3.71));
-        assert_eq!(cfg.atmosphere.name(), MARS_CSV);
-        // The same table on the default planet (the old behaviour: Venus's R0 and g0) lands
-        // sooner: terminal speed ∝ √g.
-        let mut venus = s.clone();
-        venus.set_string(vr::PLANET, "venus");
-        venus.set_real(vr::PLANET_RADIUS, 0.0);
-        venus.set_real(vr::SURFACE_GRAVITY, 0.0);
-        let land = |s: &Values| {
-            let mut cfg = config_from_values(s, 0.0, 1e-8).unwrap();
-            cfg.v0_m_s = 3470.0;
-            let mut sim = EntrySim::new(&cfg).unwrap();
-            assert!(matches!(sim.advance_to(1e6).unwrap(), Advance::Impact(_)));
-            (sim.metrics().time_to_ground_s.unwrap(), sim.outputs())
-        };
-        let (t_mars, o_mars) = land(&s);
-        let (t_venus, o_venus) = land(&venus);
-        assert!(t_venus < 0.7 * t_mars, "{t_venus} vs {t_mars}");
-        let ratio = o_venus.velocity_m_s / o_mars.velocity_m_s;
-        assert!(
-            ((ratio - (8.87f64 / 3.71).sqrt()) / ratio).abs() < 2e-3,
-            "{ratio}"
-        );
-        // acceleration_load is in units of the custom g0
-        let cfg = config_from_values(&s, 0.0, 1e-8).unwrap();
-        let o = EntrySim::new(&cfg).unwrap().outputs();
-        let mass = cfg.vehicle.mass_kg();
-        let load = o.dynamic_pressure_Pa
-            * cfg.vehicle.reference_area_m2()
-            * o.drag_coefficient.hypot(o.lift_coefficient)
-            / (mass * 3.71);
-        assert!(((o.acceleration_load - load) / load).abs() < 1e-12);
-    }
-
-    #[test]
-    fn planet_constants_override_a_built_in_planet_and_enter_the_key() {
-        let mut s = Values::new(&INFO);
-        s.set_string(vr::PLANET, "earth");
-        s.set_real(vr::PLANET_RADIUS, 6_357_000.0);
-        let cfg = config_from_values(&s, 0.0, 1e-8).unwrap();
-        assert_eq!(cfg.planet, Planet::custom("earth", 6_357_000.0, 9.80665));
-        assert_eq!(cfg.atmosphere.name(), "ussa1976_earth.csv");
-        let k0 = ConfigKey::from_store(&s, 0.0, 1e-8);
-        for v in [vr::PLANET_RADIUS, vr::SURFACE_GRAVITY] {
-            let mut t = s.clone();
-            t.set_real(v, 1.5 * t.real(v) + 1.0);
-            assert_ne!(ConfigKey::from_store(&t, 0.0, 1e-8), k0, "vr {v}");
-        }
-    }
-
-    #[test]
-    fn unknown_keywords_name_the_parameter() {
-        for (v, name) in [
-            (vr::PLANET, "planet"),
-            (vr::SHAPE, "shape"),
-            (vr::TRANSITIONAL_MODEL, "transitional_model"),
-            (vr::UPPER_ATMOSPHERE, "upper_atmosphere"),
-        ] {
-            let mut s = Values::new(&INFO);
-            s.set_string(v, "mars");
-            let e = config_from_values(&s, 0.0, 1e-8).err().unwrap();
-            assert!(e.message.contains(&format!("'{name}'")), "{}", e.message);
-        }
-    }
-}

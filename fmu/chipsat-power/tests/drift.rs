@@ -1,8 +1,8 @@
 //! The checked-in modelDescription.xml equals the generated one; the table is
 //! valid; the start values are the physics defaults.
 
-use aem_chipsat_power::{config_from_store, ChipSatPower, INFO, NAMES};
-use aem_fmu::Values;
+use aem_chipsat_power::{config, ChipSatPower, INFO, NAMES};
+use aem_fmu::{Causality, Values};
 use aem_power::PowerConfig;
 
 #[test]
@@ -19,22 +19,26 @@ fn table_is_valid() {
 #[test]
 fn start_values_are_the_physics_defaults() {
     let store = Values::new(&INFO);
-    assert_eq!(config_from_store(&store), PowerConfig::default());
+    assert_eq!(config::read(&store).unwrap(), PowerConfig::default());
 }
 
 #[test]
 fn every_renamed_field_is_an_fmu_variable() {
-    for (rust, fmu) in NAMES {
+    for (rust, fmu) in NAMES.iter() {
         assert!(
             INFO.variable(fmu).is_some(),
             "{rust} -> {fmu} is not in the table"
         );
     }
-    let json = serde_json::to_value(PowerConfig::default()).unwrap();
-    for field in json.as_object().unwrap().keys() {
-        assert!(
-            NAMES.iter().any(|(rust, _)| rust == field),
-            "config field {field} has no FMU name"
-        );
+    // and every parameter and input is a renamed field (the binding builds the physics structs
+    // with struct literals, so every physics field has a binding line)
+    for v in INFO.variables {
+        if matches!(v.causality, Causality::Parameter | Causality::Input) {
+            assert!(
+                NAMES.iter().any(|(_, fmu)| *fmu == v.name),
+                "variable {} is no physics field",
+                v.name
+            );
+        }
     }
 }

@@ -356,7 +356,7 @@ pub static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
 
 /// A physics error as an FMU error naming the FMU variables.
 pub fn model_error(e: ThermalError) -> ModelError {
-    aem_fmu::binding::named_error(&e.to_string(), NAMES)
+    aem_fmu::binding::named_error(&e.to_string(), &NAMES)
 }
 
 /// The running simulation (exists from fmi2ExitInitializationMode on).

@@ -28,7 +28,7 @@ fn start_values_are_the_physics_defaults() {
 
 #[test]
 fn every_renamed_field_is_an_fmu_variable() {
-    for (rust, fmu) in NAMES {
+    for (rust, fmu) in NAMES.iter() {
         assert!(
             INFO.variable(fmu).is_some(),
             "{rust} -> {fmu} is not in the table"

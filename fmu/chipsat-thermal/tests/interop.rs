@@ -1,11 +1,13 @@
 //! What any FMI master may do with ChipSatThermal: initial values in Initialization Mode,
 //! inputs taken as set during initialization, declared ranges equal to the validation, sound
-//! `ModelStructure` dependencies, and input derivatives (`canInterpolateInputs`).
+//! `ModelStructure` dependencies, input derivatives (`canInterpolateInputs`), and FMU states
+//! that restore every parameter.
 
 mod common;
 use aem_chipsat_thermal::vr;
 use aem_fmu_testkit::interop::{
-    check_declared_ranges, check_dependencies, check_initialization_values, Value,
+    check_declared_ranges, check_dependencies, check_initialization_values,
+    check_state_restore_per_parameter, Config, RestoreCheck, Value,
 };
 use common::*;
 
@@ -233,4 +235,55 @@ fn input_derivatives_hold_for_one_step_and_are_checked() {
     assert_eq!(fmu.set_real(vr::DENSITY, rho), OK);
     assert_eq!(fmu.step(1.0, 1.0), OK);
     assert!((fmu.real(vr::HEAT_FLUX) / (0.5 * rho * v * v * v) - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn the_state_of_every_parameter_is_restored() {
+    // Each custom-gas constant is perturbed from CO2's (the built-in gases refuse them); the
+    // aerogel acts on a shielded chip only, sink_temperature with a fixed sink, and the chip
+    // melts within the run only if the melting point is low.
+    let co2 = custom_co2();
+    let shield = shielded();
+    let fixed_sink = [("sink_mode", Value::String("fixed".into()))];
+    let low_melting = [("melting_temperature", Value::Real(500.0))];
+    let aerogel = [
+        "aerogel_nodes",
+        "aerogel_density",
+        "aerogel_specific_heat",
+        "aerogel_conductivity",
+        "aerogel_extinction",
+        "aerogel_thickness",
+    ];
+    let mut along: Vec<(&str, Config)> = CUSTOM_GAS.iter().map(|n| (*n, &co2[..])).collect();
+    along.extend(aerogel.iter().map(|n| (*n, &shield[..])));
+    along.push(("sink_temperature", &fixed_sink));
+    along.push(("melting_temperature", &low_melting));
+    // Transitional flow (Kn = 1), where both limits, their bridge and the convective
+    // correlation act: 17.6 kW/m2 heat the bare chip to about 350 K when the state is taken
+    // (0.15 s), over temperature_limit at 0.3 s and the low melting point at 0.75 s.
+    let transitional = [
+        ("density", Value::Real(1e-4)),
+        ("velocity", Value::Real(1000.0)),
+        ("temperature", Value::Real(200.0)),
+        ("pressure", Value::Real(5.0)),
+        ("knudsen", Value::Real(1.0)),
+    ];
+    check_state_restore_per_parameter(
+        &EXPORTS,
+        &RestoreCheck {
+            base: &transitional,
+            probes: &[
+                ("gas", Value::String("earth".into())),
+                ("sink_mode", Value::String("fixed".into())),
+                // far enough from 398.15 K that chip_over_limit switches in another step
+                ("temperature_limit", Value::Real(420.0)),
+            ],
+            along: &along,
+            unprobed: &[],
+            steps_before: 3,
+            steps_after: 30,
+            step: 0.05,
+            min_effective: 0.8,
+        },
+    );
 }

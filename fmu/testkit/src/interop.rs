@@ -12,6 +12,9 @@
 //!   the next get returns exactly as in a fresh instance that had it from the start.
 //! - [`check_dependencies`]: the `InitialUnknowns` and `Outputs` dependencies of the table
 //!   are sound: perturbing a known changes only the unknowns that list it.
+//! - [`check_state_restore_per_parameter`]: for every parameter, the serialized FMU state of
+//!   an instance with that parameter perturbed, restored into a fresh default instance,
+//!   continues exactly as the original (the restore takes the state's parameters).
 
 use crate::{take_log, Exports, Fmu, ERROR, OK};
 use aem_fmu::{Causality, Initial, Start, VarType, Variability, Variable};
@@ -392,5 +395,193 @@ pub fn check_dependencies(
         "{}: unsound dependencies:\n  {}",
         x.info.model_identifier,
         problems.join("\n  ")
+    );
+}
+
+/// The experiment of [`check_state_restore_per_parameter`].
+pub struct RestoreCheck<'a> {
+    /// Settings of every instance (the perturbed, the fresh one and the references), e.g.
+    /// inputs that make the parameters act.
+    pub base: Config<'a>,
+    /// Perturbed values instead of the generic one (start * (1 + 1e-3) + 1e-3 within the
+    /// declared bounds; Integer + 1; Boolean flipped): every String parameter needs one.
+    pub probes: &'a [(&'a str, Value)],
+    /// Settings that go with a parameter's perturbation (say, gas = "custom" with a custom
+    /// gas constant); the generic perturbation starts from the value they give it. The
+    /// reference of that parameter is a run with these settings, unperturbed.
+    pub along: &'a [(&'a str, Config<'a>)],
+    /// Parameters that are not perturbed, each with the reason.
+    pub unprobed: &'a [(&'a str, &'a str)],
+    /// Communication steps before the state is taken, and after it.
+    pub steps_before: usize,
+    pub steps_after: usize,
+    /// The communication step size.
+    pub step: f64,
+    /// The least fraction of the perturbed parameters that must change some output or
+    /// calculated parameter in the steps after the restore (else the check could not see a
+    /// restore that reuses the unperturbed simulation).
+    pub min_effective: f64,
+}
+
+/// The variables a restored instance must reproduce: every one but the independent variable.
+fn restored(x: &Exports) -> Vec<&'static Variable> {
+    x.info
+        .variables
+        .iter()
+        .filter(|v| v.causality != Causality::Independent)
+        .collect()
+}
+
+/// A fresh instance with `settings` set, initialized.
+fn initialized(x: &'static Exports, settings: &[Config], what: &str) -> Fmu {
+    let fmu = Fmu::instantiate_quiet(x);
+    assert_eq!(fmu.setup(0.0, 1e6), OK);
+    assert_eq!(fmu.enter(), OK);
+    for config in settings {
+        apply(&fmu, x, config);
+    }
+    assert_eq!(
+        fmu.exit(),
+        OK,
+        "{what}: exit refused {settings:?} (give the parameter a probe, settings along or \
+         list it as unprobed): {:?}",
+        take_log()
+    );
+    fmu
+}
+
+/// `n` steps of `h` from step index `from`, the values of `vars` after each.
+fn run(
+    fmu: &Fmu,
+    vars: &[&'static Variable],
+    from: usize,
+    n: usize,
+    h: f64,
+    what: &str,
+) -> Vec<Vec<String>> {
+    (from..from + n)
+        .map(|i| {
+            let t = i as f64 * h;
+            assert_eq!(
+                fmu.step(t, h),
+                OK,
+                "{what}: step at t = {t}: {:?}",
+                take_log()
+            );
+            read_all(fmu, vars, what)
+        })
+        .collect()
+}
+
+/// See the module documentation: for every parameter (causality parameter, not
+/// [`RestoreCheck::unprobed`]), instance A has it perturbed, is initialized and takes
+/// `steps_before` steps; its serialized FMU state is deserialized and set into a fresh
+/// instance B with the default parameters (initialized); then A and B take `steps_after`
+/// steps, and every variable of B equals A's bit for bit, right after the restore and after
+/// each step. A's steps after the restore are also compared with those of an unperturbed
+/// reference: at least `min_effective` of the parameters must change them (those that do
+/// not are printed), so choose `base` and the steps such that the parameters act after the
+/// state is taken.
+pub fn check_state_restore_per_parameter(x: &'static Exports, c: &RestoreCheck) {
+    let id = x.info.model_identifier;
+    let all = restored(x);
+    let unknowns = unknowns(x);
+    // where the unknowns are in `all`
+    let in_unknowns: Vec<usize> = unknowns
+        .iter()
+        .map(|u| {
+            all.iter()
+                .position(|v| std::ptr::eq(*v, *u))
+                .expect("an unknown is restored")
+        })
+        .collect();
+    let (k, m, h) = (c.steps_before, c.steps_after, c.step);
+    // The steps after the restore point of an unperturbed run: where a restore that
+    // reused the unperturbed simulation would show.
+    let reference = |along: Config| {
+        let fmu = initialized(x, &[c.base, along], "reference");
+        run(&fmu, &unknowns, 0, k + m, h, "reference").split_off(k)
+    };
+    let default_run = reference(&[]);
+    let mut problems = Vec::new();
+    let (mut probed, mut ineffective) = (Vec::new(), Vec::new());
+    for p in x.info.variables.iter().filter(|v| {
+        v.causality == Causality::Parameter && !c.unprobed.iter().any(|(n, _)| *n == v.name)
+    }) {
+        let along = c
+            .along
+            .iter()
+            .find(|(n, _)| *n == p.name)
+            .map_or(&[][..], |(_, a)| *a);
+        let Some(value) = perturbed(p, c.probes, along) else {
+            problems.push(format!(
+                "{}: no perturbation (give a probe or list it as unprobed)",
+                p.name
+            ));
+            continue;
+        };
+        probed.push(p.name);
+        let perturbation = [(p.name, value.clone())];
+        let what = format!("{} = {value:?}", p.name);
+        // A: perturbed, `k` steps, its state.
+        let a = initialized(x, &[c.base, along, &perturbation], &what);
+        run(&a, &unknowns, 0, k, h, &what);
+        let mut a_run: Vec<Vec<String>> = Vec::new();
+        let s = a.get_state();
+        let bytes = a.serialize(s);
+        a.free_state(s);
+        // B: the default parameters, A's state.
+        let b = initialized(x, &[c.base], "the default instance");
+        let sb = b
+            .deserialize(&bytes)
+            .unwrap_or_else(|st| panic!("{what}: deserialize gave {st}: {:?}", take_log()));
+        assert_eq!(b.set_state(sb), OK, "{what}: set state: {:?}", take_log());
+        b.free_state(sb);
+        let mut diverged = None;
+        for i in 0..=m {
+            let (va, vb) = if i == 0 {
+                (read_all(&a, &all, &what), read_all(&b, &all, "restored"))
+            } else {
+                let step = |fmu: &Fmu, what: &str| run(fmu, &all, k + i - 1, 1, h, what).remove(0);
+                (step(&a, &what), step(&b, "restored"))
+            };
+            if let Some(j) = (0..all.len()).find(|&j| va[j] != vb[j]) {
+                diverged = Some(format!(
+                    "{what}: {i} step(s) after the restore, {} is {} in the restored instance, {} in the original",
+                    all[j].name, vb[j], va[j]
+                ));
+                break;
+            }
+            if i > 0 {
+                a_run.push(in_unknowns.iter().map(|&j| va[j].clone()).collect());
+            }
+        }
+        if let Some(d) = diverged {
+            problems.push(d);
+            continue;
+        }
+        let unperturbed = if along.is_empty() {
+            &default_run
+        } else {
+            &reference(along)
+        };
+        if a_run == *unperturbed {
+            ineffective.push(p.name);
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "{id}: restored states do not continue as the original:\n  {}",
+        problems.join("\n  ")
+    );
+    if !ineffective.is_empty() {
+        eprintln!("{id}: perturbing these parameters changes no output after the restore: {ineffective:?}");
+    }
+    let effective = probed.len() - ineffective.len();
+    assert!(
+        effective as f64 >= c.min_effective * probed.len() as f64,
+        "{id}: only {effective} of {} perturbed parameters change the run (not changed by {ineffective:?}): \
+         the check cannot tell a restore from the default simulation",
+        probed.len()
     );
 }
