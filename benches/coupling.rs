@@ -1,4 +1,4 @@
-//! `cargo bench --bench coupling`: the coupling error of ChipSatEntry -> ChipSatThermal over
+//! `cargo bench -p aem-benches --bench coupling`: the coupling error of ChipSatEntry -> ChipSatThermal over
 //! the Venus entry pulse, zero-order hold against first order (`aem::coupling`), for the
 //! communication steps 1, 2, 5, 10 and 30 s, with the observed orders between 2 and 10 s.
 //! Prints the Markdown table of BENCHMARKS.md. An accuracy figure, not a timing: the wall

@@ -2,7 +2,7 @@
 //! against the library it wraps. Not a timed test: prints medians.
 //!
 //! ```sh
-//! cargo xtask fmu && cargo bench --bench entry_fmu
+//! cargo xtask fmu && cargo bench -p aem-benches --bench entry_fmu
 //! ```
 //!
 //! (a) one full Venus descent (paper case, rtol 1e-8) inside a single doStep vs
@@ -36,7 +36,8 @@ const END: f64 = 300_000.0;
 const SCIPY_MS: f64 = 321.6;
 
 fn fmu_path() -> PathBuf {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    // The workspace root (this package is its benches/ folder).
+    let root = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     let dir = if let Some(d) = std::env::var_os("AEM_FMU_DIR") {
         PathBuf::from(d)
     } else if let Some(d) = std::env::var_os("CARGO_TARGET_DIR") {

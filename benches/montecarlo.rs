@@ -5,10 +5,11 @@
 //! Each configuration runs in a child process of this binary so that its peak resident memory
 //! (VmHWM) is its own. A third configuration is the machine's own ceiling: two independent
 //! child processes with one worker and half the members each, side by side (members per second
-//! = all members / the slower one's wall time). Run: `cargo bench --bench montecarlo` (needs
-//! `cargo xtask fmu` first). Environment: AEM_BENCH_MEMBERS (default 24: 12 per worker, so that
-//! the last member's tail, when one worker idles, is a small part of the run), AEM_BENCH_ROUNDS
-//! (rounds of the configurations in turn, default 5). Memory per concurrent member: the peak
+//! = all members / the slower one's wall time). Run:
+//! `cargo bench -p aem-benches --bench montecarlo` (needs `cargo xtask fmu` first).
+//! Environment: AEM_BENCH_MEMBERS (default 24: 12 per worker, so that the last member's tail,
+//! when one worker idles, is a small part of the run), AEM_BENCH_ROUNDS (rounds of the
+//! configurations in turn, default 5). Memory per concurrent member: the peak
 //! RSS of 8 members on 8 threads at once minus that of 1 worker, over 7.
 
 use std::process::Command;

@@ -2,7 +2,8 @@
 //! inputs held over each communication step (zero-order hold) and extrapolated with the
 //! entry FMU's output derivatives (first order, `experiment.input_interpolation`).
 //!
-//! The measure (BENCHMARKS.md, `tests/coupling.rs`, `cargo bench --bench coupling`): against
+//! The measure (BENCHMARKS.md, `tests/coupling.rs`,
+//! `cargo bench -p aem-benches --bench coupling`): against
 //! a 0.05 s zero-order-hold run at the same times, the largest error of `chip_temperature`
 //! at the communication points, and the error of `heat_load` at the communication point
 //! nearest to 425 s (near the Kn = 10 crossing; 420 s for 10 and 30 s steps). Peaks sampled at the communication

@@ -2,7 +2,7 @@
 //! ChipSatThermal, `aem::coupling`): with the entry FMU's output derivatives set as the thermal
 //! FMU's input derivatives, the coupling error is smaller at every communication step and
 //! falls about as h^2 between 2 and 10 s, against about h for zero-order hold. The figures
-//! are in BENCHMARKS.md (`cargo bench --bench coupling`).
+//! are in BENCHMARKS.md (`cargo bench -p aem-benches --bench coupling`).
 
 use aem::coupling::{coupling_error, observed_order, trajectory, REFERENCE_STEP_S};
 use aem::system::fmu_dir;

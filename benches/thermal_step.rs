@@ -1,10 +1,11 @@
 //! The thermal model on the co-simulation grid: the default Venus descent's entry outputs
 //! (aem-model, 1 s grid) replayed as held inputs, one `set_inputs` + `advance_to` per second,
 //! as the ChipSatThermal FMU does in the mission. Prints the time per step (median of repeated
-//! runs) and the integrator's work per step. Run: `cargo bench -p aem-thermal --bench step`; the figures
-//! go into BENCHMARKS.md. AEM_BENCH_STEPS (default 30000, the entry pulse and the first 8 h),
-//! AEM_BENCH_REPS (default 5), AEM_RTOL and AEM_ATOL (the model's rtol and
-//! atol_temperature_K; defaults 1e-8 and 1e-6 K).
+//! runs) and the integrator's work per step. Run:
+//! `cargo bench -p aem-benches --bench thermal_step`; the figures go into BENCHMARKS.md.
+//! AEM_BENCH_STEPS (default 30000, the entry pulse and the first 8 h), AEM_BENCH_REPS (default
+//! 5), AEM_RTOL and AEM_ATOL (the model's rtol and atol_temperature_K; defaults 1e-8 and
+//! 1e-6 K).
 
 use std::time::Instant;
 

@@ -6,7 +6,8 @@ as aem-model (log-linear rho and lambda, linear T and R; lambda filled from lamb
 Phase 1 runs to the Kn = 10 crossing (terminal event), where the Storch C_D is frozen; phase 2
 runs to the ground with the transitional rule linear in altitude and C_D = 1.28 below Kn = 0.1.
 Prints wall time (best of N), RHS evaluations and the headline numbers.
-Usage: .venv/bin/python bench/scipy_baseline.py [--repeat N]
+Compared with the Rust descent benchmark beside it (descent.rs).
+Usage: .venv/bin/python benches/scipy_baseline.py [--repeat N]
 """
 import argparse
 import csv

@@ -1,7 +1,9 @@
 //! One full Venus descent (paper case, rtol 1e-8): the library against a bare CVODE loop on the
 //! same equations (the floor: no events, no discrete state, no outputs, CV_NORMAL to the
 //! library's impact time). Prints wall time (median of repeated runs), steps and RHS
-//! evaluations. Run: `cargo bench -p aem-model --bench descent`; figures go into BENCHMARKS.md.
+//! evaluations. Run: `cargo bench -p aem-benches --bench descent`; figures go into
+//! BENCHMARKS.md. The Python/scipy baseline of the same descent is `scipy_baseline.py` beside
+//! this file.
 
 use std::time::Instant;
 
