@@ -8,8 +8,8 @@
 use std::time::Instant;
 
 use aem_model::aero::{thermal_velocity_m_s, FlatPlateAero};
-use aem_model::cvode::{Cvode, CvodeOptions, OdeSystem, RhsResult};
 use aem_model::{simulate, Atmosphere, EntryConfig};
+use aem_solver::cvode::{Cvode, CvodeOptions, OdeSystem, RhsResult};
 
 /// The same equations with the regime chosen from Kn at each evaluation and the transitional
 /// C_D linear in altitude with a fixed Kn = 10 value: the floor a hand-written loop reaches.
@@ -54,7 +54,7 @@ impl OdeSystem for Bare {
 }
 
 #[inline(never)]
-fn bare_descent(cfg: &EntryConfig, sys: Bare, t_end: f64) -> aem_model::cvode::SolverStats {
+fn bare_descent(cfg: &EntryConfig, sys: Bare, t_end: f64) -> aem_solver::cvode::SolverStats {
     let mut opts = CvodeOptions::new(4, cfg.rtol, 0.0);
     opts.atol = vec![cfg.rtol, cfg.rtol * 1e-3, cfg.rtol * 1e-6, cfg.rtol];
     opts.max_num_steps = 1_000_000;
@@ -71,7 +71,7 @@ fn bare_descent(cfg: &EntryConfig, sys: Bare, t_end: f64) -> aem_model::cvode::S
 }
 
 #[inline(never)]
-fn library_descent(cfg: &EntryConfig) -> aem_model::cvode::SolverStats {
+fn library_descent(cfg: &EntryConfig) -> aem_solver::cvode::SolverStats {
     let mut sim = aem_model::EntrySim::new(cfg).unwrap();
     sim.advance_to(1e6).unwrap();
     sim.stats()

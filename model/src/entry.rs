@@ -25,6 +25,9 @@
 use std::fmt;
 use std::sync::Arc;
 
+use aem_solver::cvode::{
+    Cvode, CvodeError, CvodeOptions, OdeSystem, RhsResult, SolverStats, StepEvent,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::aero::{
@@ -32,7 +35,6 @@ use crate::aero::{
     KN_CONTINUUM, KN_FREE_MOLECULAR,
 };
 use crate::atmosphere::{AtmState, Atmosphere, AtmosphereError, Local};
-use crate::cvode::{Cvode, CvodeError, CvodeOptions, OdeSystem, RhsResult, SolverStats, StepEvent};
 use crate::planet::Planet;
 
 /// The vehicle.

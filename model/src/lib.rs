@@ -3,18 +3,16 @@
 //! Pure physics, no FMI: tabulated atmospheres ([`atmosphere`]), rarefied-flow aerodynamics
 //! ([`aero`]), planet constants ([`planet`]), planar point-mass entry dynamics with events and
 //! mission metrics ([`entry`]), all integrated by SUNDIALS CVODE through the safe wrapper
-//! [`cvode`], the only module with `unsafe` code.
+//! [`aem_solver::cvode`] (the solver crate holds the `unsafe` code; this one forbids it).
 //!
 //! The model follows Vivenzio, Fries and Welch, "Feasibility Analysis and Preliminary Design of
 //! ChipSat Entry for In-situ Investigation of the Atmosphere of Venus" (IAC 2019), Sections 2–4.
+#![forbid(unsafe_code)]
 
 pub mod aero;
 pub mod atmosphere;
-pub mod cvode;
 pub mod entry;
-pub mod extrapolate;
 pub mod planet;
-pub mod rosenbrock;
 
 pub use aero::{Regime, TransitionalModel};
 pub use atmosphere::{AtmState, Atmosphere, AtmosphereError, BuiltinAtmosphere};

@@ -1,5 +1,5 @@
 //! Supercapacitor energy store and payload loads of a ChipSat. Pure physics, integrated with
-//! the one-step Rosenbrock method of `aem_model::rosenbrock` (no restart when the inputs
+//! the one-step Rosenbrock method of `aem_solver::rosenbrock` (no restart when the inputs
 //! change); brown-out, restart and the charging limit are located inside a step as roots on
 //! the step's interpolant.
 //!
@@ -7,7 +7,7 @@
 #![forbid(unsafe_code)]
 #![allow(non_snake_case)]
 
-use aem_model::rosenbrock::{
+use aem_solver::rosenbrock::{
     first_time, hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats,
 };
 use serde::{Deserialize, Serialize};
@@ -293,7 +293,7 @@ impl Default for PowerInputs {
 impl PowerInputs {
     /// The inputs `dt` later, extrapolated with the first derivatives of the chip temperature
     /// and the harvested power (both non-negative: geometrically, bounded, see
-    /// [`aem_model::extrapolate::positive`]); `payload_enable` is held.
+    /// [`aem_solver::extrapolate::positive`]); `payload_enable` is held.
     #[allow(non_snake_case)]
     pub fn extrapolated(
         &self,
@@ -301,7 +301,7 @@ impl PowerInputs {
         harvest_power_rate_W_s: f64,
         dt: f64,
     ) -> PowerInputs {
-        use aem_model::extrapolate::positive;
+        use aem_solver::extrapolate::positive;
         PowerInputs {
             payload_enable: self.payload_enable,
             chip_temperature_K: positive(self.chip_temperature_K, chip_temperature_rate_K_s, dt),

@@ -1,6 +1,6 @@
 //! Heating and thermal response of a ChipSat (silicon chip with an optional aerogel shield)
 //! entering a planetary atmosphere. Pure physics, per unit face area, integrated with the
-//! one-step Rosenbrock method of `aem_model::rosenbrock` (no restart when the inputs change).
+//! one-step Rosenbrock method of `aem_solver::rosenbrock` (no restart when the inputs change).
 //!
 //! See `README.md` in this crate for the model, equations, parameters and choices.
 #![forbid(unsafe_code)]
@@ -10,7 +10,7 @@ pub mod gas;
 pub mod heating;
 pub mod silicon;
 
-use aem_model::rosenbrock::{
+use aem_solver::rosenbrock::{
     first_time, hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats,
 };
 use serde::{Deserialize, Serialize};
@@ -576,9 +576,9 @@ impl ThermalInputs {
     /// The inputs `dt` after these, extrapolated with the first derivatives `rates`: density,
     /// temperature, pressure and Knudsen number geometrically (`u exp(dt u'/u)`: the same
     /// derivative, exact through an exponential atmosphere, never <= 0), the speed linearly;
-    /// bounded as in [`aem_model::extrapolate`].
+    /// bounded as in [`aem_solver::extrapolate`].
     pub fn extrapolated(&self, rates: &ThermalInputs, dt: f64) -> ThermalInputs {
-        use aem_model::extrapolate::{positive, signed};
+        use aem_solver::extrapolate::{positive, signed};
         ThermalInputs {
             density_kg_m3: positive(self.density_kg_m3, rates.density_kg_m3, dt),
             velocity_m_s: signed(self.velocity_m_s, rates.velocity_m_s, dt),

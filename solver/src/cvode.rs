@@ -1,8 +1,10 @@
 //! Safe RAII wrapper around SUNDIALS CVODE (BDF, Newton iteration, dense direct linear solver).
 //!
-//! This module is the only place in the physics crates that contains `unsafe`. Every SUNDIALS
-//! object (context, vectors, matrix, linear solver, integrator memory) is owned by [`Cvode`] and
-//! released in `Drop`, in reverse order of creation, with the `SUNContext` freed last.
+//! This module is the only place in the physics and solver crates that contains `unsafe`
+//! (aem-model, aem-thermal and aem-power forbid it, and so does aem-solver without the `cvode`
+//! feature). Every SUNDIALS object (context, vectors, matrix, linear solver, integrator memory)
+//! is owned by [`Cvode`] and released in `Drop`, in reverse order of creation, with the
+//! `SUNContext` freed last.
 //!
 //! The user's system lives in a pinned box whose address is handed to CVODE as `user_data`. The
 //! right-hand side and root functions report [`RhsResult::Ok`], [`RhsResult::Recoverable`]

@@ -1,6 +1,6 @@
 //! First-order extrapolation of a co-simulation input over a communication step, from its
 //! value and the first derivative the master gave (`fmi2SetRealInputDerivatives`). Shared by
-//! the thermal and power models.
+//! the thermal and power models (aem-thermal, aem-power).
 //!
 //! A positive quantity (a density, a temperature, a Knudsen number) is extrapolated
 //! geometrically, `u exp(dt u'/u)`: the same first derivative as the linear rule, exact
