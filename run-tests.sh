@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test. Installs what is missing (system packages, Python venv with FMPy), idempotently,
-# packages the FMUs, runs the whole workspace's tests, then verifies the packaged FMUs against
-# the benchmark trajectories (tests/benchmarks) with JUnit output in target/verify-junit.xml.
+# packages the FMUs, runs the whole workspace's tests, then the Dask cluster test (as root: it
+# makes network namespaces), then verifies the packaged FMUs against the benchmark
+# trajectories (tests/benchmarks) with JUnit output in target/verify-junit.xml.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 [ -x "$HOME/.cargo/bin/cargo" ] && export PATH="$HOME/.cargo/bin:$PATH"
@@ -11,4 +12,14 @@ export AEM_REQUIRE_FMPY=1
 cargo xtask fmu
 cargo test --release --workspace
 target="${CARGO_TARGET_DIR:-$PWD/target}"
+# Left out of the workspace run (#[ignore]): it needs root for its network namespaces, and
+# here it must run, and pass, as exactly one test.
+cluster=dask_swarm_on_a_cluster_of_network_hosts
+echo "run-tests.sh: $cluster (tests/python_examples.rs; root, network namespaces)"
+cargo test --release --test python_examples -- --ignored --exact "$cluster" 2>&1 |
+  tee "$target/$cluster.log"
+grep -q "test result: ok. 1 passed" "$target/$cluster.log" || {
+  echo "run-tests.sh: $cluster did not run as one passing test" >&2
+  exit 1
+}
 cargo run --release --quiet -- verify "$target/fmu" --junit "$target/verify-junit.xml"

@@ -1064,31 +1064,6 @@ fn four_threads_match_serial_runs() {
 
 // ---------------------------------------------------------------- FMPy
 
-fn python() -> Option<PathBuf> {
-    let py = std::env::var_os("AEM_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace().join(".venv/bin/python"));
-    let ok = Command::new(&py)
-        .args(["-c", "import fmpy, numpy"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if ok {
-        return Some(py);
-    }
-    if std::env::var("AEM_REQUIRE_FMPY").as_deref() == Ok("1") {
-        panic!(
-            "AEM_REQUIRE_FMPY=1 but {} cannot import fmpy and numpy",
-            py.display()
-        );
-    }
-    eprintln!(
-        "SKIPPED fmpy test: {} cannot import fmpy and numpy (set AEM_REQUIRE_FMPY=1 to fail instead)",
-        py.display()
-    );
-    None
-}
-
 /// The library's Venus descent on a 60 s grid (and the impact point) as CSV.
 fn write_reference(path: &Path) {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
@@ -1116,7 +1091,9 @@ fn write_reference(path: &Path) {
 #[test]
 fn fmpy_validates_simulates_and_round_trips_states() {
     let fmu = fmu_path();
-    let Some(py) = python() else { return };
+    let Some(py) = aem_fmu_testkit::python_with(&["fmpy", "numpy"]) else {
+        return;
+    };
     let dir = std::env::temp_dir().join(format!("aem-entry-fmpy-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let reference = dir.join("reference.csv");

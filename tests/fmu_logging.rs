@@ -13,16 +13,9 @@ fn check(id: &str, param: &str, bad: &str, expected: &str) {
         "{} missing: run `cargo xtask fmu` (run-tests.sh does)",
         fmu.display()
     );
-    let py = std::env::var("AEM_PYTHON")
-        .unwrap_or_else(|_| concat!(env!("CARGO_MANIFEST_DIR"), "/.venv/bin/python").into());
-    if !std::path::Path::new(&py).exists() {
-        assert!(
-            std::env::var("AEM_REQUIRE_FMPY").as_deref() != Ok("1"),
-            "AEM_REQUIRE_FMPY=1 but {py} is missing"
-        );
-        eprintln!("SKIPPED: {py} is missing (run scripts/setup.sh --python)");
+    let Some(py) = aem_fmu_testkit::python_with(&["fmpy"]) else {
         return;
-    }
+    };
     let o = Command::new(&py)
         .arg(concat!(
             env!("CARGO_MANIFEST_DIR"),

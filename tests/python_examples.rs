@@ -8,12 +8,13 @@
 //!   `aem montecarlo`: for the same seed the members' parameter values agree to 1e-15
 //!   relative, their metrics to 1e-12, and stats.json to 1e-9; also through `--scheduler` on
 //!   a cluster of a scheduler and two workers on separate network hosts (network namespaces;
-//!   root and iproute2).
+//!   root and iproute2: an ignored test, run by run-tests.sh as a step of its own).
 //!
 //! Python is `$AEM_PYTHON`, else `<repo>/.venv/bin/python` (`scripts/setup.sh --python`), and
 //! needs FMPy (and dask.distributed for the swarm). The FMUs are those of
 //! [`aem::system::fmu_dir`] (`cargo xtask fmu`). Without Python or FMUs a test is skipped with
-//! a message, unless `AEM_REQUIRE_FMPY=1`, which makes it fail instead.
+//! a message, unless `AEM_REQUIRE_FMPY=1`, which makes it fail instead
+//! ([`aem_fmu_testkit::python_with`]).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -29,27 +30,10 @@ fn workspace() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn required() -> bool {
-    std::env::var("AEM_REQUIRE_FMPY").as_deref() == Ok("1")
-}
-
-/// Python that can import `modules` and the FMUs, or None (skipped) / a panic (required).
-fn setup(test: &str, modules: &str) -> Option<PathBuf> {
-    let py = std::env::var_os("AEM_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| workspace().join(".venv/bin/python"));
-    let ok = Command::new(&py)
-        .args(["-c", &format!("import {modules}")])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    let mut problems = Vec::new();
-    if !ok {
-        problems.push(format!(
-            "{} cannot import {modules} (scripts/setup.sh --python; .venv/bin/pip install -r scripts/requirements.txt)",
-            py.display()
-        ));
-    }
+/// Python that can import `modules`, with the FMUs packaged; or None (skipped) / a panic
+/// (`AEM_REQUIRE_FMPY=1`), see [`aem_fmu_testkit::python_with`].
+fn setup(modules: &[&str]) -> Option<PathBuf> {
+    let py = aem_fmu_testkit::python_with(modules)?;
     let missing: Vec<String> = FMUS
         .iter()
         .map(|id| fmu_dir().join(format!("{id}.fmu")))
@@ -57,22 +41,13 @@ fn setup(test: &str, modules: &str) -> Option<PathBuf> {
         .map(|p| p.display().to_string())
         .collect();
     if !missing.is_empty() {
-        problems.push(format!(
+        aem_fmu_testkit::skip(&format!(
             "missing FMUs {} (cargo xtask fmu)",
             missing.join(", ")
         ));
+        return None;
     }
-    if problems.is_empty() {
-        return Some(py);
-    }
-    if required() {
-        panic!("AEM_REQUIRE_FMPY=1 but {}", problems.join("; "));
-    }
-    eprintln!(
-        "SKIPPED {test}: {} (set AEM_REQUIRE_FMPY=1 to fail instead)",
-        problems.join("; ")
-    );
-    None
+    Some(py)
 }
 
 fn scratch(name: &str) -> PathBuf {
@@ -239,7 +214,7 @@ fn compare_csv(rust: &str, py: &str) -> usize {
 
 #[test]
 fn fmpy_mission_matches_the_rust_master_shortened() {
-    let Some(py) = setup("fmpy_mission_matches_the_rust_master_shortened", "fmpy") else {
+    let Some(py) = setup(&["fmpy"]) else {
         return;
     };
     let dir = scratch("mission-short");
@@ -263,7 +238,7 @@ fn fmpy_mission_matches_the_rust_master_shortened() {
 
 #[test]
 fn fmpy_mission_matches_the_rust_master_full() {
-    let Some(py) = setup("fmpy_mission_matches_the_rust_master_full", "fmpy") else {
+    let Some(py) = setup(&["fmpy"]) else {
         return;
     };
     let dir = scratch("mission-full");
@@ -295,7 +270,7 @@ fn fmpy_mission_matches_the_rust_master_full() {
 /// same system.
 #[test]
 fn omsimulator_initialization_order_gives_the_rust_masters_peaks() {
-    let Some(py) = setup("omsimulator_initialization_order", "fmpy") else {
+    let Some(py) = setup(&["fmpy"]) else {
         return;
     };
     let dir = scratch("omsimulator");
@@ -473,10 +448,7 @@ fn members_by_worker(dir: &Path) -> BTreeMap<String, Vec<usize>> {
 
 #[test]
 fn dask_swarm_matches_aem_montecarlo() {
-    let Some(py) = setup(
-        "dask_swarm_matches_aem_montecarlo",
-        "fmpy, dask.distributed",
-    ) else {
+    let Some(py) = setup(&["fmpy", "dask.distributed"]) else {
         return;
     };
     let dir = scratch("swarm");
@@ -654,26 +626,23 @@ impl Drop for NetLab {
 /// fourth: the members run on the remote workers, which have neither the FMU folder nor the
 /// repository as working directory, and the results equal `aem montecarlo`'s. Too few workers
 /// within `--timeout` is refused with the counts.
+///
+/// Needs root (network namespaces) and iproute2, so `cargo test --workspace` leaves it out;
+/// run-tests.sh runs it as a step of its own (`cargo test --release --test python_examples --
+/// --ignored --exact dask_swarm_on_a_cluster_of_network_hosts`), where it fails if the hosts
+/// cannot be made.
 #[test]
+#[ignore = "needs root and network namespaces: run-tests.sh runs it as its own step"]
 fn dask_swarm_on_a_cluster_of_network_hosts() {
-    let Some(py) = setup(
-        "dask_swarm_on_a_cluster_of_network_hosts",
-        "fmpy, dask.distributed",
-    ) else {
+    let Some(py) = setup(&["fmpy", "dask.distributed"]) else {
         return;
     };
-    let lab = NetLab::new(3);
-    let mut lab = match lab {
-        Ok(lab) => lab,
-        Err(e) => {
-            let msg = format!("network namespaces for the cluster hosts: {e} (needs root and iproute2; scripts/setup.sh installs iproute2)");
-            if required() {
-                panic!("AEM_REQUIRE_FMPY=1 but {msg}");
-            }
-            eprintln!("SKIPPED dask_swarm_on_a_cluster_of_network_hosts: {msg}");
-            return;
-        }
-    };
+    let mut lab = NetLab::new(3).unwrap_or_else(|e| {
+        panic!(
+            "network namespaces for the cluster hosts: {e} (needs root and iproute2; \
+             scripts/setup.sh installs iproute2)"
+        )
+    });
     let dir = scratch("cluster");
     let system = mission_system(&dir, Some(3600.0));
     let (d1, d2) = (dir.join("aem"), dir.join("dask"));

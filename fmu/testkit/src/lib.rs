@@ -5,6 +5,8 @@
 //! - A recording logger: FMU messages arrive through fmi-sys' C variadic logger shim and the
 //!   `log` crate, and are kept per thread ([`take_log`], [`assert_logged`]).
 //! - [`fmpy_check`]: runs a crate's FMPy script on its packaged `.fmu`.
+//! - [`python_with`] and [`skip`]: the one rule for tests that need Python (with FMPy) or
+//!   packaged FMUs: skipped with a message, or failed under `AEM_REQUIRE_FMPY=1`.
 
 use std::cell::RefCell;
 use std::ffi::{CStr, CString};
@@ -375,6 +377,47 @@ pub fn python() -> PathBuf {
         .unwrap_or_else(|| workspace().join(".venv/bin/python"))
 }
 
+/// `AEM_REQUIRE_FMPY=1`: a test that cannot run (no Python with FMPy, no packaged FMU) fails
+/// instead of being skipped.
+pub fn fmpy_required() -> bool {
+    std::env::var("AEM_REQUIRE_FMPY").is_ok_and(|v| v == "1")
+}
+
+/// A test cannot run, because of `why`: prints `SKIPPED: <why> (set AEM_REQUIRE_FMPY=1 to
+/// fail instead)`, or panics with `why` under `AEM_REQUIRE_FMPY=1`. The one place the tests
+/// that need Python, FMPy or packaged FMUs decide between skipping and failing.
+pub fn skip(why: &str) {
+    assert!(!fmpy_required(), "AEM_REQUIRE_FMPY=1 but {why}");
+    eprintln!("SKIPPED: {why} (set AEM_REQUIRE_FMPY=1 to fail instead)");
+}
+
+/// [`python`] if it runs and imports every module of `modules` (e.g. `["fmpy", "numpy"]`;
+/// none: it just runs); otherwise [`skip`] (None), or a panic under `AEM_REQUIRE_FMPY=1`.
+pub fn python_with(modules: &[&str]) -> Option<PathBuf> {
+    let py = python();
+    let import = if modules.is_empty() {
+        "pass".to_string()
+    } else {
+        format!("import {}", modules.join(", "))
+    };
+    let why = match Command::new(&py).args(["-c", &import]).output() {
+        Ok(o) if o.status.success() => return Some(py),
+        Ok(o) => {
+            let err = String::from_utf8_lossy(&o.stderr);
+            let last = err
+                .lines()
+                .last()
+                .map_or(String::new(), |l| format!(": {l}"));
+            format!("`{} -c '{import}'` fails{last}", py.display())
+        }
+        Err(e) => format!("{} cannot be run: {e}", py.display()),
+    };
+    skip(&format!(
+        "{why}; set AEM_PYTHON or run scripts/setup.sh --python"
+    ));
+    None
+}
+
 fn run(c: &mut Command) -> (bool, String) {
     let o = c.output().expect("run python");
     (
@@ -389,31 +432,18 @@ fn run(c: &mut Command) -> (bool, String) {
 
 /// The FMPy check of a packaged FMU: `fmpy validate` reports no problems, then `script FMU
 /// GUID` (run with the venv's Python) prints OK. A missing FMU, venv or FMPy skips the check
-/// with a message, or fails it when `AEM_REQUIRE_FMPY=1`.
+/// with a message, or fails it when `AEM_REQUIRE_FMPY=1` (see [`skip`]).
 pub fn fmpy_check(id: &str, guid: &str, script: &Path) {
-    let require = std::env::var("AEM_REQUIRE_FMPY").is_ok_and(|v| v == "1");
-    let skip = |why: String| {
-        assert!(!require, "AEM_REQUIRE_FMPY=1 but {why}");
-        eprintln!("SKIPPED: {why} (set AEM_REQUIRE_FMPY=1 to fail instead)");
-    };
     let fmu = packaged_fmu(id);
     if !fmu.is_file() {
-        return skip(format!(
+        return skip(&format!(
             "{} is missing (run `cargo xtask fmu`)",
             fmu.display()
         ));
     }
-    let py = python();
-    if !Command::new(&py)
-        .args(["-c", "import fmpy"])
-        .output()
-        .is_ok_and(|o| o.status.success())
-    {
-        return skip(format!(
-            "{} with FMPy is not available (run scripts/setup.sh --python)",
-            py.display()
-        ));
-    }
+    let Some(py) = python_with(&["fmpy"]) else {
+        return;
+    };
     let (ok, text) = run(Command::new(&py)
         .args(["-m", "fmpy.cli", "validate"])
         .arg(&fmu));

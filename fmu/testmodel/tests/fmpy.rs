@@ -1,8 +1,9 @@
 //! Package the test FMU from a release build and check it with FMPy:
 //! `fmpy validate` and `simulate_fmu` against the analytic solution.
 //!
-//! Needs `<workspace>/.venv` with FMPy. Without it the test is skipped with a
-//! message, unless `AEM_REQUIRE_FMPY=1` is set, then it fails.
+//! Needs `$AEM_PYTHON` or `<workspace>/.venv/bin/python` with FMPy and numpy. Without it the
+//! test is skipped with a message, unless `AEM_REQUIRE_FMPY=1` is set, then it fails
+//! (`aem_fmu_testkit::python_with`).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -12,21 +13,6 @@ fn workspace() -> PathBuf {
         .join("../..")
         .canonicalize()
         .unwrap()
-}
-
-fn venv_python() -> Option<PathBuf> {
-    let py = workspace().join(".venv/bin/python");
-    if py.exists() {
-        return Some(py);
-    }
-    if std::env::var("AEM_REQUIRE_FMPY").as_deref() == Ok("1") {
-        panic!("AEM_REQUIRE_FMPY=1 but {} does not exist", py.display());
-    }
-    eprintln!(
-        "SKIPPED: {} not found (set AEM_REQUIRE_FMPY=1 to fail instead)",
-        py.display()
-    );
-    None
 }
 
 /// Build the cdylib with exported symbols (a separate `cargo build -p`, so the
@@ -71,7 +57,9 @@ fn package() -> PathBuf {
 
 #[test]
 fn fmpy_validates_and_simulates_packaged_fmu() {
-    let Some(py) = venv_python() else { return };
+    let Some(py) = aem_fmu_testkit::python_with(&["fmpy", "numpy"]) else {
+        return;
+    };
     let fmu = package();
     let v = Command::new(&py)
         .args(["-m", "fmpy.cli", "validate"])
