@@ -101,7 +101,8 @@ enum Command {
         /// tests/benchmarks of the source tree).
         #[arg(long)]
         benchmarks: Option<PathBuf>,
-        /// Regenerate the references of the applicable cases (high-accuracy mode) instead.
+        /// Regenerate the references of the applicable cases (high-accuracy mode) instead;
+        /// a case with a `reference_script` (an exact solution) keeps its reference.
         #[arg(long)]
         generate: bool,
     },
@@ -286,7 +287,13 @@ fn verify(
             .collect::<Vec<_>>()
             .join(" ");
         for case in &cases {
-            if verify::case_fmus(case)?
+            if let Some(script) = &case.options.reference_script {
+                aem::outln!(
+                    "kept {} (the exact solution: python3 {})",
+                    case.dir.join("reference.csv").display(),
+                    case.dir.join(script).display()
+                );
+            } else if verify::case_fmus(case)?
                 .iter()
                 .all(|id| available.contains(id))
             {

@@ -5,7 +5,8 @@
 //!
 //! - `options.toml`: what to simulate and what to compare (see [`Options`]);
 //! - `reference.csv`: the reference result, made by `aem verify --generate` in the project's
-//!   high-accuracy mode (the case's `reference_tolerance`, 1e-12 by default);
+//!   high-accuracy mode (the case's `reference_tolerance`, 1e-12 by default), or, for a case
+//!   with an exact solution, by the case's own script (`reference_script`), without the FMUs;
 //! - `reference.md`: the tool version, date and command that made it.
 //!
 //! A case applies to an FMU when it names its model identifier (`fmu = "ChipSatEntry"`), or,
@@ -43,6 +44,10 @@ pub struct Options {
     /// Tolerance used to generate the reference.
     #[serde(default = "default_ref_tol")]
     pub reference_tolerance: f64,
+    /// A script (relative to the case folder) that computes `reference.csv` from the exact
+    /// solution, without the FMUs (`python3 <script>`); `aem verify --generate` leaves such a
+    /// case's reference alone.
+    pub reference_script: Option<PathBuf>,
     /// FMU parameters that also receive the tolerance (for FMUs that take their relative
     /// tolerance from a parameter instead of fmi2SetupExperiment), e.g. ["rtol"] or
     /// ["thermal.rtol"].

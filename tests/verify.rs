@@ -162,13 +162,14 @@ fn a_relative_fmu_path_is_taken_from_the_working_directory() {
     );
 }
 
-/// `aem verify <the FMU folder> --benchmarks bench`.
-fn verify_set(bench: &Path) -> std::process::Output {
+/// `aem verify <the FMU folder> --benchmarks bench [extra]`.
+fn verify_set(bench: &Path, extra: &[&str]) -> std::process::Output {
     aem()
         .arg("verify")
         .arg(fmu_dir())
         .arg("--benchmarks")
         .arg(bench)
+        .args(extra)
         .output()
         .unwrap()
 }
@@ -179,7 +180,7 @@ fn a_missing_reference_fails_the_case() {
     let bench = tmp("noref");
     let case = copy_case("power_analytic", &bench);
     std::fs::remove_file(case.join("reference.csv")).unwrap();
-    let o = verify_set(&bench);
+    let o = verify_set(&bench, &[]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("reference.csv"), "{stdout}");
@@ -213,7 +214,7 @@ fn a_case_whose_system_leaves_the_benchmark_set_is_refused() {
          [[compare]]\nvariable = \"entry.altitude\"\nrtol = 1e-5\natol = 1.0\n",
     )
     .unwrap();
-    let o = verify_set(&bench);
+    let o = verify_set(&bench, &[]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{stderr}");
     assert!(
@@ -222,4 +223,71 @@ fn a_case_whose_system_leaves_the_benchmark_set_is_refused() {
         ),
         "{stderr}"
     );
+}
+
+/// The cases with an exact solution carry the script that computes their reference without the
+/// FMUs (`reference_script`), and the checked-in `reference.csv` is what it computes: the same
+/// columns and time grid, every value to 1e-12 relative (a libm's last bits may differ).
+#[test]
+fn the_analytic_references_are_what_their_scripts_compute() {
+    let cases = aem::verify::load_cases(&repo().join("tests/benchmarks")).unwrap();
+    let scripted: Vec<&aem::verify::Case> = cases
+        .iter()
+        .filter(|c| c.options.reference_script.is_some())
+        .collect();
+    let names: Vec<&str> = scripted.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["power_analytic", "thermal_analytic"]);
+    let Some(py) = aem_fmu_testkit::python_with(&[]) else {
+        return;
+    };
+    let dir = tmp("scripts");
+    for case in scripted {
+        let script = case
+            .dir
+            .join(case.options.reference_script.as_ref().unwrap());
+        let out = dir.join(format!("{}.csv", case.name));
+        let o = Command::new(&py)
+            .arg(&script)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert_success(&o);
+        let table = |p: &Path| {
+            let text = std::fs::read_to_string(p).unwrap();
+            aem::verify::Table::parse(&text, &p.display().to_string()).unwrap()
+        };
+        let (computed, checked_in) = (table(&out), table(&case.dir.join("reference.csv")));
+        assert_eq!(computed.names, checked_in.names, "{}", case.name);
+        assert_eq!(computed.cols[0], checked_in.cols[0], "{}: time", case.name);
+        for (k, name) in computed.names.iter().enumerate().skip(1) {
+            for (i, (a, b)) in computed.cols[k].iter().zip(&checked_in.cols[k]).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-12 * a.abs().max(b.abs()),
+                    "{}: {name} at row {i}: the script computes {a}, reference.csv has {b} \
+                     (run `python3 {}`)",
+                    case.name,
+                    script.display()
+                );
+            }
+            assert_eq!(computed.cols[k].len(), checked_in.cols[k].len());
+        }
+    }
+}
+
+/// `aem verify --generate` regenerates the other cases from the FMUs but keeps the exact
+/// references.
+#[test]
+fn generate_keeps_a_scripted_reference() {
+    require_fmus();
+    let bench = tmp("generate");
+    let case = copy_case("power_analytic", &bench);
+    let before = std::fs::read(case.join("reference.csv")).unwrap();
+    let stdout = assert_success(&verify_set(&bench, &["--generate"]));
+    assert!(
+        stdout.contains("kept") && stdout.contains("reference.py"),
+        "{stdout}"
+    );
+    assert_eq!(std::fs::read(case.join("reference.csv")).unwrap(), before);
+    assert!(!case.join("reference.md").exists());
 }
