@@ -12,6 +12,7 @@ use std::path::Path;
 
 use crate::master::prepare;
 use crate::system::SystemFile;
+use crate::table::Table;
 
 /// The reference run's communication step, s.
 pub const REFERENCE_STEP_S: f64 = 0.05;
@@ -69,50 +70,47 @@ to = "thermal.knudsen"
     toml::from_str(&text).expect("the generated system file parses")
 }
 
+/// Errors of the coupling study.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum CouplingStudyError {
+    #[error(transparent)]
+    Master(#[from] crate::master::MasterError),
+    #[error(transparent)]
+    Table(#[from] crate::table::TableError),
+    #[error("input interpolation is {got} for the system, asked {asked}")]
+    Interpolation { got: bool, asked: bool },
+    #[error("the reference has no row at t = {0}")]
+    NoReferenceRow(f64),
+    #[error("the run is empty")]
+    EmptyRun,
+}
+
 /// (time, chip_temperature, heat_load) at every communication point.
 pub fn trajectory(
     fmu_dir: &Path,
     step_s: f64,
     interpolate: bool,
-) -> Result<Vec<(f64, f64, f64)>, String> {
+) -> Result<Vec<(f64, f64, f64)>, CouplingStudyError> {
     let sys = entry_thermal_system(fmu_dir, step_s, interpolate);
-    let prepared = prepare(sys, fmu_dir).map_err(|e| e.to_string())?;
+    let prepared = prepare(sys, fmu_dir)?;
     if prepared.interpolates_inputs() != interpolate {
-        return Err(format!(
-            "input interpolation is {} for the system, asked {interpolate}",
-            prepared.interpolates_inputs()
-        ));
+        return Err(CouplingStudyError::Interpolation {
+            got: prepared.interpolates_inputs(),
+            asked: interpolate,
+        });
     }
     let mut csv = Vec::new();
     let out = prepared.run(Some(&mut csv), |_| {});
     if let Some(e) = out.error {
-        return Err(e.to_string());
+        return Err(e.into());
     }
-    let text = String::from_utf8(csv).map_err(|e| e.to_string())?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().ok_or("empty CSV")?.split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| *h == name)
-            .ok_or(format!("no column {name}"))
-    };
-    let (ct, cc, cl) = (
-        col("time")?,
-        col("thermal.chip_temperature")?,
-        col("thermal.heat_load")?,
+    let table = Table::parse(&String::from_utf8_lossy(&csv), "the coupled run's CSV")?;
+    let (t, chip, load) = (
+        table.column("time")?,
+        table.column("thermal.chip_temperature")?,
+        table.column("thermal.heat_load")?,
     );
-    lines
-        .map(|l| {
-            let f: Vec<&str> = l.split(',').collect();
-            let num = |i: usize| {
-                f.get(i)
-                    .and_then(|x| x.parse::<f64>().ok())
-                    .ok_or(format!("bad CSV row {l:?}"))
-            };
-            Ok((num(ct)?, num(cc)?, num(cl)?))
-        })
-        .collect()
+    Ok((0..t.len()).map(|i| (t[i], chip[i], load[i])).collect())
 }
 
 /// Coupling errors of one run against the reference.
@@ -135,14 +133,14 @@ pub fn coupling_error(
     reference: &[(f64, f64, f64)],
     step_s: f64,
     interpolate: bool,
-) -> Result<CouplingError, String> {
+) -> Result<CouplingError, CouplingStudyError> {
     let run = trajectory(fmu_dir, step_s, interpolate)?;
     let at = |t: f64| {
         let k = (t / REFERENCE_STEP_S).round() as usize;
         reference
             .get(k)
             .filter(|r| (r.0 - t).abs() < 1e-6)
-            .ok_or(format!("the reference has no row at t = {t}"))
+            .ok_or(CouplingStudyError::NoReferenceRow(t))
     };
     let mut chip = 0.0f64;
     for &(t, c, _) in &run {
@@ -158,7 +156,7 @@ pub fn coupling_error(
             );
             da.total_cmp(&db).then(a.0.total_cmp(&b.0))
         })
-        .ok_or("the run is empty")?;
+        .ok_or(CouplingStudyError::EmptyRun)?;
     Ok(CouplingError {
         step_s,
         interpolate,

@@ -12,6 +12,7 @@ pub mod output;
 pub mod plot;
 pub mod scenario;
 pub mod system;
+pub mod table;
 pub mod verify;
 
 /// `println!` for command output that ends the process with status 141 (as if killed by

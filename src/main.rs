@@ -8,6 +8,9 @@ use std::process::ExitCode;
 use aem::{output, scenario};
 use clap::{Parser, Subcommand};
 
+/// Any error of a command, printed as "error: ..." before the process fails.
+type Error = Box<dyn std::error::Error>;
+
 #[derive(Parser)]
 #[command(name = "aem", version, about = "Atmospheric Entry Model for ChipSats")]
 struct Cli {
@@ -141,7 +144,7 @@ fn sweep(
     metric: &str,
     out: &Path,
     jobs: Option<usize>,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let default = params.is_empty();
     let args = aem::campaign::SweepArgs {
         system: system_or(system, "entry_venus.toml")?,
@@ -191,7 +194,7 @@ fn montecarlo(
     temperature_limit: f64,
     out: &Path,
     jobs: Option<usize>,
-) -> Result<(), String> {
+) -> Result<(), Error> {
     let dists = if dists.is_empty() {
         vec![
             ("density_scale".to_string(), "lognormal:0:0.1".to_string()),
@@ -254,7 +257,7 @@ fn verify(
     junit: &Option<PathBuf>,
     benchmarks: &Option<PathBuf>,
     generate: bool,
-) -> Result<bool, String> {
+) -> Result<bool, Error> {
     use aem::verify;
     // Relative to the working directory, not to each case's system file.
     let (target, why) = match target {
@@ -272,7 +275,7 @@ fn verify(
     let (fmu_dir, available) =
         verify::available_fmus(&target).map_err(|e| format!("{e} ({why})"))?;
     if available.is_empty() {
-        return Err(format!("{}: no .fmu files ({why})", target.display()));
+        return Err(format!("{}: no .fmu files ({why})", target.display()).into());
     }
     let bench = match benchmarks {
         Some(b) => b.clone(),
@@ -302,7 +305,8 @@ fn verify(
             "no benchmark case in {} applies to {}",
             bench.display(),
             available.join(", ")
-        ));
+        )
+        .into());
     }
     aem::outln!("{}", verify::report(&checks).trim_end());
     if let Some(j) = junit {
@@ -313,14 +317,14 @@ fn verify(
 }
 
 /// The system file given, or the default one, `examples/<default>`.
-fn system_or(system: &Option<PathBuf>, default: &str) -> Result<PathBuf, String> {
+fn system_or(system: &Option<PathBuf>, default: &str) -> Result<PathBuf, Error> {
     match system {
         Some(s) => Ok(s.clone()),
-        None => aem::locate::example(default),
+        None => Ok(aem::locate::example(default)?),
     }
 }
 
-fn cosim(system: &Path, out: &Path) -> Result<(), String> {
+fn cosim(system: &Path, out: &Path) -> Result<(), Error> {
     // The FMUs named by identifier, up front (a malformed file is reported by the run).
     if let Ok(sys) = aem::system::SystemFile::load(system) {
         aem::mission::ensure_fmus(&sys)?;
@@ -354,12 +358,12 @@ fn cosim(system: &Path, out: &Path) -> Result<(), String> {
         summary_path.display()
     );
     match outcome.error {
-        Some(e) => Err(format!("stopped early (rows so far are kept):\n{e}")),
+        Some(e) => Err(format!("stopped early (rows so far are kept):\n{e}").into()),
         None => Ok(()),
     }
 }
 
-fn simulate(path: &Path, out: &Path, json: Option<&PathBuf>) -> Result<(), String> {
+fn simulate(path: &Path, out: &Path, json: Option<&PathBuf>) -> Result<(), Error> {
     let loaded = scenario::load(path)?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let csv_path = out.join("trajectory.csv");
@@ -379,7 +383,7 @@ fn simulate(path: &Path, out: &Path, json: Option<&PathBuf>) -> Result<(), Strin
     w.flush()
         .map_err(|e| format!("{}: {e}", csv_path.display()))?;
     if let Some(e) = io_err {
-        return Err(format!("{}: {e}", csv_path.display()));
+        return Err(format!("{}: {e}", csv_path.display()).into());
     }
     let (metrics, stats) = result.map_err(|e| format!("{}: {e}", path.display()))?;
     if !loaded.scenario.description.is_empty() {
@@ -416,7 +420,7 @@ fn main() -> ExitCode {
             json,
         } => simulate(scenario, out, json.as_ref()),
         Command::Mission { out, system, quiet } => system_or(system, "venus_mission.toml")
-            .and_then(|system| aem::mission::run(&system, out, !quiet).map(|_| ())),
+            .and_then(|system| Ok(aem::mission::run(&system, out, !quiet).map(|_| ())?)),
         Command::Cosim { system, out } => cosim(system, out),
         Command::Verify {
             target,

@@ -13,6 +13,7 @@ use serde_json::json;
 use crate::master::{prepare, RunOutcome};
 use crate::plot::{figure, Panel, Series};
 use crate::system::SystemFile;
+use crate::table::{Table, TableError};
 
 /// The default mission system file, `examples/venus_mission.toml` of the distribution or of
 /// the source tree ([`crate::locate::example`]); that relative path when neither is found.
@@ -23,12 +24,43 @@ pub fn default_system() -> PathBuf {
 
 /// Checks that every FMU the system names by identifier is in the FMU folder
 /// ([`crate::locate::fmu_dir`]), building them with `cargo xtask fmu` in the source tree.
-pub fn ensure_fmus(system: &SystemFile) -> Result<(), String> {
+pub fn ensure_fmus(system: &SystemFile) -> Result<(), crate::locate::LocateError> {
     let ids: Vec<String> = system.fmus.values().filter_map(|f| f.fmu.clone()).collect();
     if ids.is_empty() {
         return Ok(());
     }
     crate::locate::fmu_dir()?.ensure(&ids)
+}
+
+/// Errors of `aem mission`.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum MissionError {
+    #[error(transparent)]
+    System(#[from] crate::system::SystemError),
+    #[error(transparent)]
+    Locate(#[from] crate::locate::LocateError),
+    #[error(transparent)]
+    Master(#[from] crate::master::MasterError),
+    #[error(transparent)]
+    Table(#[from] crate::table::TableError),
+    #[error(transparent)]
+    Plot(#[from] crate::plot::PlotError),
+    /// A file or folder that cannot be written.
+    #[error("{file}: {reason}")]
+    File { file: String, reason: String },
+    /// The run ended with an error; the results so far are in `out`.
+    #[error("the mission stopped early (results so far are kept in {}):\n{error}", out.display())]
+    Stopped {
+        out: PathBuf,
+        error: crate::master::MasterError,
+    },
+}
+
+fn file_error(path: &Path, e: impl std::fmt::Display) -> MissionError {
+    MissionError::File {
+        file: path.display().to_string(),
+        reason: e.to_string(),
+    }
 }
 
 /// The headline metrics, in the order they are printed, with their units.
@@ -61,14 +93,13 @@ fn format_metric(name: &str, unit: &str, v: Option<f64>) -> String {
 }
 
 /// Runs a mission system file and writes everything into `out`.
-pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome, String> {
+pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome, MissionError> {
     let system = SystemFile::load(system_path)?;
     ensure_fmus(&system)?;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let prepared = prepare(system, system_path.parent().unwrap_or(Path::new(".")))
-        .map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(out).map_err(|e| file_error(out, e))?;
+    let prepared = prepare(system, system_path.parent().unwrap_or(Path::new(".")))?;
     let csv_path = out.join("mission.csv");
-    let file = File::create(&csv_path).map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    let file = File::create(&csv_path).map_err(|e| file_error(&csv_path, e))?;
     let mut w = BufWriter::new(file);
     let started = std::time::Instant::now();
     let mut last_pct = 0;
@@ -85,8 +116,7 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
             started.elapsed().as_secs_f64()
         );
     }
-    w.flush()
-        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
+    w.flush().map_err(|e| file_error(&csv_path, e))?;
     drop(w);
 
     let mut metrics: BTreeMap<String, Option<f64>> = outcome.metrics.clone();
@@ -122,7 +152,7 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
         &summary_path,
         serde_json::to_string_pretty(&summary).unwrap(),
     )
-    .map_err(|e| format!("{}: {e}", summary_path.display()))?;
+    .map_err(|e| file_error(&summary_path, e))?;
 
     crate::outln!("{}", prepared.system.description);
     for (name, label, unit) in HEADLINE {
@@ -134,10 +164,10 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
     crate::outln!("summary: {}", summary_path.display());
     crate::outln!("every variable: {}", csv_path.display());
     if let Some(e) = &outcome.error {
-        return Err(format!(
-            "the mission stopped early (results so far are kept in {}):\n{e}",
-            out.display()
-        ));
+        return Err(MissionError::Stopped {
+            out: out.to_path_buf(),
+            error: e.clone(),
+        });
     }
     let plots = plot_mission(&csv_path, out)?;
     for p in plots {
@@ -147,27 +177,12 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
 }
 
 /// Reads columns of a CSV written by the master.
-pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().ok_or("empty CSV")?.split(',').collect();
-    let idx: Vec<usize> = names
+pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, TableError> {
+    let table = Table::read(path)?;
+    names
         .iter()
-        .map(|n| {
-            header
-                .iter()
-                .position(|h| h == n)
-                .ok_or_else(|| format!("{}: no column '{n}'", path.display()))
-        })
-        .collect::<Result<_, _>>()?;
-    let mut cols = vec![Vec::new(); names.len()];
-    for line in lines {
-        let f: Vec<&str> = line.split(',').collect();
-        for (c, &i) in idx.iter().enumerate() {
-            cols[c].push(f.get(i).and_then(|s| s.parse().ok()).unwrap_or(f64::NAN));
-        }
-    }
-    Ok(cols)
+        .map(|n| table.column(n).map(<[f64]>::to_vec))
+        .collect()
 }
 
 fn zip(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
@@ -175,7 +190,7 @@ fn zip(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
 }
 
 /// The mission plots: the paper's Figures 8–16 and what the paper lacks.
-pub fn plot_mission(csv: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
+pub fn plot_mission(csv: &Path, out: &Path) -> Result<Vec<PathBuf>, MissionError> {
     let c = read_columns(
         csv,
         &[
@@ -200,7 +215,7 @@ pub fn plot_mission(csv: &Path, out: &Path) -> Result<Vec<PathBuf>, String> {
     let hours: Vec<f64> = t.iter().map(|x| x / 3600.0).collect();
     let km: Vec<f64> = h.iter().map(|x| x / 1e3).collect();
     let mut written = Vec::new();
-    let mut save = |name: &str, panels: Vec<Panel>| -> Result<(), String> {
+    let mut save = |name: &str, panels: Vec<Panel>| -> Result<(), MissionError> {
         let p = out.join(name);
         figure(&p, &panels)?;
         written.push(p);

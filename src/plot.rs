@@ -94,18 +94,29 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// A figure that could not be drawn or written: the file and why.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{}: {reason}", path.display())]
+pub struct PlotError {
+    pub path: std::path::PathBuf,
+    pub reason: String,
+}
+
 /// Draws panels stacked vertically into a PNG.
-pub fn figure(path: &Path, panels: &[Panel]) -> Result<(), String> {
+pub fn figure(path: &Path, panels: &[Panel]) -> Result<(), PlotError> {
+    let failed = |e: &dyn std::fmt::Display| PlotError {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    };
     register_font();
     let height = 380 * panels.len() as u32;
     let root = BitMapBackend::new(path, (1000, height)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    root.fill(&WHITE).map_err(|e| failed(&e))?;
     let areas = root.split_evenly((panels.len(), 1));
     for (panel, area) in panels.iter().zip(areas.iter()) {
-        draw_panel(area, panel).map_err(|e| format!("{}: {e}", path.display()))?;
+        draw_panel(area, panel).map_err(|e| failed(&e))?;
     }
-    root.present()
-        .map_err(|e| format!("{}: {e}", path.display()))
+    root.present().map_err(|e| failed(&e))
 }
 
 fn draw_panel<'a>(

@@ -47,8 +47,8 @@ pub struct SystemFile {
     pub fmus: BTreeMap<String, FmuEntry>,
     #[serde(default)]
     pub connections: Vec<Connection>,
-    #[serde(default)]
-    pub metrics: BTreeMap<String, String>,
+    #[serde(default, deserialize_with = "metric_specs")]
+    pub metrics: BTreeMap<String, MetricSpec>,
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -106,80 +106,153 @@ pub struct Connection {
     pub to: String,
 }
 
-/// A metric of the summary.
+/// An `instance.variable` reference.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct VarRef {
+    pub instance: String,
+    pub variable: String,
+}
+
+/// A name that is not of the form `instance.variable`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("'{0}' is not of the form instance.variable")]
+pub struct NotInstanceVariable(pub String);
+
+/// A metric whose text does not parse: its name and why.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("metric '{name}': {reason}")]
+pub struct MetricSpecError {
+    pub name: String,
+    pub reason: String,
+}
+
+impl VarRef {
+    /// Splits "instance.variable" at the first dot (variable names may contain dots).
+    pub fn parse(s: &str) -> Result<VarRef, NotInstanceVariable> {
+        let (instance, variable) = split_name(s)?;
+        Ok(VarRef { instance, variable })
+    }
+}
+
+impl std::fmt::Display for VarRef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}.{}", self.instance, self.variable)
+    }
+}
+
+/// A metric of the summary, parsed once from its "kind:instance.variable" text.
 #[derive(Debug, Clone, PartialEq)]
 pub enum MetricSpec {
-    Final(String, String),
-    Max(String, String),
+    Final(VarRef),
+    Max(VarRef),
     /// Maximum over the communication points up to (and including) the given time.
-    MaxUntil(f64, String, String),
-    Min(String, String),
-    FirstTrue(String, String),
+    MaxUntil(f64, VarRef),
+    Min(VarRef),
+    FirstTrue(VarRef),
     Terminated(String),
-    /// Value of (instance, variable) when the Boolean (instance, variable) first goes from true
-    /// to false, e.g. a quantity when the vehicle leaves the altitude band.
-    AtFall(String, String, String, String),
+    /// Value of `value` when the Boolean `condition` first goes from true to false, e.g. a
+    /// quantity when the vehicle leaves the altitude band.
+    AtFall {
+        condition: VarRef,
+        value: VarRef,
+    },
 }
 
 impl MetricSpec {
     /// Parses "kind:instance.variable" (or "terminated:instance").
-    pub fn parse(name: &str, text: &str) -> Result<MetricSpec, String> {
+    pub fn parse(name: &str, text: &str) -> Result<MetricSpec, MetricSpecError> {
+        let bad = |reason: String| MetricSpecError {
+            name: name.to_string(),
+            reason,
+        };
         let (kind, target) = text.split_once(':').ok_or_else(|| {
-            format!("metric '{name}': expected \"kind:instance.variable\", got \"{text}\"")
+            bad(format!(
+                "expected \"kind:instance.variable\", got \"{text}\""
+            ))
         })?;
+        let var = |s: &str| VarRef::parse(s).map_err(|e| bad(e.to_string()));
         if kind == "terminated" {
             return Ok(MetricSpec::Terminated(target.to_string()));
         }
         if kind == "max_until" {
-            let (t, what) = target
-                .split_once(':')
-                .ok_or_else(|| format!("metric '{name}': expected \"max_until:time:instance.variable\", got \"{text}\""))?;
-            let t: f64 = t
-                .parse()
-                .map_err(|_| format!("metric '{name}': '{t}' is not a time"))?;
-            let (i, v) = split_name(what).map_err(|e| format!("metric '{name}': {e}"))?;
-            return Ok(MetricSpec::MaxUntil(t, i, v));
+            let (t, what) = target.split_once(':').ok_or_else(|| {
+                bad(format!(
+                    "expected \"max_until:time:instance.variable\", got \"{text}\""
+                ))
+            })?;
+            let t: f64 = t.parse().map_err(|_| bad(format!("'{t}' is not a time")))?;
+            return Ok(MetricSpec::MaxUntil(t, var(what)?));
         }
         if kind == "at_fall" {
-            let (cond, what) = target
-                .split_once(':')
-                .ok_or_else(|| format!("metric '{name}': expected \"at_fall:instance.boolean:instance.variable\", got \"{text}\""))?;
-            let (ci, cv) = split_name(cond).map_err(|e| format!("metric '{name}': {e}"))?;
-            let (wi, wv) = split_name(what).map_err(|e| format!("metric '{name}': {e}"))?;
-            return Ok(MetricSpec::AtFall(ci, cv, wi, wv));
+            let (cond, what) = target.split_once(':').ok_or_else(|| {
+                bad(format!(
+                    "expected \"at_fall:instance.boolean:instance.variable\", got \"{text}\""
+                ))
+            })?;
+            let condition = var(cond)?;
+            return Ok(MetricSpec::AtFall {
+                condition,
+                value: var(what)?,
+            });
         }
-        let (inst, var) = split_name(target).map_err(|e| format!("metric '{name}': {e}"))?;
+        let v = var(target)?;
         match kind {
-            "final" => Ok(MetricSpec::Final(inst, var)),
-            "max" => Ok(MetricSpec::Max(inst, var)),
-            "min" => Ok(MetricSpec::Min(inst, var)),
-            "first_true" => Ok(MetricSpec::FirstTrue(inst, var)),
-            other => Err(format!(
-                "metric '{name}': unknown kind '{other}' (expected final, max, max_until, min, first_true, at_fall or terminated)"
-            )),
+            "final" => Ok(MetricSpec::Final(v)),
+            "max" => Ok(MetricSpec::Max(v)),
+            "min" => Ok(MetricSpec::Min(v)),
+            "first_true" => Ok(MetricSpec::FirstTrue(v)),
+            other => Err(bad(format!(
+                "unknown kind '{other}' (expected final, max, max_until, min, first_true, at_fall or terminated)"
+            ))),
         }
     }
 }
 
+/// The `[metrics]` table, each value parsed into a [`MetricSpec`] as it is read.
+fn metric_specs<'de, D: serde::Deserializer<'de>>(
+    d: D,
+) -> Result<BTreeMap<String, MetricSpec>, D::Error> {
+    let texts = BTreeMap::<String, String>::deserialize(d)?;
+    texts
+        .iter()
+        .map(|(name, text)| {
+            MetricSpec::parse(name, text)
+                .map(|m| (name.clone(), m))
+                .map_err(serde::de::Error::custom)
+        })
+        .collect()
+}
+
 /// Splits "instance.variable" at the first dot (variable names may contain dots).
-pub fn split_name(s: &str) -> Result<(String, String), String> {
+pub fn split_name(s: &str) -> Result<(String, String), NotInstanceVariable> {
     match s.split_once('.') {
         Some((a, b)) if !a.is_empty() && !b.is_empty() => Ok((a.to_string(), b.to_string())),
-        _ => Err(format!("'{s}' is not of the form instance.variable")),
+        _ => Err(NotInstanceVariable(s.to_string())),
     }
+}
+
+/// A system file that cannot be read, parsed or accepted: the file and why.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{}: {reason}", path.display())]
+pub struct SystemError {
+    pub path: PathBuf,
+    pub reason: String,
 }
 
 impl SystemFile {
     /// Reads a system file (TOML, or JSON for a `.json` extension).
-    pub fn load(path: &Path) -> Result<SystemFile, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let sys: SystemFile = if path.extension().is_some_and(|e| e == "json") {
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?
-        } else {
-            toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?
+    pub fn load(path: &Path) -> Result<SystemFile, SystemError> {
+        let failed = |reason: String| SystemError {
+            path: path.to_path_buf(),
+            reason,
         };
-        sys.check_experiment()
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let text = std::fs::read_to_string(path).map_err(|e| failed(e.to_string()))?;
+        let sys: SystemFile = if path.extension().is_some_and(|e| e == "json") {
+            serde_json::from_str(&text).map_err(|e| failed(e.to_string()))?
+        } else {
+            toml::from_str(&text).map_err(|e| failed(e.to_string()))?
+        };
+        sys.check_experiment().map_err(failed)?;
         Ok(sys)
     }
 
@@ -233,9 +306,6 @@ impl SystemFile {
                     "fmus.{name}: give exactly one of 'fmu' (model identifier) or 'path'"
                 ));
             }
-        }
-        for (name, m) in &self.metrics {
-            MetricSpec::parse(name, m)?;
         }
         Ok(())
     }

@@ -140,7 +140,7 @@ fn fmu_error_is_reported_with_its_log_and_rows_are_kept() {
 fn refused(name: &str, text: &str) -> String {
     let path = write_system(name, text);
     let sys = match SystemFile::load(&path) {
-        Err(e) => return e,
+        Err(e) => return e.to_string(),
         Ok(s) => s,
     };
     match prepare(sys, path.parent().unwrap()) {

@@ -19,6 +19,31 @@
 use std::path::{Component, Path, PathBuf};
 use std::sync::OnceLock;
 
+mod fmu_dir;
+
+pub use fmu_dir::{fmu_dir, set_fmu_dir_flag, FmuDir, Origin};
+
+/// Where something `aem` needs was not found, and what to do.
+#[derive(Debug, Clone, thiserror::Error)]
+pub enum LocateError {
+    /// `--fmu-dir` or `AEM_FMU_DIR` (`name`) names something that is not a folder.
+    #[error("{name} {}: not a folder (it should hold the .fmu files)", path.display())]
+    NotAFolder { name: String, path: PathBuf },
+    #[error(
+        "no FMU folder found; looked at:\n  {}\nPass --fmu-dir DIR or set AEM_FMU_DIR=DIR (a folder of .fmu files), \
+         install a distribution (`cargo xtask dist DIR`, then run DIR/bin/aem), \
+         or, in the source tree, run `cargo xtask fmu`",
+        looked.join("\n  ")
+    )]
+    NoFmuFolder { looked: Vec<String> },
+    /// FMUs or data files that are not where they should be (the message says where).
+    #[error("{0}")]
+    Missing(String),
+    /// `cargo xtask fmu` could not build the missing FMUs.
+    #[error("{0}")]
+    Build(String),
+}
+
 /// The distribution's data folder, relative to the folder above `bin/`.
 pub const SHARE: &str = "share/aem";
 
@@ -102,212 +127,16 @@ impl Layout {
 }
 
 /// `<exe>/../../share/aem`: the data folder of a distribution holding `exe` in its `bin/`.
-fn distribution_share(exe: &Path) -> PathBuf {
+pub(crate) fn distribution_share(exe: &Path) -> PathBuf {
     exe.parent()
         .and_then(Path::parent)
         .unwrap_or(Path::new("/"))
         .join(SHARE)
 }
 
-/// Why an FMU folder was chosen.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Origin {
-    Flag,
-    Env,
-    Distribution,
-    SourceTree,
-}
-
-impl Origin {
-    /// "from --fmu-dir" and so on.
-    pub fn describe(self) -> &'static str {
-        match self {
-            Origin::Flag => "from --fmu-dir",
-            Origin::Env => "from AEM_FMU_DIR",
-            Origin::Distribution => "from the distribution next to the executable",
-            Origin::SourceTree => "from the source tree's target folder (cargo xtask fmu)",
-        }
-    }
-
-    /// What to do when FMUs are missing from a folder of this origin.
-    pub fn fix(self) -> &'static str {
-        match self {
-            Origin::Flag => "pass --fmu-dir a folder that holds them",
-            Origin::Env => "set AEM_FMU_DIR to a folder that holds them, or unset it",
-            Origin::Distribution => {
-                "make the distribution again (`cargo xtask dist DIR`), or pass --fmu-dir DIR"
-            }
-            Origin::SourceTree => "build them with `cargo xtask fmu`, or pass --fmu-dir DIR",
-        }
-    }
-}
-
-/// The chosen FMU folder.
-#[derive(Debug, Clone)]
-pub struct FmuDir {
-    pub path: PathBuf,
-    pub origin: Origin,
-    /// The workspace that can build missing FMUs (`cargo xtask fmu`), for the source tree.
-    pub workspace: Option<PathBuf>,
-}
-
-impl FmuDir {
-    /// The FMU folder: `flag` (`--fmu-dir`), else `$AEM_FMU_DIR`, else the distribution's,
-    /// else the source tree's. A relative flag or variable is relative to the working
-    /// directory. A folder named by the flag or the variable must exist; an error names every
-    /// place looked at when none is found.
-    pub fn find(flag: Option<&Path>) -> Result<FmuDir, String> {
-        Self::find_in(flag, std::env::var_os("AEM_FMU_DIR"), Layout::current())
-    }
-
-    fn find_in(
-        flag: Option<&Path>,
-        env: Option<std::ffi::OsString>,
-        layout: &Layout,
-    ) -> Result<FmuDir, String> {
-        let given = |p: &Path, origin: Origin, name: &str| {
-            let path = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
-            if path.is_dir() {
-                Ok(FmuDir {
-                    path,
-                    origin,
-                    workspace: None,
-                })
-            } else {
-                Err(format!(
-                    "{name} {}: not a folder (it should hold the .fmu files)",
-                    p.display()
-                ))
-            }
-        };
-        if let Some(p) = flag {
-            return given(p, Origin::Flag, "--fmu-dir");
-        }
-        if let Some(p) = env.filter(|p| !p.is_empty()) {
-            return given(Path::new(&p), Origin::Env, "AEM_FMU_DIR");
-        }
-        let mut looked = vec![
-            "--fmu-dir: not given".to_string(),
-            "AEM_FMU_DIR: not set".to_string(),
-        ];
-        match layout {
-            Layout::Distribution { share, .. } if share.join("fmu").is_dir() => {
-                return Ok(FmuDir {
-                    path: share.join("fmu"),
-                    origin: Origin::Distribution,
-                    workspace: None,
-                })
-            }
-            Layout::SourceTree { target, root, .. }
-                if target.join("fmu").is_dir() || root.is_some() =>
-            {
-                return Ok(FmuDir {
-                    path: target.join("fmu"),
-                    origin: Origin::SourceTree,
-                    workspace: root.clone(),
-                })
-            }
-            Layout::Distribution { share, .. } => {
-                looked.push(format!("{}: missing", share.join("fmu").display()))
-            }
-            Layout::SourceTree { target, .. } => {
-                looked.push(format!("{}: not built", target.join("fmu").display()))
-            }
-            Layout::Unknown { exe } => {
-                let share = exe.as_deref().map_or_else(
-                    || format!("<executable>/../../{SHARE}/fmu"),
-                    |e| distribution_share(e).join("fmu").display().to_string(),
-                );
-                looked.push(format!("{share}: no distribution next to the executable"));
-                looked.push("no cargo target folder above the executable".into());
-            }
-        }
-        Err(format!(
-            "no FMU folder found; looked at:\n  {}\nPass --fmu-dir DIR or set AEM_FMU_DIR=DIR (a folder of .fmu files), \
-             install a distribution (`cargo xtask dist DIR`, then run DIR/bin/aem), \
-             or, in the source tree, run `cargo xtask fmu`",
-            looked.join("\n  ")
-        ))
-    }
-
-    /// "FMUs from AEM_FMU_DIR: /some/where".
-    pub fn describe(&self) -> String {
-        format!("FMUs {}: {}", self.origin.describe(), self.path.display())
-    }
-
-    /// Checks that `<id>.fmu` is here for every model identifier; builds missing ones with
-    /// `cargo xtask fmu` in the source tree, and otherwise names the folder and its origin.
-    pub fn ensure(&self, ids: &[String]) -> Result<(), String> {
-        let missing = |d: &FmuDir| -> Vec<String> {
-            ids.iter()
-                .filter(|id| !d.path.join(format!("{id}.fmu")).is_file())
-                .cloned()
-                .collect()
-        };
-        let absent = missing(self);
-        if absent.is_empty() {
-            return Ok(());
-        }
-        let Some(root) = &self.workspace else {
-            return Err(format!(
-                "{} not found in {} (the FMU folder {}): {}",
-                absent
-                    .iter()
-                    .map(|id| format!("{id}.fmu"))
-                    .collect::<Vec<_>>()
-                    .join(", "),
-                self.path.display(),
-                self.origin.describe(),
-                self.origin.fix()
-            ));
-        };
-        eprintln!(
-            "building the FMUs ({} missing): cargo xtask fmu",
-            absent.join(", ")
-        );
-        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-        let status = std::process::Command::new(cargo)
-            .current_dir(root)
-            .args(["xtask", "fmu"])
-            .status()
-            .map_err(|e| format!("cannot run cargo xtask fmu: {e}"))?;
-        if !status.success() {
-            return Err("cargo xtask fmu failed".into());
-        }
-        match missing(self).first() {
-            Some(id) => Err(format!(
-                "{} is still missing after cargo xtask fmu",
-                self.path.join(format!("{id}.fmu")).display()
-            )),
-            None => Ok(()),
-        }
-    }
-}
-
-static FMU_DIR_FLAG: OnceLock<PathBuf> = OnceLock::new();
-static FMU_DIR: OnceLock<FmuDir> = OnceLock::new();
-
-/// Records `--fmu-dir` for [`fmu_dir`] (the command line does, before anything runs).
-pub fn set_fmu_dir_flag(dir: PathBuf) {
-    let _ = FMU_DIR_FLAG.set(dir);
-}
-
-/// The process's FMU folder ([`FmuDir::find`] with the recorded `--fmu-dir`), found on first
-/// use, which prints to stderr which folder it is and why.
-pub fn fmu_dir() -> Result<&'static FmuDir, String> {
-    if let Some(d) = FMU_DIR.get() {
-        return Ok(d);
-    }
-    let found = FmuDir::find(FMU_DIR_FLAG.get().map(PathBuf::as_path))?;
-    Ok(FMU_DIR.get_or_init(|| {
-        eprintln!("aem: {}", found.describe());
-        found
-    }))
-}
-
 /// A data file or folder shipped with `aem`, by its path relative to the distribution's
 /// `share/aem/` and, if it differs, to the source tree's root.
-fn data(what: &str, in_share: &str, in_source: &str, flag: &str) -> Result<PathBuf, String> {
+fn data(what: &str, in_share: &str, in_source: &str, flag: &str) -> Result<PathBuf, LocateError> {
     let layout = Layout::current();
     let (path, origin) = match layout {
         Layout::Distribution { share, .. } => (
@@ -322,23 +151,23 @@ fn data(what: &str, in_share: &str, in_source: &str, flag: &str) -> Result<PathB
                 || format!("<executable>/../../{SHARE}/{in_share}"),
                 |e| distribution_share(e).join(in_share).display().to_string(),
             );
-            return Err(format!(
+            return Err(LocateError::Missing(format!(
                 "{what} not found: no distribution next to the executable ({place}) and no source tree around it; pass {flag}"
-            ));
+            )));
         }
     };
     if !path.exists() {
-        return Err(format!(
+        return Err(LocateError::Missing(format!(
             "{what} not found: {} ({origin}) does not exist; pass {flag}",
             path.display()
-        ));
+        )));
     }
     eprintln!("aem: {what} {origin}: {}", path.display());
     Ok(path)
 }
 
 /// A default system file, `examples/<name>` of the distribution or of the source tree.
-pub fn example(name: &str) -> Result<PathBuf, String> {
+pub fn example(name: &str) -> Result<PathBuf, LocateError> {
     let rel = format!("examples/{name}");
     data(
         &format!("the default system file {rel}"),
@@ -350,7 +179,7 @@ pub fn example(name: &str) -> Result<PathBuf, String> {
 
 /// The benchmark set: the distribution's `benchmarks/`, or the source tree's
 /// `tests/benchmarks/`.
-pub fn benchmarks() -> Result<PathBuf, String> {
+pub fn benchmarks() -> Result<PathBuf, LocateError> {
     data(
         "the benchmark set",
         "benchmarks",
@@ -461,7 +290,9 @@ mod tests {
             (f.path, f.origin),
             (d.join("share/aem/fmu"), Origin::Distribution)
         );
-        let e = FmuDir::find_in(None, Some(d.join("nowhere").into()), &layout).unwrap_err();
+        let e = FmuDir::find_in(None, Some(d.join("nowhere").into()), &layout)
+            .unwrap_err()
+            .to_string();
         assert!(
             e.starts_with("AEM_FMU_DIR ") && e.contains("not a folder"),
             "{e}"
@@ -473,7 +304,8 @@ mod tests {
                 exe: Some(d.join("x/bin/aem")),
             },
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
         for place in [
             "--fmu-dir",
             "AEM_FMU_DIR",
@@ -493,7 +325,7 @@ mod tests {
         };
         std::fs::write(d.path.join("A.fmu"), "").unwrap();
         assert!(d.ensure(&["A".into()]).is_ok());
-        let e = d.ensure(&["A".into(), "B".into()]).unwrap_err();
+        let e = d.ensure(&["A".into(), "B".into()]).unwrap_err().to_string();
         assert!(
             e.starts_with("B.fmu not found in ") && e.contains("from AEM_FMU_DIR"),
             "{e}"

@@ -1,0 +1,269 @@
+//! `aem montecarlo`: swarm members with drawn parameters, and their statistics.
+
+use std::collections::BTreeMap;
+
+use super::random::{Distribution, SplitMix64};
+use super::stats::{stats, Stats};
+use super::{check_campaign, load_system, resolve_param, run_and_write};
+use super::{CampaignError, RunRecord};
+
+/// Arguments of `aem montecarlo`.
+pub struct MonteCarloArgs {
+    pub system: std::path::PathBuf,
+    pub members: usize,
+    pub seed: u64,
+    /// (name, distribution spec) pairs, drawn in this order.
+    pub dists: Vec<(String, String)>,
+    /// Metric shown in the histogram.
+    pub metric: String,
+    pub temperature_limit_K: f64,
+    pub out: std::path::PathBuf,
+    pub jobs: usize,
+    pub progress: bool,
+}
+
+/// The members' parameter values for a seed (the shared, documented generator).
+pub fn draw_members(dists: &[Distribution], members: usize, seed: u64) -> Vec<Vec<f64>> {
+    (0..members)
+        .map(|i| {
+            let mut rng = SplitMix64::for_member(seed, i as u64);
+            dists.iter().map(|d| d.draw(&mut rng)).collect()
+        })
+        .collect()
+}
+
+/// Statistics of a campaign, as written to stats.json.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct CampaignStats {
+    pub members: usize,
+    pub seed: u64,
+    pub failed_runs: usize,
+    pub metrics: BTreeMap<String, Option<Stats>>,
+    /// Fraction of the members whose peak chip temperature stayed below the limit and that did
+    /// not melt (null if the system has no thermal metrics).
+    pub fraction_under_thermal_limits: Option<f64>,
+    /// Fraction of the members not browned out when they left the band at 47 km (null if the
+    /// system has no `brownout_at_47km` metric).
+    pub fraction_with_power_at_47km: Option<f64>,
+}
+
+pub fn campaign_stats(
+    records: &[RunRecord],
+    metric_names: &[String],
+    seed: u64,
+    temperature_limit_K: f64,
+) -> CampaignStats {
+    let ok: Vec<&RunRecord> = records.iter().filter(|r| r.error.is_none()).collect();
+    let mut metrics = BTreeMap::new();
+    for m in metric_names {
+        let vals: Vec<f64> = ok
+            .iter()
+            .filter_map(|r| r.metrics.get(m).copied().flatten())
+            .collect();
+        metrics.insert(m.clone(), stats(&vals));
+    }
+    let frac = |f: &dyn Fn(&RunRecord) -> Option<bool>| -> Option<f64> {
+        let v: Vec<bool> = ok.iter().filter_map(|r| f(r)).collect();
+        if v.is_empty() || ok.is_empty() {
+            None
+        } else {
+            Some(v.iter().filter(|b| **b).count() as f64 / ok.len() as f64)
+        }
+    };
+    let thermal = frac(&|r| {
+        let t = r
+            .metrics
+            .get("peak_chip_temperature_K")
+            .copied()
+            .flatten()?;
+        let melted = r.metrics.get("melted").copied().flatten().unwrap_or(0.0) != 0.0;
+        Some(t < temperature_limit_K && !melted)
+    });
+    let power = frac(&|r| {
+        if !r.metrics.contains_key("brownout_at_47km") {
+            return None;
+        }
+        // Null: the member never left the band (impact inside it, or never reached it).
+        Some(r.metrics.get("brownout_at_47km").copied().flatten() == Some(0.0))
+    });
+    CampaignStats {
+        members: records.len(),
+        seed,
+        failed_runs: records.len() - ok.len(),
+        metrics,
+        fraction_under_thermal_limits: thermal,
+        fraction_with_power_at_47km: power,
+    }
+}
+
+/// Histogram of values as a bar-like step curve.
+fn histogram(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
+    if values.is_empty() {
+        return vec![];
+    }
+    let lo = values.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let w = if hi > lo {
+        (hi - lo) / bins as f64
+    } else {
+        1.0
+    };
+    let mut counts = vec![0usize; bins];
+    for v in values {
+        let i = (((v - lo) / w) as usize).min(bins - 1);
+        counts[i] += 1;
+    }
+    let mut pts = vec![(lo, 0.0)];
+    for (i, c) in counts.iter().enumerate() {
+        let (a, b) = (lo + i as f64 * w, lo + (i + 1) as f64 * w);
+        pts.push((a, *c as f64));
+        pts.push((b, *c as f64));
+    }
+    pts.push((lo + bins as f64 * w, 0.0));
+    pts
+}
+
+/// `aem montecarlo`: N members with drawn parameters; writes members.csv, stats.csv,
+/// stats.json and a histogram PNG.
+pub fn montecarlo(args: &MonteCarloArgs) -> Result<CampaignStats, CampaignError> {
+    if args.members == 0 {
+        return Err(CampaignError::Invalid(
+            "--members must be at least 1".into(),
+        ));
+    }
+    let (system, prepared) = load_system(&args.system)?;
+    let mut params = Vec::new();
+    let mut dists = Vec::new();
+    for (name, spec) in &args.dists {
+        params.push(resolve_param(&prepared, name)?);
+        dists.push(
+            Distribution::parse(spec)
+                .map_err(|e| CampaignError::Invalid(format!("--dist {name}: {e}")))?,
+        );
+    }
+    let runs = draw_members(&dists, args.members, args.seed);
+    let metric_names = check_campaign(&prepared, &system, &params, &runs[0], &args.metric)?;
+    let records = run_and_write(
+        &prepared,
+        &params,
+        &runs,
+        &metric_names,
+        (args.jobs, args.progress),
+        &args.out.join("members.csv"),
+    )?;
+    let st = campaign_stats(&records, &metric_names, args.seed, args.temperature_limit_K);
+    let rows = st.metrics.iter().map(|(m, s)| match s {
+        Some(s) => [m.clone(), s.count.to_string()]
+            .into_iter()
+            .chain([s.mean, s.std, s.p5, s.p50, s.p95, s.min, s.max].map(|x| x.to_string()))
+            .collect::<Vec<String>>(),
+        None => [m.clone(), "0".into()]
+            .into_iter()
+            .chain(std::iter::repeat(String::new()).take(7))
+            .collect(),
+    });
+    crate::table::write_file(
+        &args.out.join("stats.csv"),
+        &[
+            "metric", "count", "mean", "std", "p5", "p50", "p95", "min", "max",
+        ],
+        rows,
+    )?;
+    let json = args.out.join("stats.json");
+    std::fs::write(&json, serde_json::to_string_pretty(&st).unwrap())
+        .map_err(|e| CampaignError::file(&json, e))?;
+    let vals: Vec<f64> = records
+        .iter()
+        .filter(|r| r.error.is_none())
+        .filter_map(|r| r.metrics.get(&args.metric).copied().flatten())
+        .collect();
+    let panel = crate::plot::Panel::new(
+        &format!(
+            "{} over {} members (seed {})",
+            args.metric, args.members, args.seed
+        ),
+        &args.metric,
+        "members",
+        vec![crate::plot::Series::new("", histogram(&vals, 20))],
+    );
+    crate::plot::figure(
+        &args.out.join(format!("histogram_{}.png", args.metric)),
+        &[panel],
+    )?;
+    Ok(st)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::{parse_values, percentile};
+
+    #[test]
+    fn splitmix64_matches_the_reference_sequence() {
+        // Reference values of Vigna's splitmix64.c with seed 1234567.
+        let mut r = SplitMix64::new(1234567);
+        let expected = [
+            6457827717110365317u64,
+            3203168211198807973,
+            9817491932198370423,
+            4593380528125082431,
+            16408922859458223821,
+        ];
+        for e in expected {
+            assert_eq!(r.next_u64(), e);
+        }
+    }
+
+    #[test]
+    fn distributions_have_the_right_moments() {
+        let mut r = SplitMix64::new(42);
+        let n = 200_000;
+        let d = Distribution::parse("normal:3:2").unwrap();
+        let xs: Vec<f64> = (0..n).map(|_| d.draw(&mut r)).collect();
+        let s = stats(&xs).unwrap();
+        assert!(
+            (s.mean - 3.0).abs() < 0.02 && (s.std - 2.0).abs() < 0.02,
+            "{s:?}"
+        );
+        let d = Distribution::parse("uniform:1:5").unwrap();
+        let xs: Vec<f64> = (0..n).map(|_| d.draw(&mut r)).collect();
+        let s = stats(&xs).unwrap();
+        assert!(
+            (s.mean - 3.0).abs() < 0.01
+                && (s.std - 4.0 / 12f64.sqrt()).abs() < 0.01
+                && s.min >= 1.0
+                && s.max < 5.0
+        );
+        let d = Distribution::parse("lognormal:0:0.5").unwrap();
+        let xs: Vec<f64> = (0..n).map(|_| d.draw(&mut r)).collect();
+        let s = stats(&xs).unwrap();
+        // Median of a log-normal is exp(mu) = 1; mean exp(mu + sigma²/2).
+        assert!(
+            (s.p50 - 1.0).abs() < 0.01 && (s.mean - (0.125f64).exp()).abs() < 0.01,
+            "{s:?}"
+        );
+        assert!(Distribution::parse("uniform:2:1").is_err());
+        assert!(Distribution::parse("gamma:1:1").is_err());
+    }
+
+    #[test]
+    fn value_lists_and_spacings() {
+        assert_eq!(parse_values("1,2.5,3").unwrap(), vec![1.0, 2.5, 3.0]);
+        assert_eq!(
+            parse_values("lin:0:1:5").unwrap(),
+            vec![0.0, 0.25, 0.5, 0.75, 1.0]
+        );
+        let l = parse_values("log:1e-3:1e-1:3").unwrap();
+        assert!((l[1] - 1e-2).abs() < 1e-15);
+        assert!(parse_values("log:0:1:3").is_err());
+        assert!(parse_values("1,x").is_err());
+    }
+
+    #[test]
+    fn percentiles_interpolate_like_numpy() {
+        let v = [1.0, 2.0, 3.0, 4.0];
+        assert_eq!(percentile(&v, 50.0), 2.5);
+        assert!((percentile(&v, 5.0) - 1.15).abs() < 1e-12);
+        assert!((percentile(&v, 95.0) - 3.85).abs() < 1e-12);
+    }
+}

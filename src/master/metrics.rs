@@ -1,0 +1,282 @@
+//! The metrics of a run: resolved from their [`MetricSpec`]s against the FMUs, read with one
+//! fmi2Get* call per FMU and type after every step, and reduced (final, max, min, ...).
+
+use std::collections::{BTreeMap, HashMap};
+
+use crate::system::{MetricSpec, VarRef};
+
+use super::log_capture::take_log;
+use super::run::{Live, RunOutcome};
+use super::types::{config_error, MasterError, VarInfo, VarType};
+use super::Unit;
+
+/// A metric resolved to (unit index, variable).
+#[derive(Debug, Clone)]
+enum Metric {
+    Final(usize, VarInfo),
+    Max(usize, VarInfo),
+    MaxUntil(f64, usize, VarInfo),
+    Min(usize, VarInfo),
+    FirstTrue(usize, VarInfo),
+    Terminated(usize),
+    /// (condition unit, condition var, unit, var)
+    AtFall(usize, VarInfo, usize, VarInfo),
+}
+
+/// The metric variables of one FMU and type, read with one fmi2Get* call after each step into
+/// their value slots.
+#[derive(Debug, Clone)]
+struct ReadGroup {
+    unit: usize,
+    ty: VarType,
+    vrs: Vec<u32>,
+    names: Vec<String>,
+    slots: Vec<usize>,
+}
+
+/// Value slots of every metric variable (deduplicated) and the grouped reads that fill them.
+/// Metric k reads its variables from `slots[k]` (the second for `AtFall` only).
+#[derive(Debug, Clone, Default)]
+struct MetricReads {
+    groups: Vec<ReadGroup>,
+    slots: Vec<[usize; 2]>,
+    n_values: usize,
+}
+
+fn metric_reads(metrics: &[Metric]) -> MetricReads {
+    let mut r = MetricReads::default();
+    let mut index: HashMap<(usize, u32, u8), usize> = HashMap::new();
+    let mut slot_of = |r: &mut MetricReads, u: usize, v: &VarInfo| -> usize {
+        let ty = v.ty.call_type();
+        let key = (u, v.vr, ty as u8);
+        if let Some(&k) = index.get(&key) {
+            return k;
+        }
+        let k = r.n_values;
+        r.n_values += 1;
+        index.insert(key, k);
+        match r.groups.iter_mut().find(|g| g.unit == u && g.ty == ty) {
+            Some(g) => {
+                g.vrs.push(v.vr);
+                g.names.push(v.name.clone());
+                g.slots.push(k);
+            }
+            None => r.groups.push(ReadGroup {
+                unit: u,
+                ty,
+                vrs: vec![v.vr],
+                names: vec![v.name.clone()],
+                slots: vec![k],
+            }),
+        }
+        k
+    };
+    for m in metrics {
+        let none = usize::MAX;
+        let s = match m {
+            Metric::Final(u, v)
+            | Metric::Max(u, v)
+            | Metric::MaxUntil(_, u, v)
+            | Metric::Min(u, v)
+            | Metric::FirstTrue(u, v) => [slot_of(&mut r, *u, v), none],
+            Metric::Terminated(_) => [none, none],
+            Metric::AtFall(cu, cv, wu, wv) => [slot_of(&mut r, *cu, cv), slot_of(&mut r, *wu, wv)],
+        };
+        r.slots.push(s);
+    }
+    r
+}
+
+/// The system's metrics, in name order (the order of [`RunOutcome::metrics`]).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct MetricSet {
+    names: Vec<String>,
+    metrics: Vec<Metric>,
+    reads: MetricReads,
+}
+
+/// Looks up a variable for the metric `what`: its unit index and description.
+pub(crate) type Lookup<'a> = dyn Fn(&str, &VarRef) -> Result<(usize, VarInfo), MasterError> + 'a;
+
+impl MetricSet {
+    /// Resolves the specs against the FMUs (`index`: unit index by instance name) and checks
+    /// the variables' types.
+    pub(crate) fn resolve(
+        specs: &BTreeMap<String, MetricSpec>,
+        index: &HashMap<&str, usize>,
+        lookup: &Lookup,
+    ) -> Result<MetricSet, MasterError> {
+        let mut set = MetricSet::default();
+        for (name, spec) in specs {
+            let what = format!("metrics.{name}");
+            let numeric = |r: &VarRef| -> Result<(usize, VarInfo), MasterError> {
+                let (u, var) = lookup(&what, r)?;
+                if !var.ty.is_numeric() {
+                    return Err(config_error(format!(
+                        "{what}: '{r}' is {}, not numeric",
+                        var.ty
+                    )));
+                }
+                Ok((u, var))
+            };
+            let m = match spec {
+                MetricSpec::Terminated(inst) => {
+                    Metric::Terminated(*index.get(inst.as_str()).ok_or_else(|| {
+                        config_error(format!("{what}: no FMU instance named '{inst}'"))
+                    })?)
+                }
+                MetricSpec::AtFall { condition, value } => {
+                    let (cu, cvar) = lookup(&what, condition)?;
+                    let (wu, wvar) = lookup(&what, value)?;
+                    if cvar.ty != VarType::Boolean {
+                        return Err(config_error(format!(
+                            "{what}: at_fall needs a Boolean condition, '{condition}' is {}",
+                            cvar.ty
+                        )));
+                    }
+                    if !wvar.ty.is_numeric() {
+                        return Err(config_error(format!(
+                            "{what}: '{value}' is {}, not numeric",
+                            wvar.ty
+                        )));
+                    }
+                    Metric::AtFall(cu, cvar, wu, wvar)
+                }
+                MetricSpec::FirstTrue(r) => {
+                    let (u, var) = lookup(&what, r)?;
+                    if var.ty != VarType::Boolean {
+                        return Err(config_error(format!(
+                            "{what}: first_true needs a Boolean, '{r}' is {}",
+                            var.ty
+                        )));
+                    }
+                    Metric::FirstTrue(u, var)
+                }
+                MetricSpec::MaxUntil(t, r) => {
+                    let (u, var) = numeric(r)?;
+                    Metric::MaxUntil(*t, u, var)
+                }
+                MetricSpec::Final(r) => {
+                    let (u, var) = numeric(r)?;
+                    Metric::Final(u, var)
+                }
+                MetricSpec::Max(r) => {
+                    let (u, var) = numeric(r)?;
+                    Metric::Max(u, var)
+                }
+                MetricSpec::Min(r) => {
+                    let (u, var) = numeric(r)?;
+                    Metric::Min(u, var)
+                }
+            };
+            set.names.push(name.clone());
+            set.metrics.push(m);
+        }
+        set.reads = metric_reads(&set.metrics);
+        Ok(set)
+    }
+
+    /// The metric names (in name order).
+    pub(crate) fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The number of value slots [`MetricSet::read_values`] fills.
+    pub(crate) fn n_values(&self) -> usize {
+        self.reads.n_values
+    }
+
+    /// Reads every metric variable (one call per FMU and type) into `values`.
+    pub(crate) fn read_values(
+        &self,
+        units: &[Unit],
+        lives: &mut [Live],
+        values: &mut [f64],
+        reals: &mut Vec<f64>,
+        ints: &mut Vec<i32>,
+    ) -> Result<(), MasterError> {
+        for g in &self.reads.groups {
+            let inst = &mut lives[g.unit].inst;
+            let n = g.vrs.len();
+            let (call, r) = match g.ty {
+                VarType::Real => {
+                    reals.resize(n, 0.0);
+                    ("fmi2GetReal", inst.get_real(&g.vrs, reals))
+                }
+                VarType::Boolean => {
+                    ints.resize(n, 0);
+                    ("fmi2GetBoolean", inst.get_boolean(&g.vrs, ints))
+                }
+                _ => {
+                    ints.resize(n, 0);
+                    ("fmi2GetInteger", inst.get_integer(&g.vrs, ints))
+                }
+            };
+            r.map_err(|e| MasterError {
+                call: format!("{}: {call}({})", units[g.unit].name, g.names.join(", ")),
+                message: format!("returned {e}"),
+                log: take_log(),
+            })?;
+            for (i, &k) in g.slots.iter().enumerate() {
+                values[k] = match g.ty {
+                    VarType::Real => reals[i],
+                    VarType::Boolean => (ints[i] != 0) as i32 as f64,
+                    _ => ints[i] as f64,
+                };
+            }
+        }
+        Ok(())
+    }
+
+    /// Folds the values read at time `t` into the metrics of `out`. `cond_prev` holds, per
+    /// metric, the previous value of an `at_fall` condition.
+    pub(crate) fn update(
+        &self,
+        units: &[Unit],
+        t: f64,
+        values: &[f64],
+        out: &mut RunOutcome,
+        cond_prev: &mut [bool],
+    ) {
+        debug_assert!(out.metrics.keys().eq(self.names.iter()));
+        for (k, slot) in out.metrics.values_mut().enumerate() {
+            let [a, b] = self.reads.slots[k];
+            match &self.metrics[k] {
+                Metric::Final(..) => *slot = Some(values[a]),
+                Metric::Max(..) => {
+                    let x = values[a];
+                    *slot = Some(slot.map_or(x, |s| s.max(x)));
+                }
+                Metric::MaxUntil(until, ..) => {
+                    if t <= *until {
+                        let x = values[a];
+                        *slot = Some(slot.map_or(x, |s| s.max(x)));
+                    }
+                }
+                Metric::Min(..) => {
+                    let x = values[a];
+                    *slot = Some(slot.map_or(x, |s| s.min(x)));
+                }
+                Metric::FirstTrue(..) => {
+                    if slot.is_none() && values[a] != 0.0 {
+                        *slot = Some(t);
+                    }
+                }
+                Metric::Terminated(u) => {
+                    if let Some((who, tl)) = &out.terminated_by {
+                        if who == &units[*u].name {
+                            *slot = Some(*tl);
+                        }
+                    }
+                }
+                Metric::AtFall(..) => {
+                    let c = values[a] != 0.0;
+                    if slot.is_none() && cond_prev[k] && !c {
+                        *slot = Some(values[b]);
+                    }
+                    cond_prev[k] = c;
+                }
+            }
+        }
+    }
+}

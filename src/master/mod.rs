@@ -1,0 +1,79 @@
+//! The co-simulation master: loads FMI 2.0 Co-Simulation FMUs with the `fmi` crate, connects
+//! outputs to inputs as a [`SystemFile`] declares, and steps them on a fixed communication grid
+//! t = start + n·h (never accumulated), Jacobi style: every FMU steps from the values all FMUs
+//! had at the start of the step.
+//!
+//! A system file is checked against the FMUs' model descriptions before anything runs
+//! ([`check`]): unknown FMUs or variables, a parameter of the wrong type, a connection that
+//! does not join an output to an input of the same type, or an input fed twice is refused with
+//! a message naming it.
+//!
+//! FMU log messages are captured per thread ([`log_capture`]) and attached to the error of a
+//! failing call. A Discard with `fmi2Terminated` ends the run at that step (ground impact); any
+//! other Discard, Error or Fatal ends it with an error that names the FMU and the call
+//! ([`run`]). Rows written until then are kept ([`output`]).
+//!
+//! - [`types`]: variable types and descriptions, [`MasterError`];
+//! - [`load`]: one FMU's model description;
+//! - [`check`]: the system check ([`prepare`]);
+//! - `links`, `metrics`: connections and metrics resolved to value references;
+//! - [`run`]: the stepping loop;
+//! - [`output`]: the CSV of every variable.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use crate::system::{ParamValue, SystemFile};
+
+pub mod check;
+mod links;
+pub mod load;
+pub mod log_capture;
+mod metrics;
+pub mod output;
+pub mod run;
+pub mod types;
+
+pub use check::{check_parameter, prepare};
+pub use load::Unit;
+pub use log_capture::install_log_capture;
+pub use run::RunOutcome;
+pub use types::{MasterError, VarInfo, VarType};
+
+use links::LinkGroup;
+use metrics::MetricSet;
+use output::OutputColumns;
+use types::config_error;
+
+/// Parameter values that replace or add to the system file's, per FMU instance.
+pub type Overrides = BTreeMap<String, BTreeMap<String, ParamValue>>;
+
+/// A system checked against its FMUs, ready to run.
+pub struct Prepared {
+    pub system: SystemFile,
+    pub units: Vec<Unit>,
+    links: Vec<LinkGroup>,
+    /// The link groups in the order they are propagated in Initialization Mode: by the
+    /// topological order of their source FMU (sources first), so that a chain
+    /// A -> B -> C reaches C with B's initial outputs computed from A's.
+    init_order: Vec<usize>,
+    /// The Real connections carried with their first derivative as well
+    /// (`experiment.input_interpolation`, a source with `maxOutputDerivativeOrder` >= 1, a
+    /// target with `canInterpolateInputs`, both continuous).
+    derivative_links: Vec<LinkGroup>,
+    metrics: MetricSet,
+    /// The columns of the CSV.
+    columns: OutputColumns,
+}
+
+/// Loads, checks and runs a system file.
+pub fn run_file(
+    path: &Path,
+    csv: Option<&mut dyn std::io::Write>,
+    progress: impl FnMut(f64),
+) -> Result<RunOutcome, MasterError> {
+    let system = SystemFile::load(path).map_err(|e| config_error(e.to_string()))?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let prepared = prepare(system, dir)?;
+    Ok(prepared.run(csv, progress))
+}

@@ -1,0 +1,84 @@
+//! The variable types and variable descriptions the master moves between FMUs, and its error.
+
+use std::fmt;
+
+use fmi::fmi2::schema::{Causality, Variability};
+
+/// Variable types the master moves between FMUs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarType {
+    Real,
+    Integer,
+    Boolean,
+    String,
+    Enumeration,
+}
+
+impl VarType {
+    /// The type of the fmi2Get*/fmi2Set* call that carries it (an Enumeration is an Integer).
+    pub(crate) fn call_type(self) -> VarType {
+        match self {
+            VarType::Enumeration => VarType::Integer,
+            t => t,
+        }
+    }
+
+    /// Whether a metric can take its value (a number or a Boolean as 0/1).
+    pub(crate) fn is_numeric(self) -> bool {
+        matches!(self, VarType::Real | VarType::Integer | VarType::Boolean)
+    }
+}
+
+impl fmt::Display for VarType {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+            VarType::Enumeration => "Enumeration",
+        };
+        f.write_str(s)
+    }
+}
+
+/// What the master knows of one model variable.
+#[derive(Debug, Clone)]
+pub struct VarInfo {
+    pub name: String,
+    pub vr: u32,
+    pub ty: VarType,
+    pub causality: Causality,
+    pub variability: Option<Variability>,
+}
+
+/// An error of the master: the call that failed, why, and the FMU's log.
+#[derive(Debug, Clone, thiserror::Error)]
+#[error("{call}: {message}{}", log_lines(.log))]
+pub struct MasterError {
+    pub call: String,
+    pub message: String,
+    pub log: Vec<String>,
+}
+
+/// "\nFMU log:\n  line…" for a non-empty log, else nothing.
+fn log_lines(log: &[String]) -> String {
+    if log.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from("\nFMU log:");
+    for l in log {
+        s += "\n  ";
+        s += l;
+    }
+    s
+}
+
+/// An error in the system file (or the overrides): `call` is "system file".
+pub(crate) fn config_error(message: impl Into<String>) -> MasterError {
+    MasterError {
+        call: "system file".into(),
+        message: message.into(),
+        log: vec![],
+    }
+}
