@@ -82,11 +82,12 @@ fn records<'a>(
     csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
-        .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes())
         .into_records()
-        .filter(|r| !matches!(r, Ok(r) if r.len() == 1 && r[0].is_empty()))
+        .filter(
+            |r| !matches!(r, Ok(r) if (r.len() == 1 && r[0].is_empty()) || r[0].starts_with('#')),
+        )
         .map(move |r| {
             r.map_err(|e| TableError::Read {
                 file: origin.to_string(),
@@ -184,8 +185,8 @@ mod tests {
         assert_eq!(t.to_csv(), "a,b\n1,2.5\n3,-0.0000004\n");
         let e = Table::parse("a,b\n1,2\n3\n", "t.csv").unwrap_err();
         assert_eq!(e.to_string(), "t.csv:3: 1 fields, the header has 2");
-        let e = Table::parse("a,b\n1,2\n3,x\n", "t.csv").unwrap_err();
-        assert_eq!(e.to_string(), "t.csv:3: column 'b': 'x' is not a number");
+        let e = Table::parse("# c, d\na,b\n1,2\n3,x\n", "t.csv").unwrap_err();
+        assert_eq!(e.to_string(), "t.csv:4: column 'b': 'x' is not a number");
         assert_eq!(
             Table::parse("# c\n", "t.csv").unwrap_err().to_string(),
             "t.csv: empty"

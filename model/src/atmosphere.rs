@@ -545,15 +545,26 @@ fn check_row_physics(file: &str, line: usize, raw: &RawTable) -> Result<(), Atmo
 }
 
 fn parse_csv(file: &str, text: &str) -> Result<RawTable, AtmosphereError> {
-    let mut lines = text.lines().enumerate().filter(|(_, l)| {
-        let t = l.trim();
-        !t.is_empty() && !t.starts_with('#')
-    });
-    let (header_line, header) = lines
+    let line_at = |p: Option<&csv::Position>| p.map_or(0, |p| p.line() as usize);
+    let mut lines = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes())
+        .into_records()
+        .map(|r| {
+            let r = r.map_err(|e| {
+                malformed(file, line_at(e.position()), "(row)", e.to_string())
+            })?;
+            Ok((line_at(r.position()), r))
+        })
+        // Blank lines and comments (a line starting with `#`) are skipped.
+        .filter(|r| !matches!(r, Ok((_, r)) if (r.len() == 1 && r[0].is_empty()) || r[0].starts_with('#')));
+    let (header_no, header) = lines
         .next()
+        .transpose()?
         .ok_or_else(|| malformed(file, 1, "(header)", "no header line"))?;
-    let header_no = header_line + 1;
-    let cols: Vec<&str> = header.split(',').map(|c| c.trim()).collect();
+    let cols: Vec<&str> = header.iter().collect();
     let find = |name: &str| cols.iter().position(|c| *c == name);
     let (alt_col, alt_scale, alt_name) = match (find("altitude_km"), find("altitude_m")) {
         (Some(i), _) => (i, 1000.0, "altitude_km"),
@@ -578,12 +589,23 @@ fn parse_csv(file: &str, text: &str) -> Result<RawTable, AtmosphereError> {
     let a_col = find("sound_speed_m_s");
 
     let mut raw = RawTable::default();
-    for (idx, line) in lines {
-        let line_no = idx + 1;
-        let fields: Vec<&str> = line.split(',').map(|c| c.trim()).collect();
+    for row in lines {
+        let (line_no, fields) = row?;
+        if fields.len() < cols.len() {
+            return Err(malformed(
+                file,
+                line_no,
+                cols[fields.len()],
+                format!(
+                    "short row: {} fields, the header has {}",
+                    fields.len(),
+                    cols.len()
+                ),
+            ));
+        }
         let get =
             |col: usize, name: &str, required: bool| -> Result<Option<f64>, AtmosphereError> {
-                let s = fields.get(col).copied().unwrap_or("");
+                let s = &fields[col];
                 if s.is_empty() {
                     return if required {
                         Err(malformed(file, line_no, name, "missing value"))
@@ -831,6 +853,15 @@ mod tests {
             ) < 1e-9
         );
         assert!((gamma - 1.4).abs() < 1e-3);
+    }
+
+    #[test]
+    fn short_rows_name_the_file_line_and_first_missing_column() {
+        let e = err_of(&format!("{HEADER}0,300,1e5,1.2,1e-7\n1,290,9e4\n"));
+        assert_eq!(
+            e.to_string(),
+            "user.csv:3: column 'density_kg_m3': short row: 3 fields, the header has 5"
+        );
     }
 
     fn err_of(text: &str) -> AtmosphereError {
