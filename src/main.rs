@@ -375,8 +375,9 @@ fn simulate(path: &Path, out: &Path, json: Option<&PathBuf>) -> Result<(), Error
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let csv_path = out.join("trajectory.csv");
     let file = File::create(&csv_path).map_err(|e| format!("{}: {e}", csv_path.display()))?;
-    let mut w = BufWriter::new(file);
-    writeln!(w, "{}", output::TRAJECTORY_COLUMNS.join(",")).map_err(|e| e.to_string())?;
+    let mut w = aem::table::writer(BufWriter::new(file));
+    w.write_record(output::TRAJECTORY_COLUMNS)
+        .map_err(|e| format!("{}: {e}", csv_path.display()))?;
     let mut io_err = None;
     let solver = &loaded.scenario.solver;
     let result = aem_model::simulate(&loaded.config, solver.t_max_s, solver.output_step_s, |o| {

@@ -27,31 +27,37 @@ pub const TRAJECTORY_COLUMNS: &[&str] = &[
     "impact",
 ];
 
+/// The fields of one trajectory row, formatted (17 significant digits for the state and
+/// time, 11 for the derived quantities).
+pub fn row(o: &EntryOutputs) -> [String; 19] {
+    let state = |x: f64| format!("{x:.17e}");
+    let derived = |x: f64| format!("{x:.10e}");
+    [
+        state(o.time_s),
+        state(o.altitude_m),
+        state(o.velocity_m_s),
+        state(o.flight_path_angle_rad),
+        state(o.downrange_m),
+        derived(o.mach),
+        derived(o.knudsen),
+        (o.regime as i32).to_string(),
+        derived(o.drag_coefficient),
+        derived(o.lift_coefficient),
+        derived(o.ballistic_coefficient_kg_m2),
+        derived(o.acceleration_load),
+        derived(o.dynamic_pressure_Pa),
+        derived(o.density_kg_m3),
+        derived(o.temperature_K),
+        derived(o.pressure_Pa),
+        state(o.time_in_band_s),
+        (o.in_band as i32).to_string(),
+        (o.impact as i32).to_string(),
+    ]
+}
+
 /// Writes one trajectory row.
-pub fn write_row(w: &mut impl Write, o: &EntryOutputs) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.10e},{:.10e},{},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.10e},{:.17e},{},{}",
-        o.time_s,
-        o.altitude_m,
-        o.velocity_m_s,
-        o.flight_path_angle_rad,
-        o.downrange_m,
-        o.mach,
-        o.knudsen,
-        o.regime as i32,
-        o.drag_coefficient,
-        o.lift_coefficient,
-        o.ballistic_coefficient_kg_m2,
-        o.acceleration_load,
-        o.dynamic_pressure_Pa,
-        o.density_kg_m3,
-        o.temperature_K,
-        o.pressure_Pa,
-        o.time_in_band_s,
-        o.in_band as i32,
-        o.impact as i32
-    )
+pub fn write_row<W: Write>(w: &mut csv::Writer<W>, o: &EntryOutputs) -> csv::Result<()> {
+    w.write_record(row(o))
 }
 
 /// Human-readable metrics.

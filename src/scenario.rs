@@ -29,7 +29,9 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use aem_model::{Atmosphere, BuiltinAtmosphere, EntryConfig, Planet, TransitionalModel, Vehicle};
+use aem_model::{
+    Atmosphere, AtmosphereError, BuiltinAtmosphere, EntryConfig, Planet, TransitionalModel, Vehicle,
+};
 use serde::Deserialize;
 
 #[derive(Debug, Deserialize)]
@@ -193,8 +195,44 @@ pub struct Loaded {
     pub config: EntryConfig,
 }
 
+/// Why a scenario cannot be loaded: each message starts with the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    #[error("{}: {source}", path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: {source}", origin.display())]
+    Syntax {
+        origin: PathBuf,
+        source: toml::de::Error,
+    },
+    #[error("{}: {message}", origin.display())]
+    Planet { origin: PathBuf, message: String },
+    #[error("{}: key 'planet.atmosphere': {source}", origin.display())]
+    Atmosphere {
+        origin: PathBuf,
+        source: AtmosphereError,
+    },
+    #[error("{}: key '{key}' {reason}", origin.display())]
+    Invalid {
+        origin: PathBuf,
+        key: String,
+        reason: String,
+    },
+    #[error("{}: {source}", origin.display())]
+    Model {
+        origin: PathBuf,
+        source: aem_model::ModelError,
+    },
+}
+
 /// Resolves an atmosphere name or CSV path.
-pub fn atmosphere_by_name(name: &str, base_dir: &Path) -> Result<Arc<Atmosphere>, String> {
+pub fn atmosphere_by_name(
+    name: &str,
+    base_dir: &Path,
+) -> Result<Arc<Atmosphere>, AtmosphereError> {
     match name {
         "vira_day" | "vira" => Ok(BuiltinAtmosphere::VenusViraDay.load()),
         "vira_night" => Ok(BuiltinAtmosphere::VenusViraNight.load()),
@@ -202,9 +240,7 @@ pub fn atmosphere_by_name(name: &str, base_dir: &Path) -> Result<Arc<Atmosphere>
         path => {
             let p = PathBuf::from(path);
             let p = if p.is_absolute() { p } else { base_dir.join(p) };
-            Atmosphere::from_csv_file(&p)
-                .map(Arc::new)
-                .map_err(|e| e.to_string())
+            Atmosphere::from_csv_file(&p).map(Arc::new)
         }
     }
 }
@@ -241,12 +277,16 @@ fn planet_of(p: &PlanetSection) -> Result<Planet, String> {
 }
 
 /// Parses scenario text; `origin` names it in messages and anchors relative paths.
-pub fn parse(text: &str, origin: &Path) -> Result<Loaded, String> {
-    let scenario: Scenario =
-        toml::from_str(text).map_err(|e| format!("{}: {}", origin.display(), e))?;
+pub fn parse(text: &str, origin: &Path) -> Result<Loaded, ScenarioError> {
+    let scenario: Scenario = toml::from_str(text).map_err(|source| ScenarioError::Syntax {
+        origin: origin.to_path_buf(),
+        source,
+    })?;
     let base = origin.parent().unwrap_or(Path::new("."));
-    let mut planet =
-        planet_of(&scenario.planet).map_err(|e| format!("{}: {e}", origin.display()))?;
+    let mut planet = planet_of(&scenario.planet).map_err(|message| ScenarioError::Planet {
+        origin: origin.to_path_buf(),
+        message,
+    })?;
     if let Some(r) = scenario.planet.radius_m {
         planet.radius_m = r;
     }
@@ -254,8 +294,12 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, String> {
         planet.g0_m_s2 = g;
     }
     let atmosphere = match &scenario.planet.atmosphere {
-        Some(name) => atmosphere_by_name(name, base)
-            .map_err(|e| format!("{}: key 'planet.atmosphere': {e}", origin.display()))?,
+        Some(name) => {
+            atmosphere_by_name(name, base).map_err(|source| ScenarioError::Atmosphere {
+                origin: origin.to_path_buf(),
+                source,
+            })?
+        }
         None => planet
             .default_atmosphere()
             .expect("planet_of requires an atmosphere for a planet without a built-in one"),
@@ -307,22 +351,26 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, String> {
         event_altitudes_m: scenario.mission.event_altitudes_m.clone(),
         event_speeds_m_s: scenario.mission.event_speeds_m_s.clone(),
     };
-    config.validate().map_err(|e| match &e {
-        aem_model::ModelError::InvalidParameter { name, reason } => {
-            format!(
-                "{}: key '{}' {reason}",
-                origin.display(),
-                scenario_key(name)
-            )
-        }
-        other => format!("{}: {other}", origin.display()),
+    config.validate().map_err(|e| match e {
+        aem_model::ModelError::InvalidParameter { name, reason } => ScenarioError::Invalid {
+            origin: origin.to_path_buf(),
+            key: scenario_key(name).to_owned(),
+            reason,
+        },
+        source => ScenarioError::Model {
+            origin: origin.to_path_buf(),
+            source,
+        },
     })?;
     Ok(Loaded { scenario, config })
 }
 
 /// Reads and parses a scenario file.
-pub fn load(path: &Path) -> Result<Loaded, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn load(path: &Path) -> Result<Loaded, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        path: path.to_path_buf(),
+        source,
+    })?;
     parse(&text, path)
 }
 

@@ -79,6 +79,28 @@ pub struct Slave {
 // from any one thread at a time; a Slave is moved, never shared, between threads.
 unsafe impl Send for Slave {}
 
+/// Why [`Slave::instantiate`] failed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum InstantiateError {
+    /// An argument (named) has a NUL byte.
+    NulByte(&'static str),
+    /// The FMU returned NULL (its log says why).
+    Null,
+}
+
+impl std::fmt::Display for InstantiateError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            InstantiateError::NulByte(what) => {
+                write!(f, "fmi2Instantiate: {what} contains a NUL byte")
+            }
+            InstantiateError::Null => f.write_str("fmi2Instantiate returned NULL"),
+        }
+    }
+}
+
+impl std::error::Error for InstantiateError {}
+
 impl Slave {
     /// `fmi2Instantiate(name, fmi2CoSimulation, guid, resource_location, callbacks, visible =
     /// false, logging_on)` on a loaded binding (`fmi::traits::FmiImport::binding`). Err with a
@@ -89,9 +111,9 @@ impl Slave {
         guid: &str,
         resource_location: &str,
         logging_on: bool,
-    ) -> Result<Slave, String> {
-        let c = |what: &str, s: &str| {
-            CString::new(s).map_err(|_| format!("fmi2Instantiate: {what} contains a NUL byte"))
+    ) -> Result<Slave, InstantiateError> {
+        let c = |what: &'static str, s: &str| {
+            CString::new(s).map_err(|_| InstantiateError::NulByte(what))
         };
         let (name, guid, res) = (
             c("instanceName", instance_name)?,
@@ -119,7 +141,7 @@ impl Slave {
             )
         };
         if component.is_null() {
-            return Err("fmi2Instantiate returned NULL".into());
+            return Err(InstantiateError::Null);
         }
         Ok(Slave {
             binding,

@@ -31,11 +31,11 @@ macro_rules! keywords {
         }
 
         impl FromStr for $t {
-            type Err = String;
-            fn from_str(s: &str) -> Result<Self, String> {
+            type Err = UnknownKeyword;
+            fn from_str(s: &str) -> Result<Self, UnknownKeyword> {
                 match s.trim().to_ascii_lowercase().as_str() {
                     $($k => Ok($t::$v),)+
-                    _ => Err(format!("must be one of {}", quoted($t::KEYWORDS))),
+                    _ => Err(UnknownKeyword { allowed: $t::KEYWORDS }),
                 }
             }
         }
@@ -46,6 +46,13 @@ macro_rules! keywords {
             }
         }
     };
+}
+
+/// A keyword that is not one of the allowed ones.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("must be one of {}", quoted(.allowed))]
+pub struct UnknownKeyword {
+    pub allowed: &'static [&'static str],
 }
 
 fn quoted(words: &[&str]) -> String {
@@ -306,7 +313,7 @@ mod tests {
     fn keywords_parse_and_say_what_is_allowed() {
         assert_eq!(" Flat_Plate ".parse::<Shape>(), Ok(Shape::FlatPlate));
         assert_eq!(
-            "sphere".parse::<Shape>().unwrap_err(),
+            "sphere".parse::<Shape>().unwrap_err().to_string(),
             "must be one of \"flat_plate\", \"fixed_coefficients\""
         );
         assert_eq!(PlanetChoice::Custom.to_string(), "custom");

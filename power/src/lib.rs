@@ -599,7 +599,7 @@ impl PowerModel {
         let q0 = c * config.initial_voltage_V;
         let mut opts = Ros3Options::new(3, config.rtol, config.atol_energy_J);
         opts.atol[0] = config.atol_charge_C;
-        let solver = Ros3::new(3, opts).map_err(PowerError::Domain)?;
+        let solver = Ros3::new(3, opts).map_err(|e| PowerError::Domain(e.to_string()))?;
         let mut m = PowerModel {
             initial_energy_J: 0.5 * q0 * q0 / c,
             config,

@@ -95,6 +95,34 @@ impl fmt::Display for Ros3Error {
 
 impl std::error::Error for Ros3Error {}
 
+/// Options [`Ros3::new`] refuses.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Ros3OptionsError {
+    NoStates,
+    AtolCount { given: usize, states: usize },
+    Rtol(f64),
+    Atol(f64),
+    MaxStep(f64),
+}
+
+impl fmt::Display for Ros3OptionsError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Ros3OptionsError::NoStates => write!(f, "the system has no states"),
+            Ros3OptionsError::AtolCount { given, states } => {
+                write!(f, "{given} absolute tolerances for {states} states")
+            }
+            Ros3OptionsError::Rtol(r) => write!(f, "rtol must be in (0, 1), got {r}"),
+            Ros3OptionsError::Atol(a) => write!(f, "atol must be finite and > 0, got {a}"),
+            Ros3OptionsError::MaxStep(m) => {
+                write!(f, "max_step must be finite and >= 0, got {m}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for Ros3OptionsError {}
+
 // Ros3 (KPP rosenbrock.f90, SUBROUTINE Ros3; the digits as published): stage i solves
 //   (1/(gamma h) I - J) K_i = f(t + alpha_i h, y + sum_j A_ij K_j) + sum_j (C_ij / h) K_j
 //                             + gamma_i h df/dt,
@@ -164,27 +192,25 @@ pub struct Ros3 {
 }
 
 impl Ros3 {
-    pub fn new(n: usize, opts: Ros3Options) -> Result<Self, String> {
+    pub fn new(n: usize, opts: Ros3Options) -> Result<Self, Ros3OptionsError> {
+        use Ros3OptionsError as E;
         if n == 0 {
-            return Err("the system has no states".into());
+            return Err(E::NoStates);
         }
         if opts.atol.len() != n {
-            return Err(format!(
-                "{} absolute tolerances for {n} states",
-                opts.atol.len()
-            ));
+            return Err(E::AtolCount {
+                given: opts.atol.len(),
+                states: n,
+            });
         }
         if !(opts.rtol > 0.0 && opts.rtol < 1.0) {
-            return Err(format!("rtol must be in (0, 1), got {}", opts.rtol));
+            return Err(E::Rtol(opts.rtol));
         }
-        if let Some(a) = opts.atol.iter().find(|a| !(**a > 0.0 && a.is_finite())) {
-            return Err(format!("atol must be finite and > 0, got {a}"));
+        if let Some(&a) = opts.atol.iter().find(|a| !(**a > 0.0 && a.is_finite())) {
+            return Err(E::Atol(a));
         }
         if !(opts.max_step >= 0.0 && opts.max_step.is_finite()) {
-            return Err(format!(
-                "max_step must be finite and >= 0, got {}",
-                opts.max_step
-            ));
+            return Err(E::MaxStep(opts.max_step));
         }
         Ok(Self {
             n,

@@ -139,7 +139,7 @@ impl Prepared {
                 &u.import.canonical_resource_path_string(),
                 true,
             )
-            .map_err(failed)?;
+            .map_err(|e| failed(e.to_string()))?;
             let mut live = Live { inst };
             fmi_call(
                 &u.name,

@@ -52,11 +52,20 @@ impl Gas {
     }
 }
 
+/// A keyword that is not one of the allowed ones.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("must be {allowed}")]
+pub struct UnknownKeyword {
+    pub allowed: &'static str,
+}
+
 impl std::str::FromStr for Gas {
-    type Err = String;
+    type Err = UnknownKeyword;
     /// [`Gas::from_name`]; the error says what is allowed.
-    fn from_str(s: &str) -> Result<Gas, String> {
-        Gas::from_name(s).ok_or_else(|| r#"must be "venus", "earth" or "custom""#.to_owned())
+    fn from_str(s: &str) -> Result<Gas, UnknownKeyword> {
+        Gas::from_name(s).ok_or(UnknownKeyword {
+            allowed: r#""venus", "earth" or "custom""#,
+        })
     }
 }
 

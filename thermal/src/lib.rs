@@ -15,7 +15,7 @@ use aem_solver::rosenbrock::{
 };
 use serde::{Deserialize, Serialize};
 
-pub use gas::{CustomGas, Gas, GasModel, GasProperties};
+pub use gas::{CustomGas, Gas, GasModel, GasProperties, UnknownKeyword};
 pub use heating::FlowRegime;
 
 /// Stefan-Boltzmann constant, W/(m^2 K^4) (CODATA 2018, exact).
@@ -36,13 +36,15 @@ pub enum SinkMode {
 }
 
 impl std::str::FromStr for SinkMode {
-    type Err = String;
+    type Err = UnknownKeyword;
     /// "ambient" or "fixed" (case-insensitive); the error says what is allowed.
-    fn from_str(s: &str) -> Result<SinkMode, String> {
+    fn from_str(s: &str) -> Result<SinkMode, UnknownKeyword> {
         match s.trim().to_ascii_lowercase().as_str() {
             "ambient" => Ok(SinkMode::Ambient),
             "fixed" => Ok(SinkMode::Fixed),
-            _ => Err(r#"must be "ambient" or "fixed""#.to_owned()),
+            _ => Err(UnknownKeyword {
+                allowed: r#""ambient" or "fixed""#,
+            }),
         }
     }
 }
@@ -832,7 +834,7 @@ impl ThermalModel {
         let mut opts = Ros3Options::new(m + 2, config.rtol, config.atol_temperature_K);
         opts.atol[m] = config.atol_energy_J_m2;
         opts.atol[m + 1] = config.atol_energy_J_m2;
-        let solver = Ros3::new(m + 2, opts).map_err(ThermalError::Domain)?;
+        let solver = Ros3::new(m + 2, opts).map_err(|e| ThermalError::Domain(e.to_string()))?;
         let t0 = config.initial_temperature_K;
         let mut model = ThermalModel {
             chip_over_limit: t0 > config.temperature_limit_K,
