@@ -3,7 +3,7 @@
 //! of the physics name the FMU variables a user sets.
 
 /// The FMU name of a physics field (the field itself if it has no entry in `names`).
-pub fn fmu_name<'a>(field: &'a str, names: &'a [(&'a str, &'a str)]) -> &'a str {
+fn fmu_name<'a>(field: &'a str, names: &'a [(&'a str, &'a str)]) -> &'a str {
     names
         .iter()
         .find(|(rust, _)| *rust == field)
@@ -30,16 +30,6 @@ pub fn rename_fields(msg: &str, names: &[(&str, &str)]) -> String {
     }
     flush(&mut word, &mut out);
     out
-}
-
-/// "`what` 'name' message" with the field and every identifier in the message renamed, e.g.
-/// `parameter 'chip_thickness' must be > 0, got -1`.
-pub fn named_message(what: &str, field: &str, message: &str, names: &[(&str, &str)]) -> String {
-    format!(
-        "{what} '{}' {}",
-        fmu_name(field, names),
-        rename_fields(message, names)
-    )
 }
 
 #[cfg(test)]
