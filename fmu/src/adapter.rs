@@ -98,7 +98,12 @@ impl<P: OneStepPhysics> Model for OneStep<P> {
         Ok(outcome)
     }
 
-    fn on_set(&mut self, _vrs: &[u32], store: &mut Values, log: &mut Logger) -> Result<(), ModelError> {
+    fn on_set(
+        &mut self,
+        _vrs: &[u32],
+        store: &mut Values,
+        log: &mut Logger,
+    ) -> Result<(), ModelError> {
         // Inputs apply from the current communication point; the outputs with direct
         // feedthrough follow at once.
         if let Some(p) = self.0.as_mut() {

@@ -26,6 +26,7 @@ mod snapshot;
 pub mod state;
 mod status;
 pub mod store;
+mod validate;
 mod variable;
 pub mod xml;
 

@@ -15,9 +15,16 @@ pub fn encode<T: Serialize>(version: u32, value: &T) -> Vec<u8> {
 
 /// The value [`encode`] wrote with this `version`; a state of another format version or a
 /// corrupt one is an error naming the model.
-pub fn decode<T: DeserializeOwned>(model: &str, version: u32, bytes: &[u8]) -> Result<T, ModelError> {
+pub fn decode<T: DeserializeOwned>(
+    model: &str,
+    version: u32,
+    bytes: &[u8],
+) -> Result<T, ModelError> {
     let (head, body) = bytes.split_at_checked(4).ok_or_else(|| {
-        ModelError::error(format!("{model}: corrupt model state: {} bytes, no format version", bytes.len()))
+        ModelError::error(format!(
+            "{model}: corrupt model state: {} bytes, no format version",
+            bytes.len()
+        ))
     })?;
     let found = u32::from_le_bytes(head.try_into().expect("4 bytes"));
     if found != version {
