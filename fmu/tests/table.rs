@@ -2,6 +2,7 @@
 
 use aem_fmu::xml::model_description_xml_for;
 use aem_fmu::{guid, BaseUnit, ModelInfo, UnitDef, Variable};
+use sha2::Digest;
 
 static UNITS: &[UnitDef] = &[
     UnitDef::new("1", BaseUnit::ONE),
@@ -170,6 +171,51 @@ fn guid_changes_with_any_table_change() {
     let mut other = info(A);
     other.model_identifier = "U";
     assert_ne!(guid(&other), g[0]);
+}
+
+#[test]
+fn guid_is_the_sha256_of_the_description_alone() {
+    // A table in a static and an equal one built at run time, in other memory: one GUID.
+    static A: &[Variable] = &[
+        Variable::real("p", 1)
+            .parameter()
+            .fixed()
+            .start_real(2.0)
+            .unit("m"),
+        Variable::real("y", 2).output().unit("m").describe("y"),
+    ];
+    let built: Vec<Variable> = ["p", "y"]
+        .iter()
+        .zip(1..)
+        .map(|(name, vr)| match *name {
+            "p" => Variable::real(name, vr)
+                .parameter()
+                .fixed()
+                .start_real(2.0)
+                .unit("m"),
+            _ => Variable::real(name, vr).output().unit("m").describe("y"),
+        })
+        .collect();
+    let b = info(built.leak());
+    assert!(!std::ptr::eq(A, b.variables));
+    let a = info(A);
+    assert_eq!(guid(&a), guid(&b));
+    // It is the SHA-256 (first 16 bytes) of the generated description with guid="".
+    let xml = model_description_xml_for(&a);
+    let attr = format!(" guid=\"{}\"", guid(&a));
+    assert_eq!(xml.matches(&attr).count(), 1, "{xml}");
+    let canonical = xml.replace(&attr, " guid=\"\"");
+    let d = sha2::Sha256::digest(canonical.as_bytes());
+    let x: String = d[..16].iter().map(|b| format!("{b:02x}")).collect();
+    let mut want = String::from("{");
+    for (i, c) in x.chars().enumerate() {
+        if [8, 12, 16, 20].contains(&i) {
+            want.push('-');
+        }
+        want.push(c);
+    }
+    want.push('}');
+    assert_eq!(guid(&a), want);
 }
 
 #[test]

@@ -10,11 +10,11 @@ use aem_fmu::{Model, ModelInfo};
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-/// One FMU crate: its cargo package, the checked-in `modelDescription.xml`
+/// One FMU crate: its cargo package, the checked-in `modelDescription.xml` files
 /// it (re)writes (relative to the workspace root) and its model type.
 struct FmuCrate {
     package: &'static str,
-    xml_path: &'static str,
+    xml_paths: &'static [&'static str],
     info: &'static ModelInfo,
     xml: fn() -> String,
     dated_xml: fn(Option<&str>) -> String,
@@ -23,13 +23,13 @@ struct FmuCrate {
 }
 
 macro_rules! fmu_crate {
-    ($package:literal, $xml_path:literal, $model:ty) => {
-        fmu_crate!($package, $xml_path, $model, true)
+    ($package:literal, $xml_paths:expr, $model:ty) => {
+        fmu_crate!($package, $xml_paths, $model, true)
     };
-    ($package:literal, $xml_path:literal, $model:ty, $dist:literal) => {
+    ($package:literal, $xml_paths:expr, $model:ty, $dist:literal) => {
         FmuCrate {
             package: $package,
-            xml_path: $xml_path,
+            xml_paths: $xml_paths,
             info: <$model as Model>::info(),
             xml: aem_fmu::model_description_xml::<$model>,
             dated_xml: aem_fmu::model_description_xml_dated::<$model>,
@@ -44,23 +44,27 @@ fn fmu_crates() -> Vec<FmuCrate> {
     vec![
         fmu_crate!(
             "aem-testmodel",
-            "fmu/testmodel/modelDescription.xml",
+            &["fmu/testmodel/modelDescription.xml"],
             aem_testmodel::Dahlquist,
             false
         ),
         fmu_crate!(
             "aem-chipsat-entry",
-            "modelDescription.xml",
+            // The top-level description stays ChipSatEntry's.
+            &[
+                "fmu/chipsat-entry/modelDescription.xml",
+                "modelDescription.xml"
+            ],
             aem_chipsat_entry::Entry
         ),
         fmu_crate!(
             "aem-chipsat-thermal",
-            "fmu/chipsat-thermal/modelDescription.xml",
+            &["fmu/chipsat-thermal/modelDescription.xml"],
             aem_chipsat_thermal::ChipSatThermal
         ),
         fmu_crate!(
             "aem-chipsat-power",
-            "fmu/chipsat-power/modelDescription.xml",
+            &["fmu/chipsat-power/modelDescription.xml"],
             aem_chipsat_power::ChipSatPower
         ),
     ]
@@ -143,10 +147,11 @@ fn build_fmu(root: &Path, target: &Path, c: &FmuCrate) -> Result<PathBuf, String
         ));
     }
     let xml = (c.xml)();
-    let xml_path = root.join(c.xml_path);
-    if std::fs::read_to_string(&xml_path).ok().as_deref() != Some(xml.as_str()) {
-        std::fs::write(&xml_path, &xml).map_err(|e| format!("{}: {e}", xml_path.display()))?;
-        eprintln!("xtask: wrote {}", xml_path.display());
+    for xml_path in c.xml_paths.iter().map(|p| root.join(p)) {
+        if std::fs::read_to_string(&xml_path).ok().as_deref() != Some(xml.as_str()) {
+            std::fs::write(&xml_path, &xml).map_err(|e| format!("{}: {e}", xml_path.display()))?;
+            eprintln!("xtask: wrote {}", xml_path.display());
+        }
     }
     // The packaged description carries the generation date: reproducible, so that two
     // builds of one commit give the same bytes.

@@ -1,23 +1,11 @@
 //! The parameters as the ChipSatEntry FMU reads them: the defaults are the library's cases,
 //! custom planets, keywords and the simulation key.
 
-use aem_chipsat_entry::{config_from_values, vr, Entry, SimKey, INFO};
+mod common;
+use aem_chipsat_entry::{config_from_values, vr, SimKey, INFO};
 use aem_fmu::Values;
 use aem_model::{Advance, EntryConfig, EntrySim, Planet, Vehicle};
-
-#[test]
-fn table_is_valid() {
-    INFO.validate().unwrap();
-}
-
-#[test]
-fn checked_in_model_description_is_up_to_date() {
-    aem_fmu::check_model_description_file::<Entry>(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../modelDescription.xml"
-    ))
-    .unwrap();
-}
+use common::MARS_CSV;
 
 #[test]
 fn default_parameters_give_the_library_venus_case() {
@@ -54,11 +42,6 @@ fn ard_defaults_match_the_library_ard_case() {
         }
     );
 }
-
-const MARS_CSV: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../model/data/mars_exponential.csv"
-);
 
 fn custom(radius: f64, g0: f64, file: &str) -> Values {
     let mut s = Values::new(&INFO);

@@ -43,3 +43,11 @@ fn every_renamed_field_is_an_fmu_variable() {
         );
     }
 }
+
+#[test]
+fn guid_is_pinned() {
+    aem_fmu_testkit::assert_guid_pinned(
+        &aem_chipsat_thermal::INFO,
+        "{510d0a18-f7d5-f8f1-39cc-d79819034512}",
+    );
+}

@@ -210,6 +210,16 @@ impl Fmu {
     pub fn setup(&self, t0: f64, stop: f64) -> u32 {
         call!(self.setup_experiment(0, 0.0, t0, 1, stop))
     }
+    /// fmi2SetupExperiment with an optional tolerance and stop time.
+    pub fn setup_experiment(&self, tolerance: Option<f64>, t0: f64, stop: Option<f64>) -> u32 {
+        call!(self.setup_experiment(
+            tolerance.is_some() as i32,
+            tolerance.unwrap_or(0.0),
+            t0,
+            stop.is_some() as i32,
+            stop.unwrap_or(0.0)
+        ))
+    }
     pub fn enter(&self) -> u32 {
         call!(self.enter_initialization_mode())
     }
@@ -458,6 +468,20 @@ pub fn fmpy_check(id: &str, guid: &str, script: &Path) {
         "{} {}: {text}",
         script.display(),
         fmu.display()
+    );
+}
+
+/// The GUID of `info` is `pinned`, the literal from the checked-in description: the pin
+/// fails when the description changes, so that a GUID changes only with it (and on purpose).
+#[track_caller]
+pub fn assert_guid_pinned(info: &aem_fmu::ModelInfo, pinned: &str) {
+    assert_eq!(
+        aem_fmu::guid(info),
+        pinned,
+        "the GUID of {} changed: it changes only when its model description changes; if you \
+         changed the description on purpose, run `cargo xtask fmu` and pin the guid of the new \
+         modelDescription.xml in this test",
+        info.model_identifier
     );
 }
 

@@ -10,3 +10,11 @@ fn checked_in_model_description_is_up_to_date() {
 fn table_is_valid() {
     aem_testmodel::INFO.validate().unwrap();
 }
+
+#[test]
+fn guid_is_pinned() {
+    aem_fmu_testkit::assert_guid_pinned(
+        &aem_testmodel::INFO,
+        "{e6ee1644-d541-5624-6ba5-b276c7a88b19}",
+    );
+}

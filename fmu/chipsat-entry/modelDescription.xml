@@ -1,0 +1,298 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{066e14de-e831-782f-ef9a-232d27d886cc}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="1">
+      <BaseUnit/>
+    </Unit>
+    <Unit name="s">
+      <BaseUnit s="1"/>
+    </Unit>
+    <Unit name="m">
+      <BaseUnit m="1"/>
+      <DisplayUnit name="km" factor="0.001"/>
+      <DisplayUnit name="mm" factor="1000.0"/>
+      <DisplayUnit name="um" factor="1000000.0"/>
+    </Unit>
+    <Unit name="m/s">
+      <BaseUnit m="1" s="-1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
+    </Unit>
+    <Unit name="kg">
+      <BaseUnit kg="1"/>
+    </Unit>
+    <Unit name="kg/m3">
+      <BaseUnit kg="1" m="-3"/>
+    </Unit>
+    <Unit name="kg/m2">
+      <BaseUnit kg="1" m="-2"/>
+    </Unit>
+    <Unit name="m2">
+      <BaseUnit m="2"/>
+    </Unit>
+    <Unit name="Pa">
+      <BaseUnit kg="1" m="-1" s="-2"/>
+    </Unit>
+    <Unit name="K">
+      <BaseUnit K="1"/>
+      <DisplayUnit name="degC" offset="-273.15"/>
+    </Unit>
+    <Unit name="m/s2">
+      <BaseUnit m="1" s="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>
+    <SimpleType name="Angle">
+      <Real quantity="Angle" unit="rad" displayUnit="deg"/>
+    </SimpleType>
+    <SimpleType name="Altitude">
+      <Real quantity="Length" unit="m" displayUnit="km"/>
+    </SimpleType>
+    <SimpleType name="Length">
+      <Real quantity="Length" unit="m" displayUnit="mm"/>
+    </SimpleType>
+    <SimpleType name="Thickness">
+      <Real quantity="Length" unit="m" displayUnit="um"/>
+    </SimpleType>
+    <SimpleType name="Temperature">
+      <Real quantity="ThermodynamicTemperature" unit="K" displayUnit="degC"/>
+    </SimpleType>
+  </TypeDefinitions>
+  <LogCategories>
+    <Category name="logEvents" description="Log events and informational messages"/>
+    <Category name="logStatusWarning" description="Log messages with status fmi2Warning"/>
+    <Category name="logStatusDiscard" description="Log messages with status fmi2Discard"/>
+    <Category name="logStatusError" description="Log messages with status fmi2Error"/>
+    <Category name="logStatusFatal" description="Log messages with status fmi2Fatal"/>
+    <Category name="logAll" description="Log everything"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0.0" stopTime="1000.0" tolerance="1e-8" stepSize="1.0"/>
+  <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" description="Simulation time" causality="independent" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="planet" valueReference="1" description="Planet: &quot;venus&quot; (R0 = 6051.8 km, g0 = 8.87 m/s2), &quot;earth&quot; (R0 = 6371 km, g0 = 9.80665 m/s2) or &quot;custom&quot; (planet_radius, surface_gravity and atmosphere_file required)" causality="parameter" variability="fixed">
+      <String start="venus"/>
+    </ScalarVariable>
+    <ScalarVariable name="atmosphere_file" valueReference="2" description="Atmosphere table CSV (empty: the planet's built-in table; a relative path is relative to the process working directory)" causality="parameter" variability="fixed">
+      <String start=""/>
+    </ScalarVariable>
+    <ScalarVariable name="upper_atmosphere" valueReference="3" description="Venus built-in table only: &quot;day&quot; or &quot;night&quot; side upper atmosphere (Keating 1985)" causality="parameter" variability="fixed">
+      <String start="day"/>
+    </ScalarVariable>
+    <ScalarVariable name="shape" valueReference="4" description="Vehicle: &quot;flat_plate&quot; (side_length, thickness, material_density, angle_of_attack, eta_n, eta_t, cd_continuum) or &quot;fixed_coefficients&quot; (mass, reference_area, cd, cl)" causality="parameter" variability="fixed">
+      <String start="flat_plate"/>
+    </ScalarVariable>
+    <ScalarVariable name="transitional_model" valueReference="5" description="Transitional C_D rule: &quot;linear_altitude&quot; (the paper's) or &quot;sine_squared_bridge&quot; (Wilmoth et al. 1997)" causality="parameter" variability="fixed">
+      <String start="linear_altitude"/>
+    </ScalarVariable>
+    <ScalarVariable name="side_length" valueReference="10" description="Flat plate side length, also the Knudsen length (&gt; 0)" causality="parameter" variability="fixed">
+      <Real declaredType="Length" start="0.01" unit="m" displayUnit="mm" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="thickness" valueReference="11" description="Flat plate thickness (&gt; 0)" causality="parameter" variability="fixed">
+      <Real declaredType="Thickness" start="2.5e-5" unit="m" displayUnit="um" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="material_density" valueReference="12" description="Flat plate material density (&gt; 0; silicon 2330)" causality="parameter" variability="fixed">
+      <Real start="2330.0" unit="kg/m3" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="angle_of_attack" valueReference="13" description="Flat plate angle of attack, in (0, pi/2]; pi/2 = face on" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" start="1.5707963267948966" unit="rad" displayUnit="deg" min="0.0" max="1.5707963267948966"/>
+    </ScalarVariable>
+    <ScalarVariable name="eta_n" valueReference="14" description="Normal momentum accommodation coefficient, in [0, 1]" causality="parameter" variability="fixed">
+      <Real start="1.0" unit="1" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="eta_t" valueReference="15" description="Tangential momentum accommodation coefficient, in [0, 1]" causality="parameter" variability="fixed">
+      <Real start="1.0" unit="1" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="cd_continuum" valueReference="16" description="Flat plate continuum drag coefficient (&gt; 0)" causality="parameter" variability="fixed">
+      <Real start="1.28" unit="1" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="shield_thickness" valueReference="17" description="Flat plate: thickness of a heat shield (aerogel) on the face (&gt;= 0; 0 = bare chip); adds shield_density * shield_thickness per area to the mass (set it with ChipSatThermal's aerogel_thickness)" causality="parameter" variability="fixed">
+      <Real declaredType="Thickness" start="0.0" unit="m" displayUnit="um" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="shield_density" valueReference="18" description="Flat plate: density of the heat shield (&gt;= 0; silica aerogel 100, as ChipSatThermal's aerogel_density)" causality="parameter" variability="fixed">
+      <Real start="100.0" unit="kg/m3" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mass" valueReference="20" description="fixed_coefficients only: vehicle mass (&gt; 0)" causality="parameter" variability="fixed">
+      <Real start="2800.0" unit="kg" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="reference_area" valueReference="21" description="fixed_coefficients only: reference area (&gt; 0; Kn length = diameter of a disc of this area)" causality="parameter" variability="fixed">
+      <Real start="6.157521601035994" unit="m2" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="cd" valueReference="22" description="fixed_coefficients only: drag coefficient (&gt; 0)" causality="parameter" variability="fixed">
+      <Real start="1.0" unit="1" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="cl" valueReference="23" description="fixed_coefficients only: lift coefficient" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="h0" valueReference="30" description="Initial altitude (&gt; 0)" causality="parameter" variability="fixed">
+      <Real declaredType="Altitude" start="150000.0" unit="m" displayUnit="km" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="v0" valueReference="31" description="Initial speed (&gt; 0)" causality="parameter" variability="fixed">
+      <Real start="7237.0" unit="m/s" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="gamma0" valueReference="32" description="Initial flight-path angle, positive below the horizontal, in [-pi/2, pi/2]" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" start="0.0" unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966"/>
+    </ScalarVariable>
+    <ScalarVariable name="band_low" valueReference="33" description="Lower edge of the science altitude band (&gt;= 0)" causality="parameter" variability="fixed">
+      <Real declaredType="Altitude" start="47000.0" unit="m" displayUnit="km" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="band_high" valueReference="34" description="Upper edge of the science altitude band (&gt; band_low)" causality="parameter" variability="fixed">
+      <Real declaredType="Altitude" start="51000.0" unit="m" displayUnit="km" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rtol" valueReference="35" description="Integrator relative tolerance, in [1e-14, 1e-2]; a tolerance passed by the master in fmi2SetupExperiment takes precedence" causality="parameter" variability="fixed">
+      <Real start="1e-8" unit="1" min="1e-14" max="0.01"/>
+    </ScalarVariable>
+    <ScalarVariable name="planet_radius" valueReference="50" description="Reference radius R0 of the planet (altitude 0 of the atmosphere table); required (&gt; 0) for planet = &quot;custom&quot; (Mars: 3389.5e3); 0 = the built-in planet's, &gt; 0 overrides it" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="m" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="surface_gravity" valueReference="51" description="Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (&gt; 0) for planet = &quot;custom&quot; (Mars: 3.71); 0 = the built-in planet's, &gt; 0 overrides it" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="m/s2" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="density_scale" valueReference="40" description="Factor on the tabulated density (&gt; 0; also scales pressure, divides the mean free path); a change applies from the current communication point" causality="input" variability="continuous">
+      <Real start="1.0" unit="1" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="altitude" valueReference="100" description="Altitude above the reference radius" causality="output" variability="continuous">
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
+    </ScalarVariable>
+    <ScalarVariable name="velocity" valueReference="101" description="Speed" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="flight_path_angle" valueReference="102" description="Flight-path angle, positive below the horizontal" causality="output" variability="continuous">
+      <Real declaredType="Angle" unit="rad" displayUnit="deg"/>
+    </ScalarVariable>
+    <ScalarVariable name="downrange" valueReference="103" description="Ground track at the reference radius" causality="output" variability="continuous">
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
+    </ScalarVariable>
+    <ScalarVariable name="mach" valueReference="104" description="Mach number" causality="output" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="knudsen" valueReference="105" description="Knudsen number (mean free path / characteristic length)" causality="output" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="regime" valueReference="106" description="Flow regime: 0 free molecular, 1 transitional, 2 continuum" causality="output" variability="discrete">
+      <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="drag_coefficient" valueReference="107" description="C_D" causality="output" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="lift_coefficient" valueReference="108" description="C_L" causality="output" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="ballistic_coefficient" valueReference="109" description="m / (C_D A)" causality="output" variability="continuous">
+      <Real unit="kg/m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="acceleration_load" valueReference="110" description="Aerodynamic acceleration |D + L| / m in units of the planet's g0" causality="output" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="dynamic_pressure" valueReference="111" description="rho v^2 / 2" causality="output" variability="continuous">
+      <Real unit="Pa"/>
+    </ScalarVariable>
+    <ScalarVariable name="density" valueReference="112" description="Atmospheric density (scaled)" causality="output" variability="continuous">
+      <Real unit="kg/m3"/>
+    </ScalarVariable>
+    <ScalarVariable name="temperature" valueReference="113" description="Atmospheric temperature" causality="output" variability="continuous">
+      <Real declaredType="Temperature" unit="K" displayUnit="degC"/>
+    </ScalarVariable>
+    <ScalarVariable name="pressure" valueReference="114" description="Atmospheric pressure (scaled)" causality="output" variability="continuous">
+      <Real unit="Pa"/>
+    </ScalarVariable>
+    <ScalarVariable name="time_in_band" valueReference="115" description="Time spent in [band_low, band_high] so far (the paper's useful time)" causality="output" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="in_band" valueReference="116" description="Inside the science altitude band" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="impact" valueReference="117" description="The vehicle reached the ground" causality="output" variability="discrete">
+      <Boolean/>
+    </ScalarVariable>
+    <ScalarVariable name="peak_acceleration_load" valueReference="120" description="Peak acceleration load so far (g0 units)" causality="output" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="peak_acceleration_altitude" valueReference="121" description="Altitude of the peak acceleration load so far" causality="output" variability="continuous">
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
+    </ScalarVariable>
+    <ScalarVariable name="peak_acceleration_time" valueReference="122" description="Time of the peak acceleration load so far" causality="output" variability="continuous">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="time_to_ground" valueReference="123" description="Time from the start to ground impact; -1 until impact" causality="output" variability="discrete">
+      <Real unit="s"/>
+    </ScalarVariable>
+    <ScalarVariable name="mach1_altitude" valueReference="124" description="Altitude of the first decreasing Mach 1 crossing; -1 until it happens" causality="output" variability="discrete">
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
+    </ScalarVariable>
+    <ScalarVariable name="kn10_altitude" valueReference="125" description="Altitude of the first downward Kn = 10 crossing; -1 until it happens" causality="output" variability="discrete">
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
+    </ScalarVariable>
+    <ScalarVariable name="kn01_altitude" valueReference="126" description="Altitude of the first downward Kn = 0.1 crossing; -1 until it happens" causality="output" variability="discrete">
+      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle_mass" valueReference="200" description="Mass of the vehicle (flat plate: (material_density * thickness + shield_density * shield_thickness) * side_length^2)" causality="calculatedParameter" variability="fixed">
+      <Real unit="kg"/>
+    </ScalarVariable>
+    <ScalarVariable name="vehicle_reference_area" valueReference="201" description="Reference area of the vehicle (flat plate: side_length^2)" causality="calculatedParameter" variability="fixed">
+      <Real unit="m2"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="29" dependencies=""/>
+      <Unknown index="30" dependencies=""/>
+      <Unknown index="31" dependencies=""/>
+      <Unknown index="32" dependencies=""/>
+      <Unknown index="33" dependencies=""/>
+      <Unknown index="34" dependencies=""/>
+      <Unknown index="35" dependencies=""/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies=""/>
+      <Unknown index="38" dependencies=""/>
+      <Unknown index="39" dependencies=""/>
+      <Unknown index="40" dependencies=""/>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="29" dependencies="20"/>
+      <Unknown index="30" dependencies="21"/>
+      <Unknown index="31" dependencies="22"/>
+      <Unknown index="32" dependencies=""/>
+      <Unknown index="33" dependencies="2 3 4 20 21"/>
+      <Unknown index="34" dependencies="2 3 4 5 7 17 20 28"/>
+      <Unknown index="35" dependencies="2 3 4 5 7 17 20 28"/>
+      <Unknown index="36" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 28"/>
+      <Unknown index="37" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 28"/>
+      <Unknown index="38" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
+      <Unknown index="39" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
+      <Unknown index="40" dependencies="2 3 4 20 21 28"/>
+      <Unknown index="41" dependencies="2 3 4 20 28"/>
+      <Unknown index="42" dependencies="2 3 4 20"/>
+      <Unknown index="43" dependencies="2 3 4 20 28"/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies="20 23 24"/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
+      <Unknown index="48" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
+      <Unknown index="49" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+      <Unknown index="54" dependencies="5 7 8 9 14 15 16"/>
+      <Unknown index="55" dependencies="5 7 17"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
