@@ -80,7 +80,7 @@ fn var_id(v: &Variable) -> String {
 
 impl<M: Model> Instance<M> {
     /// `fmi2Instantiate`. On error the message says why (the caller logs it).
-    pub fn new(
+    pub(crate) fn new(
         instance_name: &str,
         co_simulation: bool,
         fmu_guid: Option<&str>,

@@ -120,7 +120,11 @@ impl Logger {
     }
 
     /// `fmi2SetDebugLogging`: no categories means all categories.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
+    pub(crate) fn set_debug_logging(
+        &mut self,
+        on: bool,
+        categories: &[&str],
+    ) -> Result<(), String> {
         let mut mask = 0u8;
         for name in categories {
             match Category::from_name(name) {

@@ -66,7 +66,7 @@ impl FmuState {
 
     /// Parse bytes produced by [`FmuState::serialize`] for the model `info`
     /// with GUID `guid`. Every inconsistency is an error, never a panic.
-    pub fn deserialize(bytes: &[u8], info: &'static ModelInfo, guid: &str) -> Result<Self, String> {
+    pub(crate) fn deserialize(bytes: &[u8], info: &'static ModelInfo, guid: &str) -> Result<Self, String> {
         if bytes.len() < MAGIC.len() + 4 + 32 {
             return Err(format!(
                 "serialized FMU state too short ({} bytes)",

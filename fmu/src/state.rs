@@ -108,7 +108,7 @@ pub mod mask {
 }
 
 /// `Err("<fname>: illegal call sequence")` unless `state` is in `mask`.
-pub fn check(state: State, mask: u32, fname: &str) -> Result<(), String> {
+pub(crate) fn check(state: State, mask: u32, fname: &str) -> Result<(), String> {
     if state.bit() & mask != 0 {
         Ok(())
     } else {
