@@ -213,10 +213,13 @@ unsafe extern "C" fn rhs_trampoline<S: OdeSystem>(
 ) -> c_int {
     // SAFETY: user_data is the pinned UserData<S> installed by Cvode::new; y and ydot are
     // serial vectors of length n created by SUNDIALS for this integrator.
-    let data = &mut *(user_data as *mut UserData<S>);
-    let n = data.n;
-    let ys = std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), n);
-    let yd = std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(ydot), n);
+    let (data, ys, yd) = unsafe {
+        let data = &mut *(user_data as *mut UserData<S>);
+        let n = data.n;
+        let ys = std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), n);
+        let yd = std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(ydot), n);
+        (data, ys, yd)
+    };
     match catch_unwind(AssertUnwindSafe(|| data.system.rhs(t, ys, yd))) {
         Ok(r) => r.code(),
         Err(_) => {
@@ -233,9 +236,12 @@ unsafe extern "C" fn root_trampoline<S: OdeSystem>(
     user_data: *mut c_void,
 ) -> c_int {
     // SAFETY: as in rhs_trampoline; g has n_roots entries (the count given to CVodeRootInit).
-    let data = &mut *(user_data as *mut UserData<S>);
-    let ys = std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), data.n);
-    let gs = std::slice::from_raw_parts_mut(g, data.n_roots);
+    let (data, ys, gs) = unsafe {
+        let data = &mut *(user_data as *mut UserData<S>);
+        let ys = std::slice::from_raw_parts(sys::N_VGetArrayPointer(y), data.n);
+        let gs = std::slice::from_raw_parts_mut(g, data.n_roots);
+        (data, ys, gs)
+    };
     match catch_unwind(AssertUnwindSafe(|| data.system.roots(t, ys, gs))) {
         Ok(RhsResult::Ok) => 0,
         Ok(_) => -1,
@@ -256,17 +262,20 @@ unsafe extern "C" fn error_handler<S>(
     _ctx: sys::SUNContext,
 ) {
     // SAFETY: err_user_data is the pinned UserData<S>; func and msg are NUL-terminated C strings
-    // owned by SUNDIALS for the duration of the call (either may be NULL).
-    let data = &mut *(err_user_data as *mut UserData<S>);
-    let f = if func.is_null() {
-        ""
-    } else {
-        CStr::from_ptr(func).to_str().unwrap_or("")
-    };
-    let m = if msg.is_null() {
-        ""
-    } else {
-        CStr::from_ptr(msg).to_str().unwrap_or("")
+    // owned by SUNDIALS for the duration of the call (either may be NULL, checked here).
+    let (data, f, m) = unsafe {
+        let data = &mut *(err_user_data as *mut UserData<S>);
+        let f = if func.is_null() {
+            ""
+        } else {
+            CStr::from_ptr(func).to_str().unwrap_or("")
+        };
+        let m = if msg.is_null() {
+            ""
+        } else {
+            CStr::from_ptr(msg).to_str().unwrap_or("")
+        };
+        (data, f, m)
     };
     data.last_error = format!("{f}: {m}");
 }

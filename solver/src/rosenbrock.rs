@@ -254,7 +254,7 @@ impl Ros3 {
         t_end: f64,
     ) -> Result<(), Ros3Error> {
         let span = t_end - *t;
-        if !(span > 0.0) {
+        if span.is_nan() || span <= 0.0 {
             return Err(Ros3Error {
                 t: *t,
                 h: 0.0,
@@ -360,8 +360,7 @@ impl Ros3 {
                 self.jac[i * n + j] = 0.0;
             }
         }
-        for j in 0..coupled {
-            let yj = y[j];
+        for (j, &yj) in y[..coupled].iter().enumerate() {
             let mut d = sqrt_eps * yj.abs().max(self.opts.atol[j] / self.opts.rtol);
             // Keep the perturbed state in the domain: try the other direction if needed.
             for _ in 0..2 {
@@ -369,8 +368,8 @@ impl Ros3 {
                 let dj = self.ys[j] - yj;
                 self.stats.rhs_evals += 1;
                 if sys.rhs_at(t, &self.ys, &mut self.fs) {
-                    for i in 0..n {
-                        self.jac[i * n + j] = (self.fs[i] - f[i]) / dj;
+                    for (i, &fi) in f[..n].iter().enumerate() {
+                        self.jac[i * n + j] = (self.fs[i] - fi) / dj;
                     }
                     d = 0.0;
                     break;
@@ -411,8 +410,8 @@ impl Ros3 {
                 message: "the right-hand side failed next to the current time (df/dt)".into(),
             });
         }
-        for i in 0..self.n {
-            self.dfdt[i] = (self.fs[i] - f[i]) / dt;
+        for (i, &fi) in f[..self.n].iter().enumerate() {
+            self.dfdt[i] = (self.fs[i] - fi) / dt;
         }
         Ok(())
     }
@@ -454,8 +453,8 @@ impl Ros3 {
         }
         lu_solve(&self.lu, &self.piv, n, k, gh, &mut self.k1);
         // Stage 2.
-        for i in 0..n {
-            self.ys[i] = y[i] + A21 * self.k1[i];
+        for (i, &yi) in y[..n].iter().enumerate() {
+            self.ys[i] = yi + A21 * self.k1[i];
         }
         self.stats.rhs_evals += 1;
         if !sys.rhs_at(t + ALPHA23 * h, &self.ys, &mut self.fs) {
@@ -482,8 +481,8 @@ impl Ros3 {
         }
         lu_solve(&self.lu, &self.piv, n, k, gh, &mut self.k3);
         let mut bad = false;
-        for i in 0..n {
-            self.ynew[i] = y[i] + M1 * self.k1[i] + M2 * self.k2[i] + M3 * self.k3[i];
+        for (i, &yi) in y[..n].iter().enumerate() {
+            self.ynew[i] = yi + M1 * self.k1[i] + M2 * self.k2[i] + M3 * self.k3[i];
             // The error estimate goes into ys (free now).
             self.ys[i] = E1 * self.k1[i] + E2 * self.k2[i] + E3 * self.k3[i];
             bad |= !self.ynew[i].is_finite();
@@ -535,8 +534,8 @@ fn lu_factor(a: &mut [f64], piv: &mut [usize], n: usize, k: usize) -> bool {
 /// leading k x k block factorized by [`lu_factor`] and C the rows below it (columns 0..k of
 /// `a`, untouched by the factorization); `gh` = gamma h.
 fn lu_solve(a: &[f64], piv: &[usize], n: usize, k: usize, gh: f64, b: &mut [f64]) {
-    for c in 0..k {
-        b.swap(c, piv[c]);
+    for (c, &p) in piv[..k].iter().enumerate() {
+        b.swap(c, p);
     }
     for i in 0..k {
         let mut s = b[i];
@@ -611,8 +610,8 @@ mod tests {
     impl OneStepSystem for Linear {
         fn rhs(&mut self, y: &[f64], ydot: &mut [f64]) -> bool {
             self.evals += 1;
-            for i in 0..self.n {
-                ydot[i] = (0..self.n).map(|j| self.a[i * self.n + j] * y[j]).sum();
+            for (i, yd) in ydot[..self.n].iter_mut().enumerate() {
+                *yd = (0..self.n).map(|j| self.a[i * self.n + j] * y[j]).sum();
             }
             true
         }
@@ -625,7 +624,7 @@ mod tests {
 
     impl OneStepSystem for Cooling {
         fn rhs(&mut self, y: &[f64], ydot: &mut [f64]) -> bool {
-            if !(y[0] > 0.0) {
+            if y[0].is_nan() || y[0] <= 0.0 {
                 return false;
             }
             ydot[0] = -self.c * y[0].powi(4);
