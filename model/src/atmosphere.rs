@@ -304,7 +304,7 @@ impl Atmosphere {
     /// The atmosphere at altitude `altitude_m`.
     #[inline]
     pub fn at(&self, altitude_m: f64) -> Result<AtmState, AtmosphereError> {
-        if !(altitude_m >= 0.0) {
+        if altitude_m.is_nan() || altitude_m < 0.0 {
             return Err(AtmosphereError::BelowSurface { altitude_m });
         }
         let l = self.local(altitude_m);
@@ -335,7 +335,7 @@ impl Atmosphere {
     /// ln of the mean free path at `altitude_m` (cheap: no exponential).
     #[inline]
     pub fn ln_mean_free_path(&self, altitude_m: f64) -> Result<f64, AtmosphereError> {
-        if !(altitude_m >= 0.0) {
+        if altitude_m.is_nan() || altitude_m < 0.0 {
             return Err(AtmosphereError::BelowSurface { altitude_m });
         }
         let nd = &self.nodes[self.segment(altitude_m)];

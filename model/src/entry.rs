@@ -22,6 +22,7 @@
 //! The density scale factor multiplies the tabulated density, and with it the pressure (at the
 //! tabulated temperature) and the number density, so the mean free path is divided by it.
 
+use std::cmp::Ordering;
 use std::fmt;
 use std::sync::Arc;
 
@@ -905,7 +906,8 @@ impl EntrySim {
         if self.impact {
             return Ok(Advance::Impact(self.t));
         }
-        if !(t_target >= self.t) {
+        // Not before the current time, NaN included.
+        if t_target.partial_cmp(&self.t).is_none_or(Ordering::is_lt) {
             return Err(ModelError::InvalidParameter {
                 name: "time",
                 reason: format!(
@@ -1227,7 +1229,11 @@ impl EntrySim {
 
     /// Restores a snapshot taken from a simulation with the same configuration.
     pub fn restore(&mut self, s: &EntrySnapshot) -> Result<(), ModelError> {
-        if !s.t_s.is_finite() || s.y.iter().any(|v| !v.is_finite()) || !(s.density_scale > 0.0) {
+        if !s.t_s.is_finite()
+            || s.y.iter().any(|v| !v.is_finite())
+            || s.density_scale.is_nan()
+            || s.density_scale <= 0.0
+        {
             return Err(ModelError::BadSnapshot(
                 "non-finite time, state or density scale".into(),
             ));

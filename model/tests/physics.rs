@@ -258,9 +258,12 @@ fn density_scale_moves_the_deceleration_up() {
     );
 }
 
+/// A change of a configuration (one invalid parameter).
+type Mutation = Box<dyn Fn(&mut EntryConfig)>;
+
 #[test]
 fn invalid_parameters_are_named() {
-    let cases: Vec<(&str, Box<dyn Fn(&mut EntryConfig)>)> = vec![
+    let cases: Vec<(&str, Mutation)> = vec![
         ("thickness", Box::new(|c| set_thickness(c, 0.0))),
         ("thickness", Box::new(|c| set_thickness(c, f64::NAN))),
         ("v0", Box::new(|c| c.v0_m_s = -1.0)),
