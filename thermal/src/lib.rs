@@ -902,11 +902,8 @@ impl ThermalModel {
     /// carries its step size across the change: nothing restarts.
     pub fn set_inputs(&mut self, inputs: ThermalInputs) -> Result<(), ThermalError> {
         inputs.validate()?;
-        if self.sys.ramp.take().is_some() {
-            self.inputs = inputs;
-            self.sys.drive = compute_drive(&self.sys.config, &self.sys.gas, &inputs);
-            self.update_rate()?;
-        } else if inputs != self.inputs {
+        // A ramp still in progress ends here, even for the same inputs.
+        if self.sys.ramp.take().is_some() || inputs != self.inputs {
             self.inputs = inputs;
             self.sys.drive = compute_drive(&self.sys.config, &self.sys.gas, &inputs);
             self.update_rate()?;
