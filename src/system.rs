@@ -321,7 +321,7 @@ impl SystemFile {
             .map(|[_, every]| *every)
             .or(self.experiment.output_interval)
             .unwrap_or(h);
-        n_done % ((every / h).round() as u64).max(1) == 0
+        n_done.is_multiple_of(((every / h).round() as u64).max(1))
     }
 }
 

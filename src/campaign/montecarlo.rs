@@ -159,7 +159,7 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<CampaignStats, CampaignError>
             .collect::<Vec<String>>(),
         None => [m.clone(), "0".into()]
             .into_iter()
-            .chain(std::iter::repeat(String::new()).take(7))
+            .chain(std::iter::repeat_n(String::new(), 7))
             .collect(),
     });
     crate::table::write_file(

@@ -38,10 +38,7 @@ pub(crate) fn init_order(groups: &[LinkGroup], n_units: usize) -> Vec<usize> {
     }
     let mut rank = vec![usize::MAX; n_units];
     let mut next = 0;
-    loop {
-        let Some(u) = (0..n_units).find(|&u| rank[u] == usize::MAX && indegree[u] == 0) else {
-            break;
-        };
+    while let Some(u) = (0..n_units).find(|&u| rank[u] == usize::MAX && indegree[u] == 0) {
         rank[u] = next;
         next += 1;
         for &(from, to) in &edges {

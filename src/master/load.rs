@@ -52,7 +52,7 @@ impl Unit {
                 vr: sv.value_reference,
                 ty,
                 causality: sv.causality.clone(),
-                variability: sv.variability.clone(),
+                variability: sv.variability,
             });
         }
         Ok(Unit {

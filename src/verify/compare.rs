@@ -1,6 +1,7 @@
 //! The comparison of a result with its reference.
 
 use super::{Check, Options, Table};
+use std::cmp::Ordering;
 
 /// Linear interpolation of (xs, ys) at x; xs monotonic (either direction). None outside.
 pub fn interpolate(xs: &[f64], ys: &[f64], x: f64) -> Option<f64> {
@@ -76,7 +77,8 @@ pub fn compare(case: &str, o: &Options, result: &Table, reference: &Table) -> Ve
                 } else {
                     0.0
                 };
-                if !(err <= tol) {
+                // Also fails a NaN error or tolerance.
+                if err.partial_cmp(&tol).is_none_or(Ordering::is_gt) {
                     check.passed = false;
                 }
                 check.max_error =
