@@ -5,8 +5,40 @@
 //! Every function here is wrapped in `catch_unwind`: a panic never unwinds
 //! into the C master; it becomes `fmi2Error` (or NULL from `fmi2Instantiate`)
 //! plus a log line.
+//!
+//! The functions are `pub` only because [`crate::export_fmu!`] expands in the
+//! model crate and its `extern "C"` trampolines call them there
+//! (`$crate::abi::fmi2DoStep::<M>(..)`); they are not for direct use. A Rust
+//! caller (a test harness) goes through the trampolines, as a C master does.
+//!
+//! # Safety
+//!
+//! Every function is `unsafe` and requires what the FMI 2.0 standard requires
+//! of a master, and only that (so that a conforming master calling the
+//! trampolines meets it). Below, `M` is the function's model type parameter.
+//!
+//! 1. *Component*: `c` is NULL or a component returned by
+//!    [`fmi2Instantiate::<M>`](fmi2Instantiate) (the same `M`) and not yet
+//!    given to [`fmi2FreeInstance`]. NULL gives `fmi2Error`; any other pointer
+//!    is dereferenced (its magic number catches only some misuse).
+//! 2. *One call at a time*: no two calls on the same component run
+//!    concurrently (an FMI instance is not thread-safe); different components
+//!    are independent.
+//! 3. *Arrays*: an array argument with a count (`vr`, `value`, `order` with
+//!    `nvr`; `categories` with `n`; `serializedState` with `size`) is NULL or
+//!    valid for reads of that many elements, and for writes when it is an
+//!    output (`fmi2Get*`, `fmi2SerializeFMUstate`). NULL with a non-zero count
+//!    is `fmi2Error`, a count of 0 never reads the pointer.
+//! 4. *Strings*: a string argument, and each element of a string array that
+//!    is read (`fmi2SetString`, `fmi2SetDebugLogging`), is NULL or
+//!    NUL-terminated and valid for the call.
+//! 5. *Out-parameters to one value* (`FMUstate*`, `size`, the status `value`)
+//!    are NULL (`fmi2Error`) or valid for reads and writes of one value.
+//! 6. *FMU states*: an `fmi2FMUstate` argument (or `*FMUstate` when not NULL)
+//!    is NULL or a state made by this layer's [`fmi2GetFMUstate`] or
+//!    [`fmi2DeSerializeFMUstate`] and not yet given to [`fmi2FreeFMUstate`].
 
-#![allow(non_snake_case, clippy::missing_safety_doc)]
+#![allow(non_snake_case)]
 
 use crate::instance::{Instance, StatusKind, MAGIC};
 use crate::log::LogSink;
@@ -83,28 +115,44 @@ fn outer<R>(fallback: R, f: impl FnOnce() -> R) -> R {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(fallback)
 }
 
+/// The instance behind `c`, `None` if NULL or not an instance (bad magic).
+///
+/// # Safety
+/// The [component rule](self#safety) (1) and one call at a time (2): the
+/// reference is exclusive for the caller-chosen lifetime `'a`.
 unsafe fn instance<'a, M: Model>(c: C) -> Option<&'a mut Instance<M>> {
     if c.is_null() {
         return None;
     }
+    // SAFETY: non-NULL, so (caller's obligation) a live Box<Instance<M>> from
+    // fmi2Instantiate::<M> that no other call uses now.
     let i = unsafe { &mut *(c as *mut Instance<M>) };
     (i.magic == MAGIC).then_some(i)
 }
 
 /// Call `f` on the instance behind `c` (fmi2Error if NULL/invalid), inside
 /// the instance's panic guard.
+///
+/// # Safety
+/// As [`instance`].
 unsafe fn with<M: Model>(c: C, fname: &str, f: impl FnOnce(&mut Instance<M>) -> Status) -> S {
+    // SAFETY: the caller's obligations are those of `instance`.
     outer(ERROR, || match unsafe { instance::<M>(c) } {
         Some(i) => i.guard(fname, f).raw(),
         None => ERROR,
     })
 }
 
+/// The string at `p`, `None` if NULL; invalid UTF-8 is replaced by a marker.
+///
+/// # Safety
+/// `p` is NULL or a NUL-terminated string that outlives `'a`.
 unsafe fn opt_str<'a>(p: *const c_char) -> Option<&'a str> {
     if p.is_null() {
         None
     } else {
         Some(
+            // SAFETY: non-NULL, so NUL-terminated and alive for 'a (caller).
             unsafe { CStr::from_ptr(p) }
                 .to_str()
                 .unwrap_or("<invalid UTF-8>"),
@@ -113,22 +161,32 @@ unsafe fn opt_str<'a>(p: *const c_char) -> Option<&'a str> {
 }
 
 /// `&[T]` from (pointer, length); `None` if NULL with a non-zero length.
+///
+/// # Safety
+/// `p` is NULL or valid for reads of `n` elements, unchanged for `'a`.
 unsafe fn slice<'a, T>(p: *const T, n: usize) -> Option<&'a [T]> {
     if n == 0 {
         Some(&[])
     } else if p.is_null() {
         None
     } else {
+        // SAFETY: non-NULL, so valid for n reads (caller).
         Some(unsafe { std::slice::from_raw_parts(p, n) })
     }
 }
 
+/// `&mut [T]` from (pointer, length); `None` if NULL with a non-zero length.
+///
+/// # Safety
+/// `p` is NULL or valid for reads and writes of `n` elements, used by nothing
+/// else for `'a`.
 unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Option<&'a mut [T]> {
     if n == 0 {
         Some(&mut [])
     } else if p.is_null() {
         None
     } else {
+        // SAFETY: non-NULL, so valid and exclusive for n elements (caller).
         Some(unsafe { std::slice::from_raw_parts_mut(p, n) })
     }
 }
@@ -147,14 +205,29 @@ fn status_kind(k: sys::fmi2StatusKind) -> StatusKind {
     }
 }
 
+/// `fmi2GetTypesPlatform`: the static string `"default"`.
+///
+/// # Safety
+///
+/// None: no argument is read. `unsafe` only so that every trampoline calls its target alike.
 pub unsafe fn fmi2GetTypesPlatform() -> *const c_char {
     sys::fmi2TypesPlatform.as_ptr() as *const c_char
 }
 
+/// `fmi2GetVersion`: the static string `"2.0"`.
+///
+/// # Safety
+///
+/// None: no argument is read. `unsafe` only so that every trampoline calls its target alike.
 pub unsafe fn fmi2GetVersion() -> *const c_char {
     sys::fmi2Version.as_ptr() as *const c_char
 }
 
+/// `fmi2SetDebugLogging`: logging on or off, for the `n` given categories (all if 0).
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 3 and 4 for `categories` (`n` strings).
 pub unsafe fn fmi2SetDebugLogging<M: Model>(
     c: C,
     logging_on: sys::fmi2Boolean,
@@ -162,6 +235,8 @@ pub unsafe fn fmi2SetDebugLogging<M: Model>(
     categories: *const sys::fmi2String,
 ) -> S {
     const F: &str = "fmi2SetDebugLogging";
+    // SAFETY: the caller meets rules 1-4 (# Safety): what `with` needs for `c`, `slice` for
+    // `categories` and `opt_str` for its elements.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(cats) = slice(categories, n) else {
@@ -179,6 +254,14 @@ pub unsafe fn fmi2SetDebugLogging<M: Model>(
     }
 }
 
+/// `fmi2Instantiate`: a new component of `M` (a `Box<Instance<M>>`), NULL on failure.
+///
+/// # Safety
+///
+/// `instance_name`, `fmu_guid` and `resource_location` are NULL or NUL-terminated strings valid
+/// for the call (rule 4 of the [module](self#safety)); `functions` is NULL or valid for reads of
+/// an `fmi2CallbackFunctions` whose `logger`, if set, may be called with its
+/// `componentEnvironment` until the component is given to [`fmi2FreeInstance`].
 pub unsafe fn fmi2Instantiate<M: Model>(
     instance_name: sys::fmi2String,
     fmu_type: sys::fmi2Type,
@@ -188,6 +271,9 @@ pub unsafe fn fmi2Instantiate<M: Model>(
     _visible: sys::fmi2Boolean,
     logging_on: sys::fmi2Boolean,
 ) -> C {
+    // SAFETY: the strings are NULL or NUL-terminated and `functions` NULL or valid (# Safety), as
+    // `opt_str` and `as_ref` need; the logger and its environment stay valid for the instance's
+    // life.
     outer(ptr::null_mut(), || unsafe {
         let name = opt_str(instance_name);
         let make_sink = || {
@@ -226,7 +312,15 @@ pub unsafe fn fmi2Instantiate<M: Model>(
     })
 }
 
+/// `fmi2FreeInstance`: drops the component; `c` dangles afterwards.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2; afterwards `c` must not be used again.
 pub unsafe fn fmi2FreeInstance<M: Model>(c: C) {
+    // SAFETY: `c` is NULL or a live instance of M used by no other call (# Safety), so `instance`
+    // may check it and the Box made by fmi2Instantiate be retaken once; the magic is cleared
+    // before the free.
     outer((), || unsafe {
         if instance::<M>(c).is_some() {
             let mut b = Box::from_raw(c as *mut Instance<M>);
@@ -236,6 +330,11 @@ pub unsafe fn fmi2FreeInstance<M: Model>(c: C) {
     })
 }
 
+/// `fmi2SetupExperiment`: tolerance, start and stop time.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2SetupExperiment<M: Model>(
     c: C,
     tolerance_defined: sys::fmi2Boolean,
@@ -244,6 +343,7 @@ pub unsafe fn fmi2SetupExperiment<M: Model>(
     stop_time_defined: sys::fmi2Boolean,
     stop_time: f64,
 ) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe {
         with::<M>(c, "fmi2SetupExperiment", |i| {
             i.setup_experiment(
@@ -255,7 +355,13 @@ pub unsafe fn fmi2SetupExperiment<M: Model>(
     }
 }
 
+/// `fmi2EnterInitializationMode`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2EnterInitializationMode<M: Model>(c: C) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe {
         with::<M>(c, "fmi2EnterInitializationMode", |i| {
             i.enter_initialization_mode()
@@ -263,7 +369,13 @@ pub unsafe fn fmi2EnterInitializationMode<M: Model>(c: C) -> S {
     }
 }
 
+/// `fmi2ExitInitializationMode`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2ExitInitializationMode<M: Model>(c: C) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe {
         with::<M>(c, "fmi2ExitInitializationMode", |i| {
             i.exit_initialization_mode()
@@ -271,16 +383,34 @@ pub unsafe fn fmi2ExitInitializationMode<M: Model>(c: C) -> S {
     }
 }
 
+/// `fmi2Terminate`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2Terminate<M: Model>(c: C) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe { with::<M>(c, "fmi2Terminate", |i| i.terminate()) }
 }
 
+/// `fmi2Reset`: back to the state after `fmi2Instantiate`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2Reset<M: Model>(c: C) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe { with::<M>(c, "fmi2Reset", |i| i.reset()) }
 }
 
 macro_rules! getter {
     ($name:ident, $t:ty, $method:ident) => {
+        #[doc = concat!("`", stringify!($name), "`: gets `nvr` variables into `value`.")]
+        ///
+        /// # Safety
+        ///
+        /// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for `vr` (readable) and
+        /// `value` (writable), `nvr` elements each.
         pub unsafe fn $name<M: Model>(
             c: C,
             vr: *const sys::fmi2ValueReference,
@@ -288,6 +418,8 @@ macro_rules! getter {
             value: *mut $t,
         ) -> S {
             const F: &str = stringify!($name);
+            // SAFETY: rules 1-3 (# Safety): `c` for `with`, `vr` for `slice`, `value` (writable
+            // for nvr elements) for `slice_mut`.
             unsafe {
                 with::<M>(c, F, |i| {
                     let Some(vrs) = slice(vr, nvr) else {
@@ -310,6 +442,12 @@ getter!(fmi2GetString, sys::fmi2String, get_string);
 
 macro_rules! setter {
     ($name:ident, $t:ty, $method:ident) => {
+        #[doc = concat!("`", stringify!($name), "`: sets `nvr` variables from `value`.")]
+        ///
+        /// # Safety
+        ///
+        /// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for `vr` (readable) and
+        /// `value` (readable), `nvr` elements each.
         pub unsafe fn $name<M: Model>(
             c: C,
             vr: *const sys::fmi2ValueReference,
@@ -317,6 +455,8 @@ macro_rules! setter {
             value: *const $t,
         ) -> S {
             const F: &str = stringify!($name);
+            // SAFETY: rules 1-3 (# Safety): `c` for `with`, `vr` for `slice`, `value` (readable
+            // for nvr elements) for `slice`.
             unsafe {
                 with::<M>(c, F, |i| {
                     let Some(vrs) = slice(vr, nvr) else {
@@ -336,6 +476,12 @@ setter!(fmi2SetReal, sys::fmi2Real, set_real);
 setter!(fmi2SetInteger, sys::fmi2Integer, set_integer);
 setter!(fmi2SetBoolean, sys::fmi2Boolean, set_boolean);
 
+/// `fmi2SetString`: sets `nvr` string variables (the strings are copied).
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for `vr` and `value` (`nvr` elements each)
+/// and 4 for the strings of `value`.
 pub unsafe fn fmi2SetString<M: Model>(
     c: C,
     vr: *const sys::fmi2ValueReference,
@@ -343,6 +489,8 @@ pub unsafe fn fmi2SetString<M: Model>(
     value: *const sys::fmi2String,
 ) -> S {
     const F: &str = "fmi2SetString";
+    // SAFETY: rules 1-4 (# Safety): `c` for `with`, `vr` and `value` for `slice`, each string for
+    // `opt_str`.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(vrs) = slice(vr, nvr) else {
@@ -363,10 +511,16 @@ pub unsafe fn fmi2SetString<M: Model>(
     }
 }
 
+/// The state behind `p`, `None` if NULL or not a state (bad magic).
+///
+/// # Safety
+/// The [FMU state rule](self#safety) (6), and no other reference to the state
+/// for `'a`.
 unsafe fn state_box<'a>(p: sys::fmi2FMUstate) -> Option<&'a mut StateBox> {
     if p.is_null() {
         return None;
     }
+    // SAFETY: non-NULL, so a live Box<StateBox> made by new_state_box (caller).
     let b = unsafe { &mut *(p as *mut StateBox) };
     (b.magic == STATE_MAGIC).then_some(b)
 }
@@ -379,8 +533,15 @@ fn new_state_box(state: FmuState) -> sys::fmi2FMUstate {
     })) as *mut c_void
 }
 
+/// `fmi2GetFMUstate`: a new FMU state into `*fmu_state` if NULL, else updates the state there.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `fmu_state` and 6 for `*fmu_state`.
 pub unsafe fn fmi2GetFMUstate<M: Model>(c: C, fmu_state: *mut sys::fmi2FMUstate) -> S {
     const F: &str = "fmi2GetFMUstate";
+    // SAFETY: rules 1, 2, 5 and 6 (# Safety): `c` for `with`, `fmu_state` NULL or valid for
+    // `as_mut`, `*fmu_state` NULL or a live state for `state_box`.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(slot) = fmu_state.as_mut() else {
@@ -407,8 +568,15 @@ pub unsafe fn fmi2GetFMUstate<M: Model>(c: C, fmu_state: *mut sys::fmi2FMUstate)
     }
 }
 
+/// `fmi2SetFMUstate`: restores the component to `fmu_state`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 6 for `fmu_state`.
 pub unsafe fn fmi2SetFMUstate<M: Model>(c: C, fmu_state: sys::fmi2FMUstate) -> S {
     const F: &str = "fmi2SetFMUstate";
+    // SAFETY: rules 1, 2 and 6 (# Safety): `c` for `with`, `fmu_state` NULL or a live state for
+    // `state_box`.
     unsafe {
         with::<M>(c, F, |i| match state_box(fmu_state) {
             Some(b) => i.set_fmu_state(&b.state),
@@ -418,8 +586,17 @@ pub unsafe fn fmi2SetFMUstate<M: Model>(c: C, fmu_state: sys::fmi2FMUstate) -> S
     }
 }
 
+/// `fmi2FreeFMUstate`: drops the state at `*fmu_state` and sets it NULL.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `fmu_state` and 6 for `*fmu_state`;
+/// the freed state must not be used again.
 pub unsafe fn fmi2FreeFMUstate<M: Model>(c: C, fmu_state: *mut sys::fmi2FMUstate) -> S {
     const F: &str = "fmi2FreeFMUstate";
+    // SAFETY: rules 1, 2, 5 and 6 (# Safety): `c` for `with`, `fmu_state` for `as_mut`, and
+    // `*fmu_state`, checked by `state_box`, is the Box made by new_state_box, retaken once and
+    // cleared.
     unsafe {
         with::<M>(c, F, |i| {
             if let Err(s) = i.check_fmu_state_call(F, mask::FREE_FMU_STATE) {
@@ -443,12 +620,19 @@ pub unsafe fn fmi2FreeFMUstate<M: Model>(c: C, fmu_state: *mut sys::fmi2FMUstate
     }
 }
 
+/// `fmi2SerializedFMUstateSize`: the byte size of `fmu_state` serialized, into `*size`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `size` and 6 for `fmu_state`.
 pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     c: C,
     fmu_state: sys::fmi2FMUstate,
     size: *mut usize,
 ) -> S {
     const F: &str = "fmi2SerializedFMUstateSize";
+    // SAFETY: rules 1, 2, 5 and 6 (# Safety): `c` for `with`, `size` for `as_mut`, `fmu_state` for
+    // `state_box`.
     unsafe {
         with::<M>(c, F, |i| {
             if let Err(s) = i.check_fmu_state_call(F, mask::SERIALIZED_FMU_STATE_SIZE) {
@@ -469,6 +653,12 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     }
 }
 
+/// `fmi2SerializeFMUstate`: `fmu_state` serialized into `serialized` (`size` bytes at least the size from [`fmi2SerializedFMUstateSize`]).
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for `serialized` (writable for `size`
+/// bytes) and 6 for `fmu_state`.
 pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     c: C,
     fmu_state: sys::fmi2FMUstate,
@@ -476,6 +666,8 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     size: usize,
 ) -> S {
     const F: &str = "fmi2SerializeFMUstate";
+    // SAFETY: rules 1, 2, 3 and 6 (# Safety): `c` for `with`, `fmu_state` for `state_box`, and
+    // `serialized` valid for `size` >= the written length bytes for `slice_mut`.
     unsafe {
         with::<M>(c, F, |i| {
             if let Err(s) = i.check_fmu_state_call(F, mask::SERIALIZE_FMU_STATE) {
@@ -502,6 +694,12 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     }
 }
 
+/// `fmi2DeSerializeFMUstate`: a new FMU state from `size` bytes at `serialized`, into `*fmu_state`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for `serialized` (`size` bytes) and 5 for
+/// `fmu_state`.
 pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     c: C,
     serialized: *const sys::fmi2Byte,
@@ -509,6 +707,8 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     fmu_state: *mut sys::fmi2FMUstate,
 ) -> S {
     const F: &str = "fmi2DeSerializeFMUstate";
+    // SAFETY: rules 1, 2, 3 and 5 (# Safety): `c` for `with`, `fmu_state` for `as_mut`,
+    // `serialized` for `slice`.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(slot) = fmu_state.as_mut() else {
@@ -528,6 +728,11 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     }
 }
 
+/// `fmi2GetDirectionalDerivative`: not supported (`fmi2Error`); the arrays are not read.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2GetDirectionalDerivative<M: Model>(
     c: C,
     _unknown: *const sys::fmi2ValueReference,
@@ -538,6 +743,7 @@ pub unsafe fn fmi2GetDirectionalDerivative<M: Model>(
     _dv_unknown: *mut sys::fmi2Real,
 ) -> S {
     const F: &str = "fmi2GetDirectionalDerivative";
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe {
         with::<M>(c, F, |i| {
             i.unsupported(
@@ -549,6 +755,12 @@ pub unsafe fn fmi2GetDirectionalDerivative<M: Model>(
     }
 }
 
+/// `fmi2SetRealInputDerivatives`: input derivatives of the given `order`s.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for `vr`, `order` and `value` (`nvr`
+/// elements each).
 pub unsafe fn fmi2SetRealInputDerivatives<M: Model>(
     c: C,
     vr: *const sys::fmi2ValueReference,
@@ -557,6 +769,8 @@ pub unsafe fn fmi2SetRealInputDerivatives<M: Model>(
     value: *const sys::fmi2Real,
 ) -> S {
     const F: &str = "fmi2SetRealInputDerivatives";
+    // SAFETY: rules 1-3 (# Safety): `c` for `with`, `vr`, `order` and `value` readable for nvr
+    // elements for `slice`.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(vrs) = slice(vr, nvr) else {
@@ -573,6 +787,12 @@ pub unsafe fn fmi2SetRealInputDerivatives<M: Model>(
     }
 }
 
+/// `fmi2GetRealOutputDerivatives`: output derivatives of the given `order`s into `value`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for `vr`, `order` and `value` (`nvr`
+/// elements each, `value` writable).
 pub unsafe fn fmi2GetRealOutputDerivatives<M: Model>(
     c: C,
     vr: *const sys::fmi2ValueReference,
@@ -581,6 +801,8 @@ pub unsafe fn fmi2GetRealOutputDerivatives<M: Model>(
     value: *mut sys::fmi2Real,
 ) -> S {
     const F: &str = "fmi2GetRealOutputDerivatives";
+    // SAFETY: rules 1-3 (# Safety): `c` for `with`, `vr` and `order` for `slice`, `value` writable
+    // for nvr elements for `slice_mut`.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(vrs) = slice(vr, nvr) else {
@@ -597,12 +819,18 @@ pub unsafe fn fmi2GetRealOutputDerivatives<M: Model>(
     }
 }
 
+/// `fmi2DoStep`: one communication step of size `communication_step_size`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2DoStep<M: Model>(
     c: C,
     current_communication_point: f64,
     communication_step_size: f64,
     _no_set_fmu_state_prior: sys::fmi2Boolean,
 ) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe {
         with::<M>(c, "fmi2DoStep", |i| {
             i.do_step(current_communication_point, communication_step_size)
@@ -610,16 +838,28 @@ pub unsafe fn fmi2DoStep<M: Model>(
     }
 }
 
+/// `fmi2CancelStep`: an error, as `fmi2DoStep` never returns `fmi2Pending`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2CancelStep<M: Model>(c: C) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe { with::<M>(c, "fmi2CancelStep", |i| i.cancel_step()) }
 }
 
+/// `fmi2GetStatus`: a status of kind `s` into `*value`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `value`.
 pub unsafe fn fmi2GetStatus<M: Model>(
     c: C,
     s: sys::fmi2StatusKind,
     value: *mut sys::fmi2Status,
 ) -> S {
     const F: &str = "fmi2GetStatus";
+    // SAFETY: rules 1, 2 and 5 (# Safety): `c` for `with`, `value` NULL or valid for `as_mut`.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(out) = value.as_mut() else {
@@ -635,12 +875,18 @@ pub unsafe fn fmi2GetStatus<M: Model>(
     }
 }
 
+/// `fmi2GetRealStatus`: a real status of kind `s` (`fmi2LastSuccessfulTime`) into `*value`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `value`.
 pub unsafe fn fmi2GetRealStatus<M: Model>(
     c: C,
     s: sys::fmi2StatusKind,
     value: *mut sys::fmi2Real,
 ) -> S {
     const F: &str = "fmi2GetRealStatus";
+    // SAFETY: rules 1, 2 and 5 (# Safety): `c` for `with`, `value` NULL or valid for `as_mut`.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(out) = value.as_mut() else {
@@ -651,11 +897,17 @@ pub unsafe fn fmi2GetRealStatus<M: Model>(
     }
 }
 
+/// `fmi2GetIntegerStatus`: no status of this type exists (`fmi2Discard`); `value` is not written.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2GetIntegerStatus<M: Model>(
     c: C,
     s: sys::fmi2StatusKind,
     _value: *mut sys::fmi2Integer,
 ) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe {
         with::<M>(c, "fmi2GetIntegerStatus", |i| {
             i.get_integer_status(status_kind(s))
@@ -663,12 +915,18 @@ pub unsafe fn fmi2GetIntegerStatus<M: Model>(
     }
 }
 
+/// `fmi2GetBooleanStatus`: a boolean status of kind `s` (`fmi2Terminated`) into `*value`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `value`.
 pub unsafe fn fmi2GetBooleanStatus<M: Model>(
     c: C,
     s: sys::fmi2StatusKind,
     value: *mut sys::fmi2Boolean,
 ) -> S {
     const F: &str = "fmi2GetBooleanStatus";
+    // SAFETY: rules 1, 2 and 5 (# Safety): `c` for `with`, `value` NULL or valid for `as_mut`.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(out) = value.as_mut() else {
@@ -684,11 +942,17 @@ pub unsafe fn fmi2GetBooleanStatus<M: Model>(
     }
 }
 
+/// `fmi2GetStringStatus`: no status of this type exists (`fmi2Discard`); `value` is not written.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2GetStringStatus<M: Model>(
     c: C,
     s: sys::fmi2StatusKind,
     _value: *mut sys::fmi2String,
 ) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
     unsafe {
         with::<M>(c, "fmi2GetStringStatus", |i| {
             i.get_string_status(status_kind(s))

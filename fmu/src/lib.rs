@@ -89,12 +89,14 @@ macro_rules! __aem_fmu_items {
 /// Generates `pub mod fmi2_exports` with one `extern "C"` trampoline per
 /// `fmi2*` function (each checked at compile time against the `fmi-sys`
 /// function pointer type), each forwarding to the generic function of the
-/// same name in [`abi`], which catches panics.
+/// same name in [`abi`], which catches panics. Each trampoline's `# Safety` is
+/// its target's: what FMI 2.0 requires of a master ([the contract](abi#safety)), so its
+/// `unsafe` call is sound whenever the master keeps to the standard.
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
         /// The FMI 2.0 Co-Simulation functions of this FMU.
-        #[allow(non_snake_case, clippy::missing_safety_doc)]
+        #[allow(non_snake_case)]
         pub mod fmi2_exports {
             use super::*;
             use $crate::sys::*;

@@ -508,7 +508,7 @@ pub struct Capabilities {
     /// continuous Real inputs; the model reads them with [`crate::Values::real_derivative`].
     pub can_interpolate_inputs: bool,
     /// `maxOutputDerivativeOrder`: `fmi2GetRealOutputDerivatives` up to this
-    /// order ([`crate::Model::output_derivative`]).
+    /// order ([`crate::Model::output_derivatives`]).
     pub max_output_derivative_order: u32,
 }
 
