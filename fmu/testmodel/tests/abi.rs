@@ -1,4 +1,8 @@
 //! The generated extern "C" functions of the test FMU, called in-process.
+//!
+//! The calls are the FFI's own, some with NULL or invalid arguments on purpose: each
+//! `unsafe` block's SAFETY comment says why the call keeps to the contract of
+//! `aem_fmu::abi` (its `# Safety`) all the same.
 
 mod common;
 use aem_testmodel::fmi2_exports as f;
@@ -10,6 +14,7 @@ use std::ptr;
 
 #[test]
 fn version_and_platform() {
+    // SAFETY: no arguments; both return static NUL-terminated strings.
     unsafe {
         assert_eq!(CStr::from_ptr(f::fmi2GetVersion()).to_str().unwrap(), "2.0");
         assert_eq!(
@@ -47,16 +52,20 @@ fn lifecycle_matches_analytic_solution() {
     assert!((lst - 3.0).abs() < 1e-12);
     let mut s = 0;
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to
+        // valid values of the count given.
         unsafe { f::fmi2GetStatus(fmu.c, sys::fmi2StatusKind_fmi2DoStepStatus, &mut s) },
         OK
     );
     assert_eq!(s, OK);
+    // SAFETY: `fmu.c` is a live instance, used by this thread only.
     assert_eq!(unsafe { f::fmi2Terminate(fmu.c) }, OK);
     // after terminate: get still works, step does not
     assert!(fmu.real(vr::X) > 0.0);
     assert_eq!(fmu.step(t, h), ERROR);
     assert_logged(&["fmi2DoStep: illegal call sequence"]);
     // reset brings the start values back
+    // SAFETY: `fmu.c` is a live instance, used by this thread only.
     assert_eq!(unsafe { f::fmi2Reset(fmu.c) }, OK);
     fmu.init();
     assert_eq!(fmu.real(vr::X), 1.0);
@@ -87,6 +96,8 @@ fn instantiate_rejections_are_logged() {
     assert!(Fmu::try_instantiate(&guid(), sys::fmi2Type_fmi2ModelExchange).is_none());
     assert_logged(&["fmi2Instantiate", "fmi2CoSimulation"]);
     let cb = callbacks();
+    // SAFETY: the strings are NUL-terminated literals, a live CString or NULL, the callbacks (or
+    // NULL) outlive the call; a NULL result is asserted.
     let c = unsafe {
         f::fmi2Instantiate(
             c"x".as_ptr(),
@@ -102,6 +113,8 @@ fn instantiate_rejections_are_logged() {
     assert_logged(&["fmuGUID must not be NULL"]);
     // no callbacks at all / no logger
     let g = guid();
+    // SAFETY: the strings are NUL-terminated literals, a live CString or NULL, the callbacks (or
+    // NULL) outlive the call; a NULL result is asserted.
     let c = unsafe {
         f::fmi2Instantiate(
             c"x".as_ptr(),
@@ -116,6 +129,8 @@ fn instantiate_rejections_are_logged() {
     assert!(c.is_null());
     let mut nolog = callbacks();
     nolog.logger = None;
+    // SAFETY: the strings are NUL-terminated literals, a live CString or NULL, the callbacks (or
+    // NULL) outlive the call; a NULL result is asserted.
     let c = unsafe {
         f::fmi2Instantiate(
             c"x".as_ptr(),
@@ -128,6 +143,8 @@ fn instantiate_rejections_are_logged() {
         )
     };
     assert!(c.is_null());
+    // SAFETY: the strings are NUL-terminated literals, a live CString or NULL, the callbacks (or
+    // NULL) outlive the call; a NULL result is asserted.
     let c = unsafe {
         f::fmi2Instantiate(
             ptr::null(),
@@ -151,13 +168,17 @@ fn illegal_call_sequences() {
     assert_eq!(fmu.exit(), ERROR);
     assert_logged(&["fmi2ExitInitializationMode: illegal call sequence"]);
     let mut x = 0.0;
+    // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to valid
+    // values of the count given.
     assert_eq!(unsafe { f::fmi2GetReal(fmu.c, &vr::X, 1, &mut x) }, ERROR);
     assert_logged(&["fmi2GetReal: illegal call sequence"]);
+    // SAFETY: `fmu.c` is a live instance, used by this thread only.
     assert_eq!(unsafe { f::fmi2Terminate(fmu.c) }, ERROR);
     assert_logged(&["fmi2Terminate: illegal call sequence"]);
     fmu.init();
     assert_eq!(fmu.setup(0.0, 1.0), ERROR);
     assert_logged(&["fmi2SetupExperiment: illegal call sequence"]);
+    // SAFETY: `fmu.c` is a live instance, used by this thread only.
     assert_eq!(unsafe { f::fmi2CancelStep(fmu.c) }, ERROR);
     assert_logged(&["fmi2CancelStep: illegal call sequence"]);
 }
@@ -188,14 +209,20 @@ fn set_rules_and_value_checks() {
     let vrs = [vr::K, vr::X0];
     let vals = [3.0, f64::NAN];
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to
+        // valid values of the count given.
         unsafe { f::fmi2SetReal(fmu.c, vrs.as_ptr(), 2, vals.as_ptr()) },
         ERROR
     );
     take_log();
     assert_eq!(fmu.set_real(vr::X0, 4.0), OK);
+    // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to valid
+    // values of the count given.
     let s = unsafe { f::fmi2SetString(fmu.c, &vr::LABEL, 1, &c"hello".as_ptr()) };
     assert_eq!(s, OK);
     let t: i32 = 1;
+    // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to valid
+    // values of the count given.
     assert_eq!(unsafe { f::fmi2SetBoolean(fmu.c, &vr::FROZEN, 1, &t) }, OK);
     fmu.init();
     assert_eq!(fmu.real(vr::K), 1.0);
@@ -208,6 +235,8 @@ fn set_rules_and_value_checks() {
     assert_eq!(fmu.set_real(vr::X0, 1.0), ERROR);
     assert_logged(&["fmi2SetReal", "'x0'", "fixed", "after initialization"]);
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to
+        // valid values of the count given.
         unsafe { f::fmi2SetString(fmu.c, &vr::LABEL, 1, &c"x".as_ptr()) },
         ERROR
     );
@@ -216,10 +245,14 @@ fn set_rules_and_value_checks() {
     assert_eq!(fmu.set_real(vr::U, f64::NAN), ERROR);
     assert_logged(&["'u'", "finite"]);
     let mut x = 0.0;
+    // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to valid
+    // values of the count given.
     assert_eq!(unsafe { f::fmi2GetReal(fmu.c, &77, 1, &mut x) }, ERROR);
     assert_logged(&["fmi2GetReal: unknown value reference 77"]);
     let mut i = 0;
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to
+        // valid values of the count given.
         unsafe { f::fmi2GetInteger(fmu.c, &vr::X, 1, &mut i) },
         ERROR
     );
@@ -232,28 +265,45 @@ fn null_pointers() {
     fmu.init();
     let mut x = 0.0;
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the NULL arguments are
+        // rejected unread (what is tested), the other pointers point to valid values of the count
+        // given.
         unsafe { f::fmi2GetReal(fmu.c, ptr::null(), 1, &mut x) },
         ERROR
     );
     assert_logged(&["fmi2GetReal: argument vr must not be NULL"]);
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the NULL arguments are
+        // rejected unread (what is tested), the other pointers point to valid values of the count
+        // given.
         unsafe { f::fmi2GetReal(fmu.c, &vr::X, 1, ptr::null_mut()) },
         ERROR
     );
     assert_logged(&["fmi2GetReal: argument value must not be NULL"]);
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the NULL arguments are
+        // rejected unread (what is tested), the other pointers point to valid values of the count
+        // given.
         unsafe { f::fmi2SetReal(fmu.c, &vr::U, 1, ptr::null()) },
         ERROR
     );
     assert_logged(&["fmi2SetReal: argument value must not be NULL"]);
     let p: sys::fmi2String = ptr::null();
+    // SAFETY: `fmu.c` is a live instance, used by this thread only; `vr` and `value` point to one
+    // value each, and the NULL string in `value` is rejected unread (what is tested).
     assert_eq!(unsafe { f::fmi2SetString(fmu.c, &vr::LABEL, 1, &p) }, ERROR);
     assert_logged(&["fmi2SetString: argument value[i] must not be NULL"]);
+    // SAFETY: `fmu.c` is a live instance, used by this thread only; the NULL arguments are
+    // rejected unread (what is tested).
     assert_eq!(unsafe { f::fmi2GetFMUstate(fmu.c, ptr::null_mut()) }, ERROR);
     assert_logged(&["fmi2GetFMUstate: argument FMUstate must not be NULL"]);
+    // SAFETY: `fmu.c` is a live instance, used by this thread only; the NULL arguments are
+    // rejected unread (what is tested).
     assert_eq!(unsafe { f::fmi2SetFMUstate(fmu.c, ptr::null_mut()) }, ERROR);
     assert_logged(&["fmi2SetFMUstate: argument FMUstate must not be NULL"]);
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the NULL arguments are
+        // rejected unread (what is tested).
         unsafe {
             f::fmi2GetBooleanStatus(fmu.c, sys::fmi2StatusKind_fmi2Terminated, ptr::null_mut())
         },
@@ -262,18 +312,24 @@ fn null_pointers() {
     assert_logged(&["fmi2GetBooleanStatus: argument value must not be NULL"]);
     // nvr == 0 with NULL arrays is fine
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; with a count of 0 the NULL
+        // arrays are never read.
         unsafe { f::fmi2GetReal(fmu.c, ptr::null(), 0, ptr::null_mut()) },
         OK
     );
     // NULL component
     assert_eq!(
+        // SAFETY: the component is NULL, rejected (what is tested).
         unsafe { f::fmi2DoStep(ptr::null_mut(), 0.0, 0.1, 0) },
         ERROR
     );
     assert_eq!(
+        // SAFETY: the component is NULL, rejected (what is tested); the pointers point to valid
+        // values of the count given.
         unsafe { f::fmi2GetReal(ptr::null_mut(), &vr::X, 1, &mut x) },
         ERROR
     );
+    // SAFETY: the component is NULL, rejected (what is tested).
     unsafe { f::fmi2FreeInstance(ptr::null_mut()) };
 }
 
@@ -301,6 +357,8 @@ fn do_step_argument_checks() {
 fn debug_logging_categories() {
     let cb = callbacks();
     let g = guid();
+    // SAFETY: the strings are NUL-terminated literals, a live CString or NULL, the callbacks (or
+    // NULL) outlive the call; a NULL result is asserted.
     let c = unsafe {
         f::fmi2Instantiate(
             c"quiet".as_ptr(),
@@ -314,6 +372,7 @@ fn debug_logging_categories() {
     };
     assert!(!c.is_null());
     take_log();
+    // SAFETY: `c` is a live instance, used by this thread only.
     unsafe {
         assert_eq!(f::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
         assert_eq!(f::fmi2EnterInitializationMode(c), OK);
@@ -322,9 +381,12 @@ fn debug_logging_categories() {
     assert!(take_log().is_empty(), "logging off: no event messages");
     let cats = [c"logEvents".as_ptr()];
     assert_eq!(
+        // SAFETY: `c` is a live instance, used by this thread only; the pointers point to valid
+        // values of the count given.
         unsafe { f::fmi2SetDebugLogging(c, 1, 1, cats.as_ptr()) },
         OK
     );
+    // SAFETY: `c` is a live instance, used by this thread only.
     unsafe {
         assert_eq!(f::fmi2Reset(c), OK);
         assert_eq!(f::fmi2EnterInitializationMode(c), OK);
@@ -333,10 +395,13 @@ fn debug_logging_categories() {
     assert_logged(&["initialized at t=0"]);
     let bad = [c"logNonsense".as_ptr()];
     assert_eq!(
+        // SAFETY: `c` is a live instance, used by this thread only; the pointers point to valid
+        // values of the count given.
         unsafe { f::fmi2SetDebugLogging(c, 1, 1, bad.as_ptr()) },
         ERROR
     );
     assert_logged(&["fmi2SetDebugLogging", "logNonsense"]);
+    // SAFETY: `c` is a live instance, used by this thread only.
     unsafe { f::fmi2FreeInstance(c) };
 }
 
@@ -345,31 +410,43 @@ fn unsupported_functions_are_errors() {
     let fmu = Fmu::instantiate();
     fmu.init();
     let (mut du, dk) = (0.0, 1.0);
+    // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to valid
+    // values of the count given.
     let st = unsafe { f::fmi2GetDirectionalDerivative(fmu.c, &vr::X, 1, &vr::U, 1, &dk, &mut du) };
     assert_eq!(st, ERROR);
     assert_logged(&["fmi2GetDirectionalDerivative: not supported"]);
     let order = 1;
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to
+        // valid values of the count given.
         unsafe { f::fmi2SetRealInputDerivatives(fmu.c, &vr::U, 1, &order, &dk) },
         ERROR
     );
     assert_logged(&["fmi2SetRealInputDerivatives: not supported"]);
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to
+        // valid values of the count given.
         unsafe { f::fmi2GetRealOutputDerivatives(fmu.c, &vr::X, 1, &order, &mut du) },
         ERROR
     );
     assert_logged(&["fmi2GetRealOutputDerivatives: not supported"]);
     let mut i = 0;
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to
+        // valid values of the count given.
         unsafe { f::fmi2GetIntegerStatus(fmu.c, sys::fmi2StatusKind_fmi2DoStepStatus, &mut i) },
         DISCARD
     );
     let mut p: sys::fmi2String = ptr::null();
     assert_eq!(
+        // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to
+        // valid values of the count given.
         unsafe { f::fmi2GetStringStatus(fmu.c, sys::fmi2StatusKind_fmi2PendingStatus, &mut p) },
         DISCARD
     );
     let mut b = 0;
+    // SAFETY: `fmu.c` is a live instance, used by this thread only; the pointers point to valid
+    // values of the count given.
     assert_eq!(unsafe { f::fmi2GetBooleanStatus(fmu.c, 42, &mut b) }, ERROR);
     assert_logged(&["unknown fmi2StatusKind 42"]);
 }
@@ -405,6 +482,7 @@ fn model_terminates_simulation() {
         "fmi2DoStep: the model terminated the simulation at t=",
         "no further steps",
     ]);
+    // SAFETY: `fmu.c` is a live instance, used by this thread only.
     assert_eq!(unsafe { f::fmi2Terminate(fmu.c) }, OK);
 }
 
@@ -430,6 +508,7 @@ fn model_errors_and_discard() {
     assert_logged(&["illegal call sequence"]);
     assert!(fmu.real(vr::X) > 0.0);
     fmu.free_state(s);
+    // SAFETY: `fmu.c` is a live instance, used by this thread only.
     assert_eq!(unsafe { f::fmi2Reset(fmu.c) }, OK);
     fmu.init();
     assert_eq!(fmu.step(0.0, 0.1), OK);
@@ -444,6 +523,7 @@ fn panic_in_model_becomes_error() {
     assert_logged(&["fmi2DoStep: panic in the model: fault injection: panic at t=0"]);
     assert_eq!(fmu.step(0.0, 0.1), ERROR);
     take_log();
+    // SAFETY: `fmu.c` is a live instance, used by this thread only.
     assert_eq!(unsafe { f::fmi2Reset(fmu.c) }, OK);
     fmu.init();
     assert_eq!(fmu.step(0.0, 0.1), OK);
@@ -471,6 +551,8 @@ fn fmu_state_get_set_and_serialize_continue_bit_identically() {
     assert_eq!(run(&a, 1.0, 10), first, "set state in the same instance");
     // overwrite an existing state in place
     let mut s2 = s;
+    // SAFETY: `a.c` is a live instance, used by this thread only; `s2` is a valid slot holding a
+    // live FMU state of it.
     assert_eq!(unsafe { f::fmi2GetFMUstate(a.c, &mut s2) }, OK);
     assert_eq!(s2, s);
     assert_eq!(a.set_state(s), OK);
@@ -538,6 +620,9 @@ fn corrupt_serialized_state_rejected() {
     // NULL data
     let mut st: sys::fmi2FMUstate = ptr::null_mut();
     assert_eq!(
+        // SAFETY: `a.c` is a live instance, used by this thread only; the NULL arguments are
+        // rejected unread (what is tested), the other pointers point to valid values of the count
+        // given.
         unsafe { f::fmi2DeSerializeFMUstate(a.c, ptr::null(), 10, &mut st) },
         ERROR
     );
@@ -546,6 +631,8 @@ fn corrupt_serialized_state_rejected() {
     let s = a.get_state();
     let mut buf = [0 as sys::fmi2Byte; 4];
     assert_eq!(
+        // SAFETY: `a.c` is a live instance, used by this thread only; `s` is its live FMU state
+        // and `buf` is valid for the 4 bytes given.
         unsafe { f::fmi2SerializeFMUstate(a.c, s, buf.as_mut_ptr(), 4) },
         ERROR
     );
