@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Every test. Installs what is missing (system packages, Python venv with FMPy), idempotently,
-# packages the FMUs, runs the whole workspace's tests, then the Dask cluster test (as root: it
-# makes network namespaces), then verifies the packaged FMUs against the benchmark
+# Every test. Installs what is missing (system packages, clippy, Python venv with FMPy),
+# idempotently, lints the workspace (clippy, warnings are errors), packages the FMUs, runs the
+# whole workspace's tests, then the Dask cluster test (as root: it makes network namespaces),
+# then verifies the packaged FMUs against the benchmark
 # trajectories (tests/benchmarks) with JUnit output in target/verify-junit.xml.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
@@ -9,6 +10,12 @@ cd "$(dirname "${BASH_SOURCE[0]}")"
 ./scripts/setup.sh --python
 export AEM_PYTHON="$PWD/.venv/bin/python"
 export AEM_REQUIRE_FMPY=1
+if cargo clippy --version >/dev/null 2>&1; then
+  echo "run-tests.sh: cargo clippy --workspace --all-targets -- -D warnings"
+  cargo clippy --workspace --all-targets -- -D warnings
+else
+  echo "run-tests.sh: cargo clippy is not installed (see scripts/setup.sh): lint step SKIPPED" >&2
+fi
 cargo xtask fmu
 cargo test --release --workspace
 target="${CARGO_TARGET_DIR:-$PWD/target}"
