@@ -351,7 +351,7 @@ fn bad_parameters_are_rejected_by_name() {
                 chip_thickness_m: -1.0,
                 ..Default::default()
             },
-            "chip_thickness_m must be > 0, got -1",
+            "parameter 'chip_thickness_m' must be > 0, got -1",
         ),
         (
             ThermalConfig {
@@ -660,7 +660,7 @@ fn a_custom_gas_needs_every_constant_and_a_built_in_gas_takes_none() {
         gas: Gas::Custom,
         ..ThermalConfig::default()
     });
-    assert!(e.starts_with("gas_molar_mass_kg_mol must be set"), "{e}");
+    assert!(e.starts_with("parameter 'gas_molar_mass_kg_mol' must be set"), "{e}");
     // each one missing in turn
     type Unset = fn(&mut ThermalConfig);
     let missing: [(&str, Unset); 6] = [
@@ -681,7 +681,7 @@ fn a_custom_gas_needs_every_constant_and_a_built_in_gas_takes_none() {
         let mut c = custom_co2();
         unset(&mut c);
         let e = msg(c);
-        assert!(e.starts_with(&format!("{name} must be set")), "{e}");
+        assert!(e.starts_with(&format!("parameter '{name}' must be set")), "{e}");
         assert!(e.contains("gas = custom"), "{e}");
     }
     // nonphysical values
@@ -698,7 +698,7 @@ fn a_custom_gas_needs_every_constant_and_a_built_in_gas_takes_none() {
             _ => c.sutton_graves_k = set,
         }
         let e = msg(c);
-        assert!(e.starts_with(name) && e.contains("must be"), "{e}");
+        assert!(e.starts_with(&format!("parameter '{name}' must be")), "{e}");
     }
     // a custom constant with a built-in gas would be ignored: refused
     let e = msg(ThermalConfig {
@@ -706,7 +706,7 @@ fn a_custom_gas_needs_every_constant_and_a_built_in_gas_takes_none() {
         ..ThermalConfig::default()
     });
     assert!(
-        e.starts_with("gas_molar_mass_kg_mol applies only to gas = custom"),
+        e.starts_with("parameter 'gas_molar_mass_kg_mol' applies only to gas = custom"),
         "{e}"
     );
     // the custom CO2 is valid, and parses from serde
