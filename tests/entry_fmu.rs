@@ -2,8 +2,8 @@
 //! the Rust `fmi` crate and FMPy, against the `aem-model` library.
 //!
 //! The FMU is found in `$AEM_FMU_DIR`, else `$CARGO_TARGET_DIR/fmu`, else
-//! `<workspace>/target/fmu`; a missing or stale FMU fails the tests (run
-//! `cargo xtask fmu`). The FMPy test needs `$AEM_PYTHON` or `.venv/bin/python`;
+//! `<workspace>/target/fmu`; a missing or stale FMU (another GUID, or a build id that is not
+//! the sources') fails the tests (run `cargo xtask fmu`). The FMPy test needs `$AEM_PYTHON` or `.venv/bin/python`;
 //! without it, it is skipped with a message, unless `AEM_REQUIRE_FMPY=1`.
 
 use std::ffi::CString;
@@ -62,6 +62,8 @@ fn import() -> Fmi2Import {
         "{} is stale (its GUID does not match this build's variable table): run `cargo xtask fmu`",
         p.display()
     );
+    // The same variable table built from other code: told by the build id.
+    aem_fmu_testkit::assert_fresh(&p);
     imp
 }
 
@@ -300,7 +302,8 @@ fn packaged_model_description_is_the_checked_in_one() {
     let dir = imp.archive_path();
     let packaged = std::fs::read_to_string(dir.join("modelDescription.xml")).unwrap();
     let checked_in = std::fs::read_to_string(workspace().join("modelDescription.xml")).unwrap();
-    // The packaged description is the checked-in one plus its generationDateAndTime.
+    // The packaged description is the checked-in one plus its generationDateAndTime and its
+    // build id (in VendorAnnotations).
     let date = packaged
         .split(" generationDateAndTime=\"")
         .nth(1)
@@ -311,8 +314,19 @@ fn packaged_model_description_is_the_checked_in_one() {
         "generationDateAndTime {date:?} is not an xs:dateTime in UTC"
     );
     let undated = packaged.replace(&format!(" generationDateAndTime=\"{date}\""), "");
+    let (head, annotated) = undated
+        .split_once("  <VendorAnnotations>\n")
+        .expect("the packaged description has VendorAnnotations");
+    let (annotation, tail) = annotated
+        .split_once("  </VendorAnnotations>\n")
+        .expect("VendorAnnotations is closed");
+    let id = aem_fmu::package::source_build_id(&workspace()).unwrap();
+    assert_eq!(
+        annotation,
+        format!("    <Tool name=\"aem-fmu\">\n      <Build id=\"{id}\"/>\n    </Tool>\n")
+    );
     assert!(
-        undated == checked_in,
+        format!("{head}{tail}") == checked_in,
         "{} is stale: run `cargo xtask fmu`",
         fmu_path().display()
     );

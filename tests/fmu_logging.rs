@@ -13,6 +13,7 @@ fn check(id: &str, param: &str, bad: &str, expected: &str) {
         "{} missing: run `cargo xtask fmu` (run-tests.sh does)",
         fmu.display()
     );
+    aem_fmu_testkit::assert_fresh(&fmu);
     let Some(py) = aem_fmu_testkit::python_with(&["fmpy"]) else {
         return;
     };

@@ -10,7 +10,7 @@ use sha2::{Digest, Sha256};
 /// attribute of every variable, the units, types, capabilities and default experiment, in a
 /// canonical text.
 pub fn guid(info: &ModelInfo) -> String {
-    let canonical = model_description_with_guid(info, "", None);
+    let canonical = model_description_with_guid(info, "", None, None);
     let d = Sha256::digest(canonical.as_bytes());
     let x: String = d[..16].iter().map(|b| format!("{b:02x}")).collect();
     format!(

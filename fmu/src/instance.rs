@@ -139,8 +139,9 @@ impl<M: Model> Instance<M> {
         };
         inst.set_time(0.0);
         inst.log.event(&format!(
-            "fmi2Instantiate: instance '{instance_name}' of {} created",
-            info.model_identifier
+            "fmi2Instantiate: instance '{instance_name}' of {} created ({})",
+            info.model_identifier,
+            crate::BUILD_STAMP
         ));
         Ok(inst)
     }

@@ -13,6 +13,7 @@
 pub mod abi;
 mod adapter;
 pub mod binding;
+pub mod build_id;
 mod doc;
 pub mod guid;
 pub mod import;
@@ -46,7 +47,7 @@ pub use variable::{
 };
 pub use xml::{
     check_model_description_file, generation_date_and_time, model_description_xml,
-    model_description_xml_dated,
+    model_description_xml_dated, model_description_xml_packaged,
 };
 
 /// The raw FMI 2.0 types and constants (re-exported `fmi-sys`).
@@ -59,6 +60,15 @@ pub const LICENSE: &str = "MIT";
 
 #[doc(hidden)]
 pub use paste as __paste;
+
+/// The build id of the sources this crate (and so every FMU binary linking it) was built
+/// from: [`build_id::source_build_id`] of the workspace, computed by `fmu/build.rs`
+/// (`"unknown"` outside the AEM workspace).
+pub const BUILD_ID: &str = env!("AEM_BUILD_ID");
+
+/// `aem-fmu build <BUILD_ID>`: how a binary names its build id, in its `fmi2Instantiate` log
+/// message and so among its bytes ([`package::binary_build_ids`] finds it there).
+pub const BUILD_STAMP: &str = concat!("aem-fmu build ", env!("AEM_BUILD_ID"));
 
 /// Name and version written as `generationTool`.
 pub const GENERATION_TOOL: &str = concat!("aem-fmu ", env!("CARGO_PKG_VERSION"));

@@ -1,4 +1,5 @@
-//! The `.fmu` packager (a zip archive).
+//! The `.fmu` packager (a zip archive), and the check that a packaged FMU was built from the
+//! current sources ([`check_fresh`]).
 
 use std::io::Write;
 use std::path::Path;
@@ -42,5 +43,128 @@ pub fn package_fmu(
     }
     zip.finish()
         .map_err(|e| format!("cannot finish {}: {e}", out_path.display()))?;
+    Ok(())
+}
+
+pub use crate::build_id::source_build_id;
+
+/// The build ids a binary names ([`crate::BUILD_STAMP`]: `aem-fmu build ` then 64 hex digits
+/// or `unknown`), each once, in the order found.
+pub fn binary_build_ids(bytes: &[u8]) -> Vec<String> {
+    const PREFIX: &[u8] = b"aem-fmu build ";
+    let mut ids: Vec<String> = Vec::new();
+    let mut at = 0;
+    while let Some(i) = bytes[at..].windows(PREFIX.len()).position(|w| w == PREFIX) {
+        let rest = &bytes[at + i + PREFIX.len()..];
+        let hex = rest
+            .iter()
+            .take(64)
+            .take_while(|b| b.is_ascii_digit() || (b'a'..=b'f').contains(b))
+            .count();
+        let id = if hex == 64 {
+            Some(&rest[..64])
+        } else if rest.starts_with(b"unknown") {
+            Some(&b"unknown"[..])
+        } else {
+            None
+        };
+        if let Some(id) = id {
+            let id = String::from_utf8_lossy(id).into_owned();
+            if !ids.contains(&id) {
+                ids.push(id);
+            }
+        }
+        at += i + PREFIX.len();
+    }
+    ids
+}
+
+/// What a packaged `.fmu` says it was built from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PackagedBuild {
+    /// The build id of its `modelDescription.xml` (None: it has none).
+    pub description: Option<String>,
+    /// Each binary (`binaries/...`, by its name in the archive) and the build ids it names.
+    pub binaries: Vec<(String, Vec<String>)>,
+}
+
+/// The build ids of the packaged FMU `fmu`: of its description and of its binaries.
+pub fn packaged_build(fmu: &Path) -> Result<PackagedBuild, String> {
+    use std::io::Read;
+    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", fmu.display());
+    let file = std::fs::File::open(fmu).map_err(|e| err(&e))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(|e| err(&e))?;
+    let mut names: Vec<String> = zip
+        .file_names()
+        .filter(|n| n.starts_with("binaries/") && !n.ends_with('/'))
+        .map(str::to_owned)
+        .collect();
+    names.sort();
+    let mut read = |name: &str| -> Result<Vec<u8>, String> {
+        let mut entry = zip.by_name(name).map_err(|e| err(&format!("{name}: {e}")))?;
+        let mut bytes = Vec::new();
+        entry
+            .read_to_end(&mut bytes)
+            .map_err(|e| err(&format!("{name}: {e}")))?;
+        Ok(bytes)
+    };
+    let xml = read("modelDescription.xml")?;
+    let xml = String::from_utf8(xml).map_err(|e| err(&format!("modelDescription.xml: {e}")))?;
+    let description = crate::xml::build_id_of_description(&xml).map_err(|e| err(&e))?;
+    let mut binaries = Vec::new();
+    for n in names {
+        let bytes = read(&n)?;
+        binaries.push((n, binary_build_ids(&bytes)));
+    }
+    Ok(PackagedBuild {
+        description,
+        binaries,
+    })
+}
+
+/// Checks that the packaged FMU `fmu` was built from the source tree at `workspace_root` as it
+/// is now: the build id of its description and of every binary is
+/// [`source_build_id`]`(workspace_root)`. The error of a stale FMU reads `<fmu> is stale:
+/// built from <old>, sources are <new>; run `cargo xtask fmu``.
+pub fn check_fresh(fmu: &Path, workspace_root: &Path) -> Result<(), String> {
+    let now = source_build_id(workspace_root).map_err(|e| {
+        format!(
+            "the build id of the sources in {}: {e}",
+            workspace_root.display()
+        )
+    })?;
+    let packaged = packaged_build(fmu)?;
+    let stale = |what: String| {
+        Err(format!(
+            "{} is stale: {what}, sources are {now}; run `cargo xtask fmu`",
+            fmu.display()
+        ))
+    };
+    let Some(old) = packaged.description else {
+        return stale("built from unknown sources (its modelDescription.xml has no build id)".into());
+    };
+    if packaged.binaries.is_empty() {
+        return Err(format!("{} has no binary", fmu.display()));
+    }
+    for (name, ids) in &packaged.binaries {
+        match ids.as_slice() {
+            [id] if *id == old => {}
+            [id] => {
+                return stale(format!(
+                    "its modelDescription.xml says built from {old}, but {name} was built from {id}"
+                ))
+            }
+            [] => return stale(format!("built from {old}, but {name} names no build id")),
+            _ => {
+                return stale(format!(
+                    "built from {old}, but {name} names several build ids ({})",
+                    ids.join(", ")
+                ))
+            }
+        }
+    }
+    if old != now {
+        return stale(format!("built from {old}"));
+    }
     Ok(())
 }

@@ -47,6 +47,8 @@ struct Fmd {
     log_categories: LogCats,
     #[serde(rename = "DefaultExperiment", skip_serializing_if = "Option::is_none")]
     default_experiment: Option<DefExp>,
+    #[serde(rename = "VendorAnnotations", skip_serializing_if = "Option::is_none")]
+    vendor_annotations: Option<VendorAnnotations>,
     #[serde(rename = "ModelVariables")]
     variables: Vars,
     #[serde(rename = "ModelStructure")]
@@ -193,6 +195,32 @@ struct DefExp {
     step_size: Option<R>,
 }
 
+/// `<VendorAnnotations><Tool name="aem-fmu"><Build id="..."/></Tool></VendorAnnotations>`: the
+/// build id of a packaged FMU (FMI 2.0 puts tool-specific data there, between
+/// DefaultExperiment and ModelVariables; other tools ignore it).
+#[derive(Serialize)]
+struct VendorAnnotations {
+    #[serde(rename = "Tool")]
+    tool: Tool,
+}
+
+#[derive(Serialize)]
+struct Tool {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "Build")]
+    build: Build,
+}
+
+#[derive(Serialize)]
+struct Build {
+    #[serde(rename = "@id")]
+    id: String,
+}
+
+/// The `name` of the `Tool` annotation holding the build id.
+pub const ANNOTATION_TOOL: &str = "aem-fmu";
+
 #[derive(Serialize)]
 struct Vars {
     #[serde(rename = "ScalarVariable")]
@@ -323,7 +351,74 @@ pub fn model_description_xml_for(info: &ModelInfo) -> String {
 /// packaged FMUs carry one; the checked-in descriptions do not, so that they
 /// do not change with every commit).
 pub fn model_description_xml_dated_for(info: &ModelInfo, date: Option<&str>) -> String {
-    model_description_with_guid(info, &guid(info), date)
+    model_description_with_guid(info, &guid(info), date, None)
+}
+
+/// The packaged description: [`model_description_xml_dated_for`] plus, with a `build_id`,
+/// `<VendorAnnotations><Tool name="aem-fmu"><Build id="<build_id>"/></Tool></VendorAnnotations>`
+/// (the id of the sources its binary was built from; see [`crate::build_id`]). Neither the
+/// date nor the build id goes into the GUID.
+pub fn model_description_xml_packaged_for(
+    info: &ModelInfo,
+    date: Option<&str>,
+    build_id: Option<&str>,
+) -> String {
+    model_description_with_guid(info, &guid(info), date, build_id)
+}
+
+/// The build id in a description's `<VendorAnnotations><Tool name="aem-fmu"><Build id=.../>`,
+/// if any; an error if the XML cannot be read.
+pub fn build_id_of_description(xml: &str) -> Result<Option<String>, String> {
+    use quick_xml::events::Event;
+    let mut r = quick_xml::Reader::from_str(xml);
+    // The open elements' names.
+    let mut path: Vec<String> = Vec::new();
+    let mut in_tool = false;
+    loop {
+        let ev = r
+            .read_event()
+            .map_err(|e| format!("modelDescription.xml: {e}"))?;
+        let (start, empty) = match &ev {
+            Event::Start(e) => (Some(e), false),
+            Event::Empty(e) => (Some(e), true),
+            Event::End(_) => {
+                if path.pop().as_deref() == Some("Tool") {
+                    in_tool = false;
+                }
+                continue;
+            }
+            Event::Eof => return Ok(None),
+            _ => continue,
+        };
+        let e = start.expect("a start tag");
+        let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
+        let attr = |key: &str| -> Result<Option<String>, String> {
+            for a in e.attributes() {
+                let a = a.map_err(|e| format!("modelDescription.xml: {e}"))?;
+                if a.key.as_ref() == key.as_bytes() {
+                    let v = a
+                        .unescape_value()
+                        .map_err(|e| format!("modelDescription.xml: {e}"))?;
+                    return Ok(Some(v.into_owned()));
+                }
+            }
+            Ok(None)
+        };
+        let parents: Vec<&str> = path.iter().map(String::as_str).collect();
+        if name == "Tool"
+            && parents == ["fmiModelDescription", "VendorAnnotations"]
+            && attr("name")?.as_deref() == Some(ANNOTATION_TOOL)
+        {
+            in_tool = !empty;
+        } else if name == "Build" && in_tool && parents.len() == 3 {
+            return attr("id")?
+                .map(Some)
+                .ok_or_else(|| "modelDescription.xml: <Build> without an id".to_string());
+        }
+        if !empty {
+            path.push(name);
+        }
+    }
 }
 
 /// The description with the given `guid` attribute ([`crate::guid`] hashes it with an empty
@@ -332,6 +427,7 @@ pub(crate) fn model_description_with_guid(
     info: &ModelInfo,
     guid: &str,
     date: Option<&str>,
+    build_id: Option<&str>,
 ) -> String {
     if let Err(e) = info.validate() {
         panic!("{} : {e}", info.model_identifier);
@@ -496,6 +592,12 @@ pub(crate) fn model_description_with_guid(
             tolerance: d.tolerance.map(R),
             step_size: d.step_size.map(R),
         }),
+        vendor_annotations: build_id.map(|id| VendorAnnotations {
+            tool: Tool {
+                name: ANNOTATION_TOOL,
+                build: Build { id: id.to_owned() },
+            },
+        }),
         variables: Vars { vars },
         structure: Structure {
             outputs: unknowns(outputs),
@@ -519,6 +621,14 @@ pub fn model_description_xml<M: Model>() -> String {
 /// `generationDateAndTime` (see [`model_description_xml_dated_for`]).
 pub fn model_description_xml_dated<M: Model>(date: Option<&str>) -> String {
     model_description_xml_dated_for(M::info(), date)
+}
+
+/// The packaged `modelDescription.xml` of `M` (see [`model_description_xml_packaged_for`]).
+pub fn model_description_xml_packaged<M: Model>(
+    date: Option<&str>,
+    build_id: Option<&str>,
+) -> String {
+    model_description_xml_packaged_for(M::info(), date, build_id)
 }
 
 /// Compare a checked-in `modelDescription.xml` with the generated one

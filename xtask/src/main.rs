@@ -1,6 +1,8 @@
 //! `cargo xtask fmu`: build every FMU crate in release mode and package
 //! `target/fmu/<ModelIdentifier>.fmu`; also rewrite each FMU crate's
-//! checked-in `modelDescription.xml`.
+//! checked-in `modelDescription.xml`. The packaged description carries the build id of the
+//! sources (`aem_fmu::build_id`), which its binary names too (aem-fmu's build script compiles
+//! it in): the tests tell a stale FMU by it.
 //!
 //! `cargo xtask dist DIR`: a relocatable distribution in DIR: `bin/aem` and
 //! `share/aem/{fmu,examples,benchmarks}` (see `aem::locate`, which finds them
@@ -17,7 +19,7 @@ struct FmuCrate {
     xml_path: &'static str,
     info: &'static ModelInfo,
     xml: fn() -> String,
-    dated_xml: fn(Option<&str>) -> String,
+    packaged_xml: fn(Option<&str>, Option<&str>) -> String,
     /// Shipped in a distribution (not a test model).
     dist: bool,
 }
@@ -32,7 +34,7 @@ macro_rules! fmu_crate {
             xml_path: $xml_path,
             info: <$model as Model>::info(),
             xml: aem_fmu::model_description_xml::<$model>,
-            dated_xml: aem_fmu::model_description_xml_dated::<$model>,
+            packaged_xml: aem_fmu::model_description_xml_packaged::<$model>,
             dist: $dist,
         }
     };
@@ -122,7 +124,8 @@ fn generation_date(root: &Path) -> Result<String, String> {
     aem_fmu::generation_date_and_time(seconds)
 }
 
-fn build_fmu(root: &Path, target: &Path, c: &FmuCrate) -> Result<PathBuf, String> {
+/// Builds and packages one FMU from the sources whose build id is `build_id`.
+fn build_fmu(root: &Path, target: &Path, c: &FmuCrate, build_id: &str) -> Result<PathBuf, String> {
     let id = c.info.model_identifier;
     let status = Command::new(cargo())
         .current_dir(root)
@@ -142,16 +145,25 @@ fn build_fmu(root: &Path, target: &Path, c: &FmuCrate) -> Result<PathBuf, String
             so.display()
         ));
     }
+    // aem-fmu's build script compiled the build id of the sources into the binary; it must be
+    // the one this packaging writes into the description.
+    let ids = aem_fmu::package::binary_build_ids(&bytes);
+    if ids != [build_id] {
+        return Err(format!(
+            "{} names the build ids {ids:?}, but the sources are {build_id} (were they edited during the build?)",
+            so.display()
+        ));
+    }
     let xml = (c.xml)();
     let xml_path = root.join(c.xml_path);
     if std::fs::read_to_string(&xml_path).ok().as_deref() != Some(xml.as_str()) {
         std::fs::write(&xml_path, &xml).map_err(|e| format!("{}: {e}", xml_path.display()))?;
         eprintln!("xtask: wrote {}", xml_path.display());
     }
-    // The packaged description carries the generation date: reproducible, so that two
-    // builds of one commit give the same bytes.
+    // The packaged description carries the generation date and the build id: reproducible,
+    // so that two builds of one source tree give the same bytes.
     let date = generation_date(root)?;
-    let packaged = (c.dated_xml)(Some(&date));
+    let packaged = (c.packaged_xml)(Some(&date), Some(build_id));
     let out = target.join("fmu").join(format!("{id}.fmu"));
     aem_fmu::package_fmu(
         &packaged,
@@ -160,6 +172,7 @@ fn build_fmu(root: &Path, target: &Path, c: &FmuCrate) -> Result<PathBuf, String
         &aem_fmu::documentation_html(c.info),
         &out,
     )?;
+    aem_fmu::package::check_fresh(&out, root)?;
     Ok(out)
 }
 
@@ -176,6 +189,9 @@ fn fmu(only: &[String]) -> Result<Vec<PathBuf>, String> {
             return Err(format!("unknown FMU {o:?}"));
         }
     }
+    let build_id = aem_fmu::package::source_build_id(&root)
+        .map_err(|e| format!("the build id of {}: {e}", root.display()))?;
+    eprintln!("xtask: sources {build_id}");
     let mut built = Vec::new();
     for c in &crates {
         if !only.is_empty()
@@ -185,7 +201,7 @@ fn fmu(only: &[String]) -> Result<Vec<PathBuf>, String> {
         {
             continue;
         }
-        let out = build_fmu(&root, &target, c)?;
+        let out = build_fmu(&root, &target, c, &build_id)?;
         println!("{}", out.display());
         built.push(out);
     }

@@ -4,7 +4,8 @@
 //!   through the function table [`Exports`] that [`exports!`] builds from the crate.
 //! - A recording logger: FMU messages arrive through fmi-sys' C variadic logger shim and the
 //!   `log` crate, and are kept per thread ([`take_log`], [`assert_logged`]).
-//! - [`fmpy_check`]: runs a crate's FMPy script on its packaged `.fmu`.
+//! - [`fmpy_check`]: runs a crate's FMPy script on its packaged `.fmu`, which must have been
+//!   built from the current sources ([`assert_fresh`]).
 //! - [`python_with`] and [`skip`]: the one rule for tests that need Python (with FMPy) or
 //!   packaged FMUs: skipped with a message, or failed under `AEM_REQUIRE_FMPY=1`.
 
@@ -370,6 +371,17 @@ pub fn packaged_fmu(id: &str) -> PathBuf {
     dir.join(format!("{id}.fmu"))
 }
 
+/// Panics unless the packaged FMU `fmu` was built from the workspace's sources as they are now
+/// (its description's and its binary's build id are the sources' one, see
+/// [`aem_fmu::package::check_fresh`]): `<fmu> is stale: built from <old>, sources are <new>;
+/// run `cargo xtask fmu``.
+#[track_caller]
+pub fn assert_fresh(fmu: &Path) {
+    if let Err(e) = aem_fmu::package::check_fresh(fmu, &workspace()) {
+        panic!("{e}");
+    }
+}
+
 /// The Python of the project's venv: `$AEM_PYTHON`, else `<workspace>/.venv/bin/python`.
 pub fn python() -> PathBuf {
     std::env::var_os("AEM_PYTHON")
@@ -430,9 +442,10 @@ fn run(c: &mut Command) -> (bool, String) {
     )
 }
 
-/// The FMPy check of a packaged FMU: `fmpy validate` reports no problems, then `script FMU
-/// GUID` (run with the venv's Python) prints OK. A missing FMU, venv or FMPy skips the check
-/// with a message, or fails it when `AEM_REQUIRE_FMPY=1` (see [`skip`]).
+/// The FMPy check of a packaged FMU: it is not stale ([`assert_fresh`]), `fmpy validate`
+/// reports no problems, then `script FMU GUID` (run with the venv's Python) prints OK. A
+/// missing FMU, venv or FMPy skips the check with a message, or fails it when
+/// `AEM_REQUIRE_FMPY=1` (see [`skip`]); a stale FMU fails it.
 pub fn fmpy_check(id: &str, guid: &str, script: &Path) {
     let fmu = packaged_fmu(id);
     if !fmu.is_file() {
@@ -441,6 +454,7 @@ pub fn fmpy_check(id: &str, guid: &str, script: &Path) {
             fmu.display()
         ));
     }
+    assert_fresh(&fmu);
     let Some(py) = python_with(&["fmpy"]) else {
         return;
     };
