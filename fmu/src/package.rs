@@ -101,7 +101,9 @@ pub fn packaged_build(fmu: &Path) -> Result<PackagedBuild, String> {
         .collect();
     names.sort();
     let mut read = |name: &str| -> Result<Vec<u8>, String> {
-        let mut entry = zip.by_name(name).map_err(|e| err(&format!("{name}: {e}")))?;
+        let mut entry = zip
+            .by_name(name)
+            .map_err(|e| err(&format!("{name}: {e}")))?;
         let mut bytes = Vec::new();
         entry
             .read_to_end(&mut bytes)
@@ -141,7 +143,9 @@ pub fn check_fresh(fmu: &Path, workspace_root: &Path) -> Result<(), String> {
         ))
     };
     let Some(old) = packaged.description else {
-        return stale("built from unknown sources (its modelDescription.xml has no build id)".into());
+        return stale(
+            "built from unknown sources (its modelDescription.xml has no build id)".into(),
+        );
     };
     if packaged.binaries.is_empty() {
         return Err(format!("{} has no binary", fmu.display()));

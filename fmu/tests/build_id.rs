@@ -32,8 +32,14 @@ fn copy_sources(to: &Path) {
 fn the_compiled_in_id_is_the_id_of_the_sources() {
     let id = source_build_id(&workspace()).unwrap();
     assert_eq!(id.len(), 64);
-    assert!(id.bytes().all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase()));
-    assert_eq!(aem_fmu::BUILD_ID, id, "fmu/build.rs and source_build_id disagree");
+    assert!(id
+        .bytes()
+        .all(|b| b.is_ascii_hexdigit() && !b.is_ascii_uppercase()));
+    assert_eq!(
+        aem_fmu::BUILD_ID,
+        id,
+        "fmu/build.rs and source_build_id disagree"
+    );
     assert_eq!(aem_fmu::BUILD_STAMP, format!("aem-fmu build {id}"));
 }
 
@@ -70,7 +76,11 @@ fn the_id_follows_every_source_byte_and_nothing_else() {
     // Tests, examples and the checked-in descriptions are not in the binaries.
     std::fs::create_dir_all(copy.join("thermal/tests")).unwrap();
     std::fs::write(copy.join("thermal/tests/new.rs"), "").unwrap();
-    std::fs::write(copy.join("fmu/chipsat-thermal/modelDescription.xml"), "<x/>").unwrap();
+    std::fs::write(
+        copy.join("fmu/chipsat-thermal/modelDescription.xml"),
+        "<x/>",
+    )
+    .unwrap();
     std::fs::write(copy.join("thermal/src/.lib.rs.swp"), "x").unwrap();
     assert_eq!(source_build_id(&copy).unwrap(), id);
 
@@ -87,7 +97,11 @@ fn the_id_follows_every_source_byte_and_nothing_else() {
     std::fs::write(copy.join("power/src/extra.rs"), "").unwrap();
     let added = source_build_id(&copy).unwrap();
     assert_ne!(added, id);
-    std::fs::rename(copy.join("power/src/extra.rs"), copy.join("power/src/other.rs")).unwrap();
+    std::fs::rename(
+        copy.join("power/src/extra.rs"),
+        copy.join("power/src/other.rs"),
+    )
+    .unwrap();
     assert_ne!(source_build_id(&copy).unwrap(), added);
     std::fs::remove_file(copy.join("power/src/other.rs")).unwrap();
     assert_eq!(source_build_id(&copy).unwrap(), id);
@@ -105,10 +119,20 @@ fn every_crate_an_fmu_is_built_from_is_hashed() {
     let root = workspace().canonicalize().unwrap();
     let out = std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&root)
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let packages = v["packages"].as_array().unwrap();
     let dir = |p: &serde_json::Value| {
@@ -192,7 +216,10 @@ fn the_packaged_description_carries_the_build_id_outside_the_guid() {
     let date = "2025-12-06T05:46:40Z";
     let plain = aem_fmu::xml::model_description_xml_for(&INFO);
     let packaged = model_description_xml_packaged_for(&INFO, Some(date), Some(&id));
-    assert_eq!(build_id_of_description(&packaged).unwrap(), Some(id.clone()));
+    assert_eq!(
+        build_id_of_description(&packaged).unwrap(),
+        Some(id.clone())
+    );
     assert_eq!(build_id_of_description(&plain).unwrap(), None);
     assert!(packaged.contains(&format!("guid=\"{}\"", guid(&INFO))));
     // Exactly the date and the annotation (before ModelVariables, as FMI 2.0 orders them) more.
@@ -227,7 +254,10 @@ fn a_stale_fmu_is_told_by_its_build_id_not_its_guid() {
     check_fresh(&fresh, &tree).unwrap();
     let b = packaged_build(&fresh).unwrap();
     assert_eq!(b.description.as_deref(), Some(now.as_str()));
-    assert_eq!(b.binaries, [("binaries/linux64/T.so".to_string(), vec![now.clone()])]);
+    assert_eq!(
+        b.binaries,
+        [("binaries/linux64/T.so".to_string(), vec![now.clone()])]
+    );
 
     // A comment edited in the sources (same variable table, same GUID): stale.
     let lib = tree.join("thermal/src/lib.rs");

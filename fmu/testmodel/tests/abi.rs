@@ -20,6 +20,16 @@ fn version_and_platform() {
 }
 
 #[test]
+fn instantiate_logs_the_build_id() {
+    let _fmu = Fmu::instantiate();
+    let stamp = format!("aem-fmu build {}", aem_fmu::BUILD_ID);
+    assert_logged(&[
+        "fmi2Instantiate: instance 'inst' of AemDahlquist created",
+        &stamp,
+    ]);
+}
+
+#[test]
 fn lifecycle_matches_analytic_solution() {
     let fmu = Fmu::instantiate();
     assert_eq!(fmu.setup(0.0, 3.0), OK);
