@@ -229,10 +229,7 @@ pub enum ScenarioError {
 }
 
 /// Resolves an atmosphere name or CSV path.
-pub fn atmosphere_by_name(
-    name: &str,
-    base_dir: &Path,
-) -> Result<Arc<Atmosphere>, AtmosphereError> {
+pub fn atmosphere_by_name(name: &str, base_dir: &Path) -> Result<Arc<Atmosphere>, AtmosphereError> {
     match name {
         "vira_day" | "vira" => Ok(BuiltinAtmosphere::VenusViraDay.load()),
         "vira_night" => Ok(BuiltinAtmosphere::VenusViraNight.load()),

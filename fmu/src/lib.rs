@@ -15,6 +15,7 @@ mod adapter;
 pub mod binding;
 pub mod build_id;
 mod doc;
+mod error;
 pub mod guid;
 pub mod import;
 mod instance;
@@ -33,6 +34,7 @@ pub mod xml;
 
 pub use adapter::{OneStep, OneStepPhysics};
 pub use doc::documentation_html;
+pub use error::PackageError;
 pub use guid::guid;
 pub use instance::{Instance, StatusKind, TIME_EPSILON};
 pub use log::{Category, LogSink, Logger};

@@ -3,6 +3,8 @@
 
 use std::io::Write;
 use std::path::Path;
+
+use crate::error::PackageError;
 use zip::write::SimpleFileOptions;
 
 /// Write `out_path` holding `modelDescription.xml`,
@@ -14,15 +16,28 @@ pub fn package_fmu(
     model_identifier: &str,
     documentation_html: &str,
     out_path: &Path,
-) -> Result<(), String> {
-    let so = std::fs::read(so_path)
-        .map_err(|e| format!("cannot read shared library {}: {e}", so_path.display()))?;
+) -> Result<(), PackageError> {
+    let io = |action, path: &Path| {
+        let path = path.to_path_buf();
+        move |source| PackageError::Io {
+            action,
+            path,
+            source,
+        }
+    };
+    let so = std::fs::read(so_path).map_err(io("cannot read shared library", so_path))?;
     if let Some(dir) = out_path.parent() {
-        std::fs::create_dir_all(dir)
-            .map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+        std::fs::create_dir_all(dir).map_err(io("cannot create", dir))?;
     }
-    let file = std::fs::File::create(out_path)
-        .map_err(|e| format!("cannot create {}: {e}", out_path.display()))?;
+    let file = std::fs::File::create(out_path).map_err(io("cannot create", out_path))?;
+    let zip_err = |entry: &str| {
+        let entry = entry.to_owned();
+        move |source| PackageError::Zip {
+            path: out_path.to_path_buf(),
+            entry,
+            source,
+        }
+    };
     let mut zip = zip::ZipWriter::new(file);
     let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     let entries: [(String, &[u8]); 3] = [
@@ -39,10 +54,9 @@ pub fn package_fmu(
     for (name, data) in entries {
         zip.start_file(name.as_str(), opts)
             .and_then(|_| zip.write_all(data).map_err(Into::into))
-            .map_err(|e| format!("cannot write {name} into {}: {e}", out_path.display()))?;
+            .map_err(zip_err(&name))?;
     }
-    zip.finish()
-        .map_err(|e| format!("cannot finish {}: {e}", out_path.display()))?;
+    zip.finish().map_err(zip_err("(finishing the archive)"))?;
     Ok(())
 }
 
@@ -89,30 +103,49 @@ pub struct PackagedBuild {
 }
 
 /// The build ids of the packaged FMU `fmu`: of its description and of its binaries.
-pub fn packaged_build(fmu: &Path) -> Result<PackagedBuild, String> {
+pub fn packaged_build(fmu: &Path) -> Result<PackagedBuild, PackageError> {
     use std::io::Read;
-    let err = |e: &dyn std::fmt::Display| format!("{}: {e}", fmu.display());
-    let file = std::fs::File::open(fmu).map_err(|e| err(&e))?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| err(&e))?;
+    let zip_err = |entry: &str| {
+        let entry = entry.to_owned();
+        move |source| PackageError::Zip {
+            path: fmu.to_path_buf(),
+            entry,
+            source,
+        }
+    };
+    let file = std::fs::File::open(fmu).map_err(|source| PackageError::Io {
+        action: "cannot open",
+        path: fmu.to_path_buf(),
+        source,
+    })?;
+    let mut zip = zip::ZipArchive::new(file).map_err(zip_err("(the archive)"))?;
     let mut names: Vec<String> = zip
         .file_names()
         .filter(|n| n.starts_with("binaries/") && !n.ends_with('/'))
         .map(str::to_owned)
         .collect();
     names.sort();
-    let mut read = |name: &str| -> Result<Vec<u8>, String> {
-        let mut entry = zip
-            .by_name(name)
-            .map_err(|e| err(&format!("{name}: {e}")))?;
+    let mut read = |name: &str| -> Result<Vec<u8>, PackageError> {
+        let mut entry = zip.by_name(name).map_err(zip_err(name))?;
         let mut bytes = Vec::new();
         entry
             .read_to_end(&mut bytes)
-            .map_err(|e| err(&format!("{name}: {e}")))?;
+            .map_err(|e| zip_err(name)(e.into()))?;
         Ok(bytes)
     };
+    let in_fmu = |e: PackageError| match e {
+        PackageError::Description { reason, .. } => PackageError::Description {
+            path: Some(fmu.to_path_buf()),
+            reason,
+        },
+        e => e,
+    };
     let xml = read("modelDescription.xml")?;
-    let xml = String::from_utf8(xml).map_err(|e| err(&format!("modelDescription.xml: {e}")))?;
-    let description = crate::xml::build_id_of_description(&xml).map_err(|e| err(&e))?;
+    let xml = String::from_utf8(xml).map_err(|e| PackageError::Description {
+        path: Some(fmu.to_path_buf()),
+        reason: e.to_string(),
+    })?;
+    let description = crate::xml::build_id_of_description(&xml).map_err(in_fmu)?;
     let mut binaries = Vec::new();
     for n in names {
         let bytes = read(&n)?;
@@ -128,19 +161,19 @@ pub fn packaged_build(fmu: &Path) -> Result<PackagedBuild, String> {
 /// is now: the build id of its description and of every binary is
 /// [`source_build_id`]`(workspace_root)`. The error of a stale FMU reads `<fmu> is stale:
 /// built from <old>, sources are <new>; run `cargo xtask fmu``.
-pub fn check_fresh(fmu: &Path, workspace_root: &Path) -> Result<(), String> {
-    let now = source_build_id(workspace_root).map_err(|e| {
-        format!(
-            "the build id of the sources in {}: {e}",
-            workspace_root.display()
-        )
+pub fn check_fresh(fmu: &Path, workspace_root: &Path) -> Result<(), PackageError> {
+    let now = source_build_id(workspace_root).map_err(|source| PackageError::Io {
+        action: "cannot hash the sources in",
+        path: workspace_root.to_path_buf(),
+        source,
     })?;
     let packaged = packaged_build(fmu)?;
-    let stale = |what: String| {
-        Err(format!(
-            "{} is stale: {what}, sources are {now}; run `cargo xtask fmu`",
-            fmu.display()
-        ))
+    let stale = |reason: String| {
+        Err(PackageError::Stale {
+            path: fmu.to_path_buf(),
+            reason,
+            now: now.clone(),
+        })
     };
     let Some(old) = packaged.description else {
         return stale(
@@ -148,7 +181,9 @@ pub fn check_fresh(fmu: &Path, workspace_root: &Path) -> Result<(), String> {
         );
     };
     if packaged.binaries.is_empty() {
-        return Err(format!("{} has no binary", fmu.display()));
+        return Err(PackageError::NoBinary {
+            path: fmu.to_path_buf(),
+        });
     }
     for (name, ids) in &packaged.binaries {
         match ids.as_slice() {

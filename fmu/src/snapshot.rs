@@ -66,7 +66,11 @@ impl FmuState {
 
     /// Parse bytes produced by [`FmuState::serialize`] for the model `info`
     /// with GUID `guid`. Every inconsistency is an error, never a panic.
-    pub(crate) fn deserialize(bytes: &[u8], info: &'static ModelInfo, guid: &str) -> Result<Self, String> {
+    pub(crate) fn deserialize(
+        bytes: &[u8],
+        info: &'static ModelInfo,
+        guid: &str,
+    ) -> Result<Self, String> {
         if bytes.len() < MAGIC.len() + 4 + 32 {
             return Err(format!(
                 "serialized FMU state too short ({} bytes)",

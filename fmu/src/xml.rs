@@ -1,6 +1,7 @@
 //! `modelDescription.xml` generated from the [`ModelInfo`] table with
 //! quick-xml + serde.
 
+use crate::error::PackageError;
 use crate::guid::guid;
 use crate::log::LOG_CATEGORIES;
 use crate::model::Model;
@@ -332,11 +333,14 @@ fn dependency_indices(info: &ModelInfo, vrs: Option<&[u32]>) -> Option<String> {
 }
 
 /// `generationDateAndTime` (xs:dateTime, UTC) of a Unix time in seconds.
-pub fn generation_date_and_time(unix_seconds: i64) -> Result<String, String> {
-    let t = time::OffsetDateTime::from_unix_timestamp(unix_seconds)
-        .map_err(|e| format!("time {unix_seconds} s: {e}"))?;
+pub fn generation_date_and_time(unix_seconds: i64) -> Result<String, PackageError> {
+    let date = |e: &dyn std::fmt::Display| PackageError::Date {
+        seconds: unix_seconds,
+        reason: e.to_string(),
+    };
+    let t = time::OffsetDateTime::from_unix_timestamp(unix_seconds).map_err(|e| date(&e))?;
     t.format(&time::format_description::well_known::Rfc3339)
-        .map_err(|e| format!("time {unix_seconds} s: {e}"))
+        .map_err(|e| date(&e))
 }
 
 /// Generate `modelDescription.xml` for `info`.
@@ -368,16 +372,18 @@ pub fn model_description_xml_packaged_for(
 
 /// The build id in a description's `<VendorAnnotations><Tool name="aem-fmu"><Build id=.../>`,
 /// if any; an error if the XML cannot be read.
-pub fn build_id_of_description(xml: &str) -> Result<Option<String>, String> {
+pub fn build_id_of_description(xml: &str) -> Result<Option<String>, PackageError> {
+    let bad = |e: &dyn std::fmt::Display| PackageError::Description {
+        path: None,
+        reason: e.to_string(),
+    };
     use quick_xml::events::Event;
     let mut r = quick_xml::Reader::from_str(xml);
     // The open elements' names.
     let mut path: Vec<String> = Vec::new();
     let mut in_tool = false;
     loop {
-        let ev = r
-            .read_event()
-            .map_err(|e| format!("modelDescription.xml: {e}"))?;
+        let ev = r.read_event().map_err(|e| bad(&e))?;
         let (start, empty) = match &ev {
             Event::Start(e) => (Some(e), false),
             Event::Empty(e) => (Some(e), true),
@@ -392,13 +398,15 @@ pub fn build_id_of_description(xml: &str) -> Result<Option<String>, String> {
         };
         let e = start.expect("a start tag");
         let name = String::from_utf8_lossy(e.name().as_ref()).into_owned();
-        let attr = |key: &str| -> Result<Option<String>, String> {
+        let attr = |key: &str| -> Result<Option<String>, PackageError> {
+            let bad = |e: &dyn std::fmt::Display| PackageError::Description {
+                path: None,
+                reason: e.to_string(),
+            };
             for a in e.attributes() {
-                let a = a.map_err(|e| format!("modelDescription.xml: {e}"))?;
+                let a = a.map_err(|e| bad(&e))?;
                 if a.key.as_ref() == key.as_bytes() {
-                    let v = a
-                        .unescape_value()
-                        .map_err(|e| format!("modelDescription.xml: {e}"))?;
+                    let v = a.unescape_value().map_err(|e| bad(&e))?;
                     return Ok(Some(v.into_owned()));
                 }
             }
@@ -413,7 +421,7 @@ pub fn build_id_of_description(xml: &str) -> Result<Option<String>, String> {
         } else if name == "Build" && in_tool && parents.len() == 3 {
             return attr("id")?
                 .map(Some)
-                .ok_or_else(|| "modelDescription.xml: <Build> without an id".to_string());
+                .ok_or_else(|| bad(&"<Build> without an id"));
         }
         if !empty {
             path.push(name);
@@ -635,14 +643,13 @@ pub fn model_description_xml_packaged<M: Model>(
 /// (exact string equality). The error says how to regenerate it.
 pub fn check_model_description_file<M: Model>(
     path: impl AsRef<std::path::Path>,
-) -> Result<(), String> {
+) -> Result<(), PackageError> {
     let path = path.as_ref();
     let want = model_description_xml::<M>();
-    let have = std::fs::read_to_string(path).map_err(|e| {
-        format!(
-            "cannot read {}: {e} (run `cargo xtask fmu`)",
-            path.display()
-        )
+    let have = std::fs::read_to_string(path).map_err(|source| PackageError::Io {
+        action: "cannot read (run `cargo xtask fmu`)",
+        path: path.to_path_buf(),
+        source,
     })?;
     if have == want {
         return Ok(());
@@ -655,9 +662,9 @@ pub fn check_model_description_file<M: Model>(
             || have.lines().count().min(want.lines().count()) + 1,
             |i| i + 1,
         );
-    Err(format!(
-        "{} is out of date with the {} variable table (first difference at line {line}); run `cargo xtask fmu` to regenerate it",
-        path.display(),
-        M::info().model_identifier
-    ))
+    Err(PackageError::OutOfDate {
+        path: path.to_path_buf(),
+        model: M::info().model_identifier,
+        line,
+    })
 }

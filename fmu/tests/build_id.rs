@@ -183,7 +183,10 @@ fn every_crate_an_fmu_is_built_from_is_hashed() {
 fn a_binary_names_its_build_id() {
     let id = "0123456789abcdef".repeat(4);
     let bytes = format!("\0junk aem-fmu build {id}\0 more aem-fmu build {id}) aem-fmu build 12\0");
-    assert_eq!(binary_build_ids(bytes.as_bytes()), [id.clone()]);
+    assert_eq!(
+        binary_build_ids(bytes.as_bytes()),
+        std::slice::from_ref(&id)
+    );
     assert_eq!(binary_build_ids(b"aem-fmu build unknown\0"), ["unknown"]);
     assert!(binary_build_ids(b"fmi2DoStep\0").is_empty());
     let other = "f".repeat(64);
@@ -264,7 +267,7 @@ fn a_stale_fmu_is_told_by_its_build_id_not_its_guid() {
     let text = std::fs::read_to_string(&lib).unwrap();
     std::fs::write(&lib, format!("// edited\n{text}")).unwrap();
     let edited = source_build_id(&tree).unwrap();
-    let e = check_fresh(&fresh, &tree).unwrap_err();
+    let e = check_fresh(&fresh, &tree).unwrap_err().to_string();
     assert_eq!(
         e,
         format!(
@@ -278,15 +281,21 @@ fn a_stale_fmu_is_told_by_its_build_id_not_its_guid() {
     check_fresh(&fresh, &tree).unwrap();
 
     // A description and a binary of different builds; no id in the description or the binary.
-    let e = check_fresh(&fmu("mixed", Some(&now), &edited), &tree).unwrap_err();
+    let e = check_fresh(&fmu("mixed", Some(&now), &edited), &tree)
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("is stale: its modelDescription.xml says built from")
             && e.contains(&format!("binaries/linux64/T.so was built from {edited}"))
             && e.ends_with(&format!("sources are {now}; run `cargo xtask fmu`")),
         "{e}"
     );
-    let e = check_fresh(&fmu("undescribed", None, &now), &tree).unwrap_err();
+    let e = check_fresh(&fmu("undescribed", None, &now), &tree)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("is stale: built from unknown sources"), "{e}");
-    let e = check_fresh(&fmu("unstamped", Some(&now), "none"), &tree).unwrap_err();
+    let e = check_fresh(&fmu("unstamped", Some(&now), "none"), &tree)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("T.so names no build id"), "{e}");
 }

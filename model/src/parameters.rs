@@ -241,7 +241,10 @@ impl EntryParameters {
         planet.default_atmosphere().ok_or_else(|| {
             invalid(
                 "planet",
-                format!("'{}' has no built-in atmosphere; set atmosphere_file", planet.name),
+                format!(
+                    "'{}' has no built-in atmosphere; set atmosphere_file",
+                    planet.name
+                ),
             )
         })
     }
@@ -270,7 +273,12 @@ impl EntryParameters {
     /// The model configuration, starting at `t0_s` with the relative tolerance `rtol` (which
     /// may be a master's rather than [`EntryParameters::rtol`]) and the density scale factor.
     /// Does not validate the physical ranges ([`EntryConfig::validate`] does).
-    pub fn config(&self, t0_s: f64, rtol: f64, density_scale: f64) -> Result<EntryConfig, ModelError> {
+    pub fn config(
+        &self,
+        t0_s: f64,
+        rtol: f64,
+        density_scale: f64,
+    ) -> Result<EntryConfig, ModelError> {
         let planet = self.planet()?;
         let atmosphere = self.atmosphere(&planet)?;
         Ok(EntryConfig {
@@ -303,10 +311,19 @@ mod tests {
         assert_eq!(got.vehicle, want.vehicle);
         assert_eq!(got.planet, want.planet);
         assert_eq!(
-            (got.h0_m, got.v0_m_s, got.gamma0_rad, got.band_low_m, got.band_high_m),
+            (
+                got.h0_m,
+                got.v0_m_s,
+                got.gamma0_rad,
+                got.band_low_m,
+                got.band_high_m
+            ),
             (150e3, 7237.0, 0.0, 47e3, 51e3)
         );
-        assert!(Arc::ptr_eq(&got.atmosphere, &want.atmosphere), "the built-in VIRA day table");
+        assert!(
+            Arc::ptr_eq(&got.atmosphere, &want.atmosphere),
+            "the built-in VIRA day table"
+        );
     }
 
     #[test]

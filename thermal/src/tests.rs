@@ -660,7 +660,10 @@ fn a_custom_gas_needs_every_constant_and_a_built_in_gas_takes_none() {
         gas: Gas::Custom,
         ..ThermalConfig::default()
     });
-    assert!(e.starts_with("parameter 'gas_molar_mass_kg_mol' must be set"), "{e}");
+    assert!(
+        e.starts_with("parameter 'gas_molar_mass_kg_mol' must be set"),
+        "{e}"
+    );
     // each one missing in turn
     type Unset = fn(&mut ThermalConfig);
     let missing: [(&str, Unset); 6] = [
@@ -681,7 +684,10 @@ fn a_custom_gas_needs_every_constant_and_a_built_in_gas_takes_none() {
         let mut c = custom_co2();
         unset(&mut c);
         let e = msg(c);
-        assert!(e.starts_with(&format!("parameter '{name}' must be set")), "{e}");
+        assert!(
+            e.starts_with(&format!("parameter '{name}' must be set")),
+            "{e}"
+        );
         assert!(e.contains("gas = custom"), "{e}");
     }
     // nonphysical values

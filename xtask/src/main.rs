@@ -125,7 +125,7 @@ fn generation_date(root: &Path) -> Result<String, String> {
             })
             .unwrap_or(0),
     };
-    aem_fmu::generation_date_and_time(seconds)
+    aem_fmu::generation_date_and_time(seconds).map_err(|e| e.to_string())
 }
 
 /// Builds and packages one FMU from the sources whose build id is `build_id`.
@@ -176,8 +176,9 @@ fn build_fmu(root: &Path, target: &Path, c: &FmuCrate, build_id: &str) -> Result
         id,
         &aem_fmu::documentation_html(c.info),
         &out,
-    )?;
-    aem_fmu::package::check_fresh(&out, root)?;
+    )
+    .map_err(|e| e.to_string())?;
+    aem_fmu::package::check_fresh(&out, root).map_err(|e| e.to_string())?;
     Ok(out)
 }
 

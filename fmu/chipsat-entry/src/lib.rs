@@ -346,7 +346,8 @@ aem_fmu::bind! {
 }
 
 /// The model description, built once from the binding.
-pub static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
+pub static INFO: LazyLock<ModelInfo> = LazyLock::new(|| {
+    ModelInfo {
     model_name: "ChipSatEntry",
     model_identifier: "ChipSatEntry",
     description: "ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE",
@@ -376,6 +377,7 @@ pub static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
         tolerance: Some(1e-8),
         step_size: Some(1.0),
     }),
+}
 });
 
 /// A physics error as an FMU error naming the FMU variables.

@@ -177,7 +177,6 @@ mod deps {
     pub const NONE: &[u32] = &[];
 }
 
-
 /// The inputs' start values: the Venus entry at its peak heating.
 fn peak_heating() -> ThermalInputs {
     ThermalInputs {
@@ -423,7 +422,13 @@ impl OneStepPhysics for Sim {
         self.phys.set_inputs(inputs::read(s)?).map_err(model_error)
     }
 
-    fn step(&mut self, t: f64, h: f64, s: &Values, log: &mut Logger) -> Result<StepOutcome, ModelError> {
+    fn step(
+        &mut self,
+        t: f64,
+        h: f64,
+        s: &Values,
+        log: &mut Logger,
+    ) -> Result<StepOutcome, ModelError> {
         // The inputs over the step: the values at the communication point, extrapolated
         // with the derivatives the master gave (second-order coupling), else held.
         self.phys

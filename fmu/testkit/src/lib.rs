@@ -162,6 +162,9 @@ impl Exports {
 // Every function pointer is Some: exports! fills them all.
 macro_rules! call {
     ($self:ident . $f:ident ( $($a:expr),* )) => {
+        // SAFETY: the function is the crate's own trampoline (exports!), `c` the live
+        // component this Fmu instantiated, and the callers pass pointers to live buffers of
+        // the lengths they give (the tests' own arrays and C strings).
         unsafe { ($self.x.$f.expect(stringify!($f)))($self.c, $($a),*) }
     };
 }
