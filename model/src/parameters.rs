@@ -89,9 +89,6 @@ impl From<TransitionalRule> for TransitionalModel {
     }
 }
 
-/// π·1.4² m²: the ARD's 2.8 m diameter.
-pub const ARD_AREA_M2: f64 = std::f64::consts::PI * 1.4 * 1.4;
-
 /// An entry case as flat parameters. The default is the paper's Venus case
 /// ([`EntryConfig::chipsat_venus`]) with the ARD's coefficients for `fixed_coefficients`.
 #[derive(Debug, Clone, PartialEq)]
@@ -129,32 +126,57 @@ pub struct EntryParameters {
 }
 
 impl Default for EntryParameters {
+    /// The paper's Venus case ([`EntryConfig::chipsat_venus`]), with the ARD's coefficients
+    /// ([`EntryConfig::ard_earth`]) for `fixed_coefficients` and a 100 kg/m3 (silica aerogel)
+    /// shield density for a shield of thickness 0.
     fn default() -> Self {
+        let venus = EntryConfig::chipsat_venus();
+        let Vehicle::FlatPlate {
+            side_length_m,
+            thickness_m,
+            material_density_kg_m3,
+            angle_of_attack_rad,
+            eta_n,
+            eta_t,
+            shield_areal_mass_kg_m2: _,
+        } = venus.vehicle
+        else {
+            unreachable!("the paper's vehicle is a flat plate")
+        };
+        let Vehicle::FixedCoefficients {
+            mass_kg,
+            reference_area_m2,
+            cd,
+            cl,
+        } = EntryConfig::ard_earth().vehicle
+        else {
+            unreachable!("the ARD has fixed coefficients")
+        };
         EntryParameters {
             planet: PlanetChoice::Venus,
             atmosphere_file: String::new(),
             upper_atmosphere: UpperAtmosphere::Day,
             shape: Shape::FlatPlate,
             transitional_model: TransitionalRule::LinearAltitude,
-            side_length_m: 0.01,
-            thickness_m: 25e-6,
-            material_density_kg_m3: 2330.0,
-            angle_of_attack_rad: std::f64::consts::FRAC_PI_2,
-            eta_n: 1.0,
-            eta_t: 1.0,
-            cd_continuum: 1.28,
+            side_length_m,
+            thickness_m,
+            material_density_kg_m3,
+            angle_of_attack_rad,
+            eta_n,
+            eta_t,
+            cd_continuum: venus.cd_continuum,
             shield_thickness_m: 0.0,
             shield_density_kg_m3: 100.0,
-            mass_kg: 2800.0,
-            reference_area_m2: ARD_AREA_M2,
-            cd: 1.0,
-            cl: 0.0,
-            h0_m: 150e3,
-            v0_m_s: 7237.0,
-            gamma0_rad: 0.0,
-            band_low_m: 47e3,
-            band_high_m: 51e3,
-            rtol: 1e-8,
+            mass_kg,
+            reference_area_m2,
+            cd,
+            cl,
+            h0_m: venus.h0_m,
+            v0_m_s: venus.v0_m_s,
+            gamma0_rad: venus.gamma0_rad,
+            band_low_m: venus.band_low_m,
+            band_high_m: venus.band_high_m,
+            rtol: venus.rtol,
             planet_radius_m: 0.0,
             surface_gravity_m_s2: 0.0,
         }

@@ -23,3 +23,8 @@ fn table_is_valid() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(&INFO, "{066e14de-e831-782f-ef9a-232d27d886cc}");
 }
+
+#[test]
+fn every_renamed_field_is_an_fmu_variable() {
+    aem_fmu_testkit::check_names(&aem_chipsat_entry::INFO, &aem_chipsat_entry::NAMES);
+}

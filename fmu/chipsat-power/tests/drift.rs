@@ -2,7 +2,7 @@
 //! valid; the start values are the physics defaults.
 
 use aem_chipsat_power::{config, ChipSatPower, INFO, NAMES};
-use aem_fmu::{Causality, Values};
+use aem_fmu::Values;
 use aem_power::PowerConfig;
 
 #[test]
@@ -24,23 +24,7 @@ fn start_values_are_the_physics_defaults() {
 
 #[test]
 fn every_renamed_field_is_an_fmu_variable() {
-    for (rust, fmu) in NAMES.iter() {
-        assert!(
-            INFO.variable(fmu).is_some(),
-            "{rust} -> {fmu} is not in the table"
-        );
-    }
-    // and every parameter and input is a renamed field (the binding builds the physics structs
-    // with struct literals, so every physics field has a binding line)
-    for v in INFO.variables {
-        if matches!(v.causality, Causality::Parameter | Causality::Input) {
-            assert!(
-                NAMES.iter().any(|(_, fmu)| *fmu == v.name),
-                "variable {} is no physics field",
-                v.name
-            );
-        }
-    }
+    aem_fmu_testkit::check_names(&INFO, &NAMES);
 }
 
 #[test]

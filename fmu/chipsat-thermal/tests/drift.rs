@@ -28,12 +28,7 @@ fn start_values_are_the_physics_defaults() {
 
 #[test]
 fn every_renamed_field_is_an_fmu_variable() {
-    for (rust, fmu) in NAMES.iter() {
-        assert!(
-            INFO.variable(fmu).is_some(),
-            "{rust} -> {fmu} is not in the table"
-        );
-    }
+    aem_fmu_testkit::check_names(&INFO, &NAMES);
     // and every config field appears in the mapping (serde sees the field names)
     let json = serde_json::to_value(ThermalConfig::default()).unwrap();
     for field in json.as_object().unwrap().keys() {

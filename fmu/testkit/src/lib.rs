@@ -491,6 +491,28 @@ pub fn fmpy_check(id: &str, guid: &str, script: &Path) {
 /// The GUID of `info` is `pinned`, the literal from the checked-in description: the pin
 /// fails when the description changes, so that a GUID changes only with it (and on purpose).
 #[track_caller]
+/// The binding's `NAMES` and the table agree: every (physics field, FMU variable) pair names a
+/// variable, and every parameter and input is a renamed physics field (the binding builds the
+/// physics structs with struct literals, so every physics field has a binding line).
+pub fn check_names(info: &aem_fmu::ModelInfo, names: &[(&str, &str)]) {
+    use aem_fmu::Causality;
+    for (rust, fmu) in names {
+        assert!(
+            info.variable(fmu).is_some(),
+            "{rust} -> {fmu} is not in the table"
+        );
+    }
+    for v in info.variables {
+        if matches!(v.causality, Causality::Parameter | Causality::Input) {
+            assert!(
+                names.iter().any(|(_, fmu)| *fmu == v.name),
+                "variable {} is no physics field",
+                v.name
+            );
+        }
+    }
+}
+
 pub fn assert_guid_pinned(info: &aem_fmu::ModelInfo, pinned: &str) {
     assert_eq!(
         aem_fmu::guid(info),
