@@ -5,7 +5,7 @@ use crate::error::PackageError;
 use crate::guid::guid;
 use crate::log::LOG_CATEGORIES;
 use crate::model::Model;
-use crate::variable::{Causality, Initial, ModelInfo, Start, VarType};
+use crate::variable::{Causality, Initial, ModelInfo, Start, VarType, Variable};
 use serde::Serialize;
 
 #[derive(Serialize)]
@@ -429,70 +429,111 @@ pub fn build_id_of_description(xml: &str) -> Result<Option<String>, PackageError
     }
 }
 
-/// The description with the given `guid` attribute ([`crate::guid`] hashes it with an empty
-/// one).
-pub(crate) fn model_description_with_guid(
-    info: &ModelInfo,
-    guid: &str,
-    date: Option<&str>,
-    build_id: Option<&str>,
-) -> String {
-    if let Err(e) = info.validate() {
-        panic!("{} : {e}", info.model_identifier);
+/// One `ScalarVariable`.
+fn scalar_variable(info: &ModelInfo, v: &Variable) -> ScalarVariable {
+    let (smin, smax) = (v.min, v.max);
+    let typed = match v.ty {
+        VarType::Real => Typed::Real(RealAttrs {
+            declared_type: v.declared_type,
+            start: match v.start {
+                Some(Start::Real(x)) => Some(R(x)),
+                _ => None,
+            },
+            unit: v.unit,
+            display_unit: v
+                .declared_type
+                .and_then(|t| info.types.iter().find(|d| d.name == t))
+                .and_then(|d| d.display_unit),
+            min: smin.map(R),
+            max: smax.map(R),
+        }),
+        VarType::Integer => Typed::Integer(Num {
+            start: match v.start {
+                Some(Start::Integer(x)) => Some(x),
+                _ => None,
+            },
+            unit: None,
+            min: smin.map(|x| x as i32),
+            max: smax.map(|x| x as i32),
+        }),
+        VarType::Boolean => Typed::Boolean(Plain {
+            start: match v.start {
+                Some(Start::Boolean(x)) => Some(x),
+                _ => None,
+            },
+        }),
+        VarType::String => Typed::String(Plain {
+            start: match v.start {
+                Some(Start::String(x)) => Some(x),
+                _ => None,
+            },
+        }),
+    };
+    ScalarVariable {
+        name: v.name,
+        vr: v.vr,
+        description: v.description,
+        causality: v.causality.as_str(),
+        variability: v.variability.as_str(),
+        initial: v.initial.map(Initial::as_str),
+        typed,
     }
-    let vars = info
-        .variables
-        .iter()
-        .map(|v| {
-            let (smin, smax) = (v.min, v.max);
-            let typed = match v.ty {
-                VarType::Real => Typed::Real(RealAttrs {
-                    declared_type: v.declared_type,
-                    start: match v.start {
-                        Some(Start::Real(x)) => Some(R(x)),
-                        _ => None,
-                    },
-                    unit: v.unit,
-                    display_unit: v
-                        .declared_type
-                        .and_then(|t| info.types.iter().find(|d| d.name == t))
-                        .and_then(|d| d.display_unit),
-                    min: smin.map(R),
-                    max: smax.map(R),
+}
+
+/// `UnitDefinitions`.
+fn unit_definitions(info: &ModelInfo) -> Option<Units> {
+    (!info.units.is_empty()).then(|| Units {
+        units: info
+            .units
+            .iter()
+            .map(|u| Unit {
+                name: u.name,
+                base: u.base.map(|b| Base {
+                    kg: b.kg,
+                    m: b.m,
+                    s: b.s,
+                    a: b.a,
+                    k: b.k,
+                    mol: b.mol,
+                    cd: b.cd,
+                    rad: b.rad,
+                    factor: (b.factor != 1.0).then_some(R(b.factor)),
+                    offset: (b.offset != 0.0).then_some(R(b.offset)),
                 }),
-                VarType::Integer => Typed::Integer(Num {
-                    start: match v.start {
-                        Some(Start::Integer(x)) => Some(x),
-                        _ => None,
-                    },
-                    unit: None,
-                    min: smin.map(|x| x as i32),
-                    max: smax.map(|x| x as i32),
-                }),
-                VarType::Boolean => Typed::Boolean(Plain {
-                    start: match v.start {
-                        Some(Start::Boolean(x)) => Some(x),
-                        _ => None,
-                    },
-                }),
-                VarType::String => Typed::String(Plain {
-                    start: match v.start {
-                        Some(Start::String(x)) => Some(x),
-                        _ => None,
-                    },
-                }),
-            };
-            ScalarVariable {
-                name: v.name,
-                vr: v.vr,
-                description: v.description,
-                causality: v.causality.as_str(),
-                variability: v.variability.as_str(),
-                initial: v.initial.map(Initial::as_str),
-                typed,
-            }
-        })
-        .collect();
+                display: u
+                    .display
+                    .iter()
+                    .map(|d| Display {
+                        name: d.name,
+                        factor: (d.factor != 1.0).then_some(R(d.factor)),
+                        offset: (d.offset != 0.0).then_some(R(d.offset)),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    })
+}
+
+/// `TypeDefinitions`.
+fn type_definitions(info: &ModelInfo) -> Option<Types> {
+    (!info.types.is_empty()).then(|| Types {
+        types: info
+            .types
+            .iter()
+            .map(|t| SimpleType {
+                name: t.name,
+                real: TypeReal {
+                    quantity: t.quantity,
+                    unit: t.unit,
+                    display_unit: t.display_unit,
+                },
+            })
+            .collect(),
+    })
+}
+
+/// `ModelStructure`: the outputs and the initial unknowns with their dependencies.
+fn model_structure(info: &ModelInfo) -> Structure {
     let outputs: Vec<Unknown> = info
         .variables
         .iter()
@@ -517,6 +558,28 @@ pub(crate) fn model_description_with_guid(
             index: i + 1,
             dependencies: dependency_indices(info, v.initial_dependencies),
         })
+        .collect();
+    Structure {
+        outputs: unknowns(outputs),
+        initial_unknowns: unknowns(initial_unknowns),
+    }
+}
+
+/// The description with the given `guid` attribute ([`crate::guid`] hashes it with an empty
+/// one).
+pub(crate) fn model_description_with_guid(
+    info: &ModelInfo,
+    guid: &str,
+    date: Option<&str>,
+    build_id: Option<&str>,
+) -> String {
+    if let Err(e) = info.validate() {
+        panic!("{} : {e}", info.model_identifier);
+    }
+    let vars = info
+        .variables
+        .iter()
+        .map(|v| scalar_variable(info, v))
         .collect();
     let doc = Fmd {
         fmi_version: "2.0",
@@ -544,50 +607,8 @@ pub(crate) fn model_description_with_guid(
             serialize_state: true,
             directional_derivative: false,
         },
-        units: (!info.units.is_empty()).then(|| Units {
-            units: info
-                .units
-                .iter()
-                .map(|u| Unit {
-                    name: u.name,
-                    base: u.base.map(|b| Base {
-                        kg: b.kg,
-                        m: b.m,
-                        s: b.s,
-                        a: b.a,
-                        k: b.k,
-                        mol: b.mol,
-                        cd: b.cd,
-                        rad: b.rad,
-                        factor: (b.factor != 1.0).then_some(R(b.factor)),
-                        offset: (b.offset != 0.0).then_some(R(b.offset)),
-                    }),
-                    display: u
-                        .display
-                        .iter()
-                        .map(|d| Display {
-                            name: d.name,
-                            factor: (d.factor != 1.0).then_some(R(d.factor)),
-                            offset: (d.offset != 0.0).then_some(R(d.offset)),
-                        })
-                        .collect(),
-                })
-                .collect(),
-        }),
-        types: (!info.types.is_empty()).then(|| Types {
-            types: info
-                .types
-                .iter()
-                .map(|t| SimpleType {
-                    name: t.name,
-                    real: TypeReal {
-                        quantity: t.quantity,
-                        unit: t.unit,
-                        display_unit: t.display_unit,
-                    },
-                })
-                .collect(),
-        }),
+        units: unit_definitions(info),
+        types: type_definitions(info),
         log_categories: LogCats {
             cats: LOG_CATEGORIES
                 .iter()
@@ -607,10 +628,7 @@ pub(crate) fn model_description_with_guid(
             },
         }),
         variables: Vars { vars },
-        structure: Structure {
-            outputs: unknowns(outputs),
-            initial_unknowns: unknowns(initial_unknowns),
-        },
+        structure: model_structure(info),
     };
     let mut body = String::new();
     let mut ser = quick_xml::se::Serializer::new(&mut body);
