@@ -544,6 +544,183 @@ fn check_row_physics(file: &str, line: usize, raw: &RawTable) -> Result<(), Atmo
     Ok(())
 }
 
+/// Where the quantities are in a table's rows, from its header.
+struct Columns {
+    count: usize,
+    names: Vec<String>,
+    altitude: usize,
+    /// m per unit of the altitude column (1000 for km).
+    altitude_scale: f64,
+    altitude_name: &'static str,
+    temperature: usize,
+    pressure: usize,
+    density: usize,
+    mean_free_path: usize,
+    gas_constant: Option<usize>,
+    sound_speed: Option<usize>,
+}
+
+impl Columns {
+    fn of(
+        file: &str,
+        header_no: usize,
+        header: &csv::StringRecord,
+    ) -> Result<Columns, AtmosphereError> {
+        let names: Vec<String> = header.iter().map(str::to_owned).collect();
+        let find = |name: &str| names.iter().position(|c| c == name);
+        let (altitude, altitude_scale, altitude_name) =
+            match (find("altitude_km"), find("altitude_m")) {
+                (Some(i), _) => (i, 1000.0, "altitude_km"),
+                (None, Some(i)) => (i, 1.0, "altitude_m"),
+                _ => {
+                    return Err(malformed(
+                        file,
+                        header_no,
+                        "altitude_km",
+                        "missing column (need altitude_km or altitude_m)",
+                    ))
+                }
+            };
+        let required = |name: &'static str| {
+            find(name).ok_or_else(|| malformed(file, header_no, name, "missing column"))
+        };
+        Ok(Columns {
+            count: names.len(),
+            altitude,
+            altitude_scale,
+            altitude_name,
+            temperature: required("temperature_K")?,
+            pressure: required("pressure_Pa")?,
+            density: required("density_kg_m3")?,
+            mean_free_path: required("mean_free_path_m")?,
+            gas_constant: find("gas_constant_J_kgK"),
+            sound_speed: find("sound_speed_m_s"),
+            names,
+        })
+    }
+}
+
+/// The fields of one data row, read with the file and line for the messages.
+struct Row<'a> {
+    file: &'a str,
+    line_no: usize,
+    fields: &'a csv::StringRecord,
+}
+
+impl Row<'_> {
+    /// The number in column `col` (`name`); an empty field is `None`, or an error if
+    /// `required`.
+    fn number(
+        &self,
+        col: usize,
+        name: &str,
+        required: bool,
+    ) -> Result<Option<f64>, AtmosphereError> {
+        let s = &self.fields[col];
+        if s.is_empty() {
+            return if required {
+                Err(malformed(self.file, self.line_no, name, "missing value"))
+            } else {
+                Ok(None)
+            };
+        }
+        let v: f64 = s.parse().map_err(|_| {
+            malformed(
+                self.file,
+                self.line_no,
+                name,
+                format!("'{s}' is not a number"),
+            )
+        })?;
+        if !v.is_finite() {
+            return Err(malformed(
+                self.file,
+                self.line_no,
+                name,
+                format!("{s} is not a finite number"),
+            ));
+        }
+        Ok(Some(v))
+    }
+
+    /// [`Row::number`], which must be positive where given.
+    fn positive(
+        &self,
+        col: usize,
+        name: &str,
+        required: bool,
+    ) -> Result<Option<f64>, AtmosphereError> {
+        match self.number(col, name, required)? {
+            Some(x) if x <= 0.0 => Err(malformed(
+                self.file,
+                self.line_no,
+                name,
+                format!("must be positive, got {x}"),
+            )),
+            other => Ok(other),
+        }
+    }
+
+    /// The optional positive column `col`, if the table has it.
+    fn optional(&self, col: Option<usize>, name: &str) -> Result<Option<f64>, AtmosphereError> {
+        col.map_or(Ok(None), |c| self.positive(c, name, false))
+    }
+}
+
+/// Appends one data row to `raw`, checked.
+fn push_row(c: &Columns, row: &Row, raw: &mut RawTable) -> Result<(), AtmosphereError> {
+    let (file, line_no) = (row.file, row.line_no);
+    if row.fields.len() < c.count {
+        return Err(malformed(
+            file,
+            line_no,
+            &c.names[row.fields.len()],
+            format!(
+                "short row: {} fields, the header has {}",
+                row.fields.len(),
+                c.count
+            ),
+        ));
+    }
+    let (alt_name, alt_scale) = (c.altitude_name, c.altitude_scale);
+    let h = row.number(c.altitude, alt_name, true)?.unwrap() * alt_scale;
+    if let Some(&prev) = raw.altitude_m.last() {
+        if h <= prev {
+            return Err(malformed(
+                file,
+                line_no,
+                alt_name,
+                format!(
+                    "altitude does not increase ({} after {})",
+                    h / alt_scale,
+                    prev / alt_scale
+                ),
+            ));
+        }
+    } else if h < 0.0 {
+        return Err(malformed(
+            file,
+            line_no,
+            alt_name,
+            "the first altitude must be ≥ 0",
+        ));
+    }
+    raw.altitude_m.push(h);
+    raw.temperature_K
+        .push(row.positive(c.temperature, "temperature_K", true)?.unwrap());
+    raw.pressure_Pa
+        .push(row.positive(c.pressure, "pressure_Pa", true)?.unwrap());
+    raw.density_kg_m3
+        .push(row.positive(c.density, "density_kg_m3", true)?.unwrap());
+    raw.mean_free_path_m
+        .push(row.positive(c.mean_free_path, "mean_free_path_m", false)?);
+    raw.gas_constant
+        .push(row.optional(c.gas_constant, "gas_constant_J_kgK")?);
+    raw.sound_speed
+        .push(row.optional(c.sound_speed, "sound_speed_m_s")?);
+    check_row_physics(file, line_no, raw)
+}
+
 fn parse_csv(file: &str, text: &str) -> Result<RawTable, AtmosphereError> {
     let line_at = |p: Option<&csv::Position>| p.map_or(0, |p| p.line() as usize);
     let mut lines = csv::ReaderBuilder::new()
@@ -564,127 +741,22 @@ fn parse_csv(file: &str, text: &str) -> Result<RawTable, AtmosphereError> {
         .next()
         .transpose()?
         .ok_or_else(|| malformed(file, 1, "(header)", "no header line"))?;
-    let cols: Vec<&str> = header.iter().collect();
-    let find = |name: &str| cols.iter().position(|c| *c == name);
-    let (alt_col, alt_scale, alt_name) = match (find("altitude_km"), find("altitude_m")) {
-        (Some(i), _) => (i, 1000.0, "altitude_km"),
-        (None, Some(i)) => (i, 1.0, "altitude_m"),
-        _ => {
-            return Err(malformed(
-                file,
-                header_no,
-                "altitude_km",
-                "missing column (need altitude_km or altitude_m)",
-            ))
-        }
-    };
-    let required = |name: &'static str| {
-        find(name).ok_or_else(|| malformed(file, header_no, name, "missing column"))
-    };
-    let t_col = required("temperature_K")?;
-    let p_col = required("pressure_Pa")?;
-    let rho_col = required("density_kg_m3")?;
-    let lam_col = required("mean_free_path_m")?;
-    let r_col = find("gas_constant_J_kgK");
-    let a_col = find("sound_speed_m_s");
-
+    let columns = Columns::of(file, header_no, &header)?;
     let mut raw = RawTable::default();
     for row in lines {
         let (line_no, fields) = row?;
-        if fields.len() < cols.len() {
-            return Err(malformed(
-                file,
-                line_no,
-                cols[fields.len()],
-                format!(
-                    "short row: {} fields, the header has {}",
-                    fields.len(),
-                    cols.len()
-                ),
-            ));
-        }
-        let get =
-            |col: usize, name: &str, required: bool| -> Result<Option<f64>, AtmosphereError> {
-                let s = &fields[col];
-                if s.is_empty() {
-                    return if required {
-                        Err(malformed(file, line_no, name, "missing value"))
-                    } else {
-                        Ok(None)
-                    };
-                }
-                let v: f64 = s.parse().map_err(|_| {
-                    malformed(file, line_no, name, format!("'{s}' is not a number"))
-                })?;
-                if !v.is_finite() {
-                    return Err(malformed(
-                        file,
-                        line_no,
-                        name,
-                        format!("{s} is not a finite number"),
-                    ));
-                }
-                Ok(Some(v))
-            };
-        let positive = |v: Option<f64>, name: &str| -> Result<Option<f64>, AtmosphereError> {
-            match v {
-                Some(x) if x <= 0.0 => Err(malformed(
-                    file,
-                    line_no,
-                    name,
-                    format!("must be positive, got {x}"),
-                )),
-                other => Ok(other),
-            }
+        let row = Row {
+            file,
+            line_no,
+            fields: &fields,
         };
-        let h = get(alt_col, alt_name, true)?.unwrap() * alt_scale;
-        if let Some(&prev) = raw.altitude_m.last() {
-            if h <= prev {
-                return Err(malformed(
-                    file,
-                    line_no,
-                    alt_name,
-                    format!(
-                        "altitude does not increase ({} after {})",
-                        h / alt_scale,
-                        prev / alt_scale
-                    ),
-                ));
-            }
-        } else if h < 0.0 {
-            return Err(malformed(
-                file,
-                line_no,
-                alt_name,
-                "the first altitude must be ≥ 0",
-            ));
-        }
-        raw.altitude_m.push(h);
-        raw.temperature_K
-            .push(positive(get(t_col, "temperature_K", true)?, "temperature_K")?.unwrap());
-        raw.pressure_Pa
-            .push(positive(get(p_col, "pressure_Pa", true)?, "pressure_Pa")?.unwrap());
-        raw.density_kg_m3
-            .push(positive(get(rho_col, "density_kg_m3", true)?, "density_kg_m3")?.unwrap());
-        raw.mean_free_path_m.push(positive(
-            get(lam_col, "mean_free_path_m", false)?,
-            "mean_free_path_m",
-        )?);
-        raw.gas_constant.push(match r_col {
-            Some(c) => positive(get(c, "gas_constant_J_kgK", false)?, "gas_constant_J_kgK")?,
-            None => None,
-        });
-        raw.sound_speed.push(match a_col {
-            Some(c) => positive(get(c, "sound_speed_m_s", false)?, "sound_speed_m_s")?,
-            None => None,
-        });
-        check_row_physics(file, line_no, &raw)?;
+        push_row(&columns, &row, &mut raw)?;
     }
     if raw.altitude_m.len() < 2 {
         return Err(malformed(
             file,
             header_no,
-            alt_name,
+            columns.altitude_name,
             "the table needs at least two rows",
         ));
     }
