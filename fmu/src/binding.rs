@@ -38,6 +38,7 @@ pub trait FmuValue: Sized {
     /// Writes `self` into the store.
     fn write(&self, store: &mut Values, vr: u32);
     /// The value as a Real, if it is one.
+    #[inline]
     fn as_real(&self) -> Option<f64> {
         None
     }
@@ -45,15 +46,19 @@ pub trait FmuValue: Sized {
 
 impl FmuValue for f64 {
     const TYPE: VarType = VarType::Real;
+    #[inline]
     fn start(&self) -> Start {
         Start::Real(*self)
     }
+    #[inline]
     fn read(store: &Values, vr: u32) -> Result<Self, String> {
         Ok(store.real(vr))
     }
+    #[inline]
     fn write(&self, store: &mut Values, vr: u32) {
         store.set_real(vr, *self);
     }
+    #[inline]
     fn as_real(&self) -> Option<f64> {
         Some(*self)
     }
@@ -61,12 +66,15 @@ impl FmuValue for f64 {
 
 impl FmuValue for bool {
     const TYPE: VarType = VarType::Boolean;
+    #[inline]
     fn start(&self) -> Start {
         Start::Boolean(*self)
     }
+    #[inline]
     fn read(store: &Values, vr: u32) -> Result<Self, String> {
         Ok(store.boolean(vr))
     }
+    #[inline]
     fn write(&self, store: &mut Values, vr: u32) {
         store.set_boolean(vr, *self);
     }
@@ -74,12 +82,15 @@ impl FmuValue for bool {
 
 impl FmuValue for i32 {
     const TYPE: VarType = VarType::Integer;
+    #[inline]
     fn start(&self) -> Start {
         Start::Integer(*self)
     }
+    #[inline]
     fn read(store: &Values, vr: u32) -> Result<Self, String> {
         Ok(store.integer(vr))
     }
+    #[inline]
     fn write(&self, store: &mut Values, vr: u32) {
         store.set_integer(vr, *self);
     }
@@ -90,13 +101,16 @@ macro_rules! count_value {
     ($($t:ty),*) => {$(
         impl FmuValue for $t {
             const TYPE: VarType = VarType::Integer;
+            #[inline]
             fn start(&self) -> Start {
                 Start::Integer(i32::try_from(*self).unwrap_or(i32::MAX))
             }
+            #[inline]
             fn read(store: &Values, vr: u32) -> Result<Self, String> {
                 let n = store.integer(vr);
                 <$t>::try_from(n).map_err(|_| format!("must be >= 0, got {n}"))
             }
+            #[inline]
             fn write(&self, store: &mut Values, vr: u32) {
                 store.set_integer(vr, i32::try_from(*self).unwrap_or(i32::MAX));
             }
@@ -107,12 +121,15 @@ count_value!(usize, u32, u64);
 
 impl FmuValue for String {
     const TYPE: VarType = VarType::String;
+    #[inline]
     fn start(&self) -> Start {
         Start::String(leak(self))
     }
+    #[inline]
     fn read(store: &Values, vr: u32) -> Result<Self, String> {
         Ok(store.string(vr).to_owned())
     }
+    #[inline]
     fn write(&self, store: &mut Values, vr: u32) {
         store.set_string(vr, self);
     }
@@ -127,21 +144,27 @@ fn leak(s: &str) -> &'static str {
 pub struct Plain;
 
 impl Plain {
+    #[inline]
     pub fn var_type<T: FmuValue>(_: &T) -> VarType {
         T::TYPE
     }
+    #[inline]
     pub fn type_of<S, T: FmuValue>(_field: for<'a> fn(&'a S) -> &'a T) -> VarType {
         T::TYPE
     }
+    #[inline]
     pub fn start<T: FmuValue>(v: &T) -> Start {
         v.start()
     }
+    #[inline]
     pub fn read<T: FmuValue>(store: &Values, vr: u32) -> Result<T, String> {
         T::read(store, vr)
     }
+    #[inline]
     pub fn write<T: FmuValue>(v: &T, store: &mut Values, vr: u32) {
         v.write(store, vr)
     }
+    #[inline]
     pub fn real<T: FmuValue>(v: &T) -> Option<f64> {
         v.as_real()
     }
@@ -153,15 +176,19 @@ impl Plain {
 pub struct Keyword;
 
 impl Keyword {
+    #[inline]
     pub fn var_type<T>(_: &T) -> VarType {
         VarType::String
     }
+    #[inline]
     pub fn type_of<S, T>(_field: for<'a> fn(&'a S) -> &'a T) -> VarType {
         VarType::String
     }
+    #[inline]
     pub fn start<T: Display>(v: &T) -> Start {
         Start::String(leak(&v.to_string()))
     }
+    #[inline]
     pub fn read<T>(store: &Values, vr: u32) -> Result<T, String>
     where
         T: FromStr,
@@ -170,9 +197,11 @@ impl Keyword {
         let text = store.string(vr);
         text.parse().map_err(|e| format!("{e}, got {text:?}"))
     }
+    #[inline]
     pub fn write<T: Display>(v: &T, store: &mut Values, vr: u32) {
         store.set_string(vr, &v.to_string())
     }
+    #[inline]
     pub fn real<T>(_: &T) -> Option<f64> {
         None
     }
@@ -183,12 +212,15 @@ impl Keyword {
 pub struct Code;
 
 impl Code {
+    #[inline]
     pub fn type_of<S, T>(_field: for<'a> fn(&'a S) -> &'a T) -> VarType {
         VarType::Integer
     }
+    #[inline]
     pub fn write<T: Copy + Into<i32>>(v: &T, store: &mut Values, vr: u32) {
         store.set_integer(vr, (*v).into())
     }
+    #[inline]
     pub fn real<T>(_: &T) -> Option<f64> {
         None
     }
@@ -235,18 +267,21 @@ pub trait InputRate: Sized {
 }
 
 impl InputRate for f64 {
+    #[inline]
     fn rate(store: &Values, vr: u32) -> Self {
         store.real_derivative(vr)
     }
 }
 
 impl InputRate for bool {
+    #[inline]
     fn rate(_: &Values, _: u32) -> Self {
         false
     }
 }
 
 impl InputRate for i32 {
+    #[inline]
     fn rate(_: &Values, _: u32) -> Self {
         0
     }

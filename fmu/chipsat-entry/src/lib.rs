@@ -433,9 +433,17 @@ impl SimKey {
     }
 }
 
-fn write_outputs(sim: &EntrySim, s: &mut Values) {
-    outputs::write(&sim.outputs(), s);
-    record::write(&Record::of(sim), s);
+impl Running {
+    /// The outputs into the store. The record (the metrics) changes only now and then: it is
+    /// written only when it changed, to keep a communication step cheap.
+    fn write_outputs(&mut self, s: &mut Values) {
+        outputs::write(&self.sim.outputs(), s);
+        let record = Record::of(&self.sim);
+        if self.written != Some(record) {
+            record::write(&record, s);
+            self.written = Some(record);
+        }
+    }
 }
 
 /// What `fmi2GetFMUstate` stores besides the value store.
@@ -452,13 +460,22 @@ const STATE_VERSION: u32 = 2;
 struct Running {
     key: SimKey,
     sim: EntrySim,
+    /// The record last written to the store (`None`: unknown, write it).
+    written: Option<Record>,
 }
 
 impl Running {
     fn build(s: &Values, key: SimKey) -> Result<(Running, EntryConfig), ModelError> {
         let cfg = config_from_values(s, key.t0, key.rtol)?;
         let sim = EntrySim::new(&cfg).map_err(model_error)?;
-        Ok((Running { key, sim }, cfg))
+        Ok((
+            Running {
+                key,
+                sim,
+                written: None,
+            },
+            cfg,
+        ))
     }
 }
 
@@ -485,7 +502,7 @@ impl Model for Entry {
     ) -> Result<(), ModelError> {
         let rtol = effective_rtol(setup, s, Some(log));
         let key = SimKey::of(s, setup.start_time, rtol);
-        let (run, cfg) = Running::build(s, key)?;
+        let (mut run, cfg) = Running::build(s, key)?;
         let v = &cfg.vehicle;
         let mass = v.mass_kg();
         let summary = VehicleSummary {
@@ -493,7 +510,7 @@ impl Model for Entry {
             reference_area_m2: v.reference_area_m2(),
         };
         vehicle::write(&summary, s);
-        write_outputs(&run.sim, s);
+        run.write_outputs(s);
         log.event(&format!(
             "ChipSatEntry: {} entry of a {} ({mass:e} kg) from h0 = {} m at v0 = {} m/s, t0 = {} s, rtol = {rtol:e}",
             s.string(vr::PLANET),
@@ -537,7 +554,7 @@ impl Model for Entry {
         }
         let target = (t + h).max(sim.time_s());
         let outcome = sim.advance_to(target).map_err(model_error)?;
-        write_outputs(sim, s);
+        run.write_outputs(s);
         match outcome {
             Advance::Reached => Ok(StepOutcome::Complete),
             Advance::Impact(t_impact) => {
@@ -607,7 +624,11 @@ impl Model for Entry {
             return Ok(());
         };
         match &mut self.run {
-            Some(r) if r.key == key => r.sim.restore(&snapshot).map_err(model_error),
+            Some(r) if r.key == key => {
+                // the layer puts the saved store back: what was written is unknown
+                r.written = None;
+                r.sim.restore(&snapshot).map_err(model_error)
+            }
             run => {
                 // Another simulation (a state from another instance, or this one before
                 // initialization): rebuild from the restored store.
