@@ -10,6 +10,7 @@ pub mod master;
 pub mod mission;
 pub mod output;
 pub mod plot;
+pub mod progress;
 pub mod scenario;
 pub mod system;
 pub mod table;
