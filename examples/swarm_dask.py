@@ -26,8 +26,9 @@ What it does:
   * writes DIR/members.csv (parameter columns, the system's metrics, error), DIR/stats.json
     and DIR/stats.csv with the statistics of `aem montecarlo`: per metric count, mean, std
     (n - 1), p5/p50/p95 (numpy's default linear interpolation), min, max over the members
-    that ran without error, failed_runs, fraction_under_thermal_limits
-    (peak_chip_temperature_K < limit and melted == 0) and fraction_with_power_at_47km
+    that ran without error, failed_runs, failed (index, values and error of each failed
+    member), thermal_criterion and fraction_under_thermal_limits (the entry pulse's
+    peak_entry_chip_temperature_K <= limit) and fraction_with_power_at_47km
     (brownout_at_47km == 0), and DIR/dask_workers.json: which worker ran which member.
 
 The same seed and distributions give the same members and statistics as `aem montecarlo`
@@ -191,7 +192,11 @@ def stats(values: list[float]) -> dict | None:
             "p50": percentile(s, 50.0), "p95": percentile(s, 95.0), "min": s[0], "max": s[-1]}
 
 
-def campaign_stats(records, metric_names, seed: int, temperature_limit: float) -> dict:
+THERMAL_METRIC = "peak_entry_chip_temperature_K"
+
+
+def campaign_stats(records, metric_names, seed: int, temperature_limit: float,
+                   columns=(), runs=()) -> dict:
     ok = [r for r in records if r["error"] is None]
     metrics = {}
     for m in sorted(metric_names):
@@ -203,12 +208,11 @@ def campaign_stats(records, metric_names, seed: int, temperature_limit: float) -
             return None
         return sum(1 for x in v if x) / float(len(ok))
 
+    has_thermal = THERMAL_METRIC in metric_names
+
     def thermal(r):
-        t = r["metrics"].get("peak_chip_temperature_K")
-        if t is None:
-            return None
-        melted = (r["metrics"].get("melted") or 0.0) != 0.0
-        return t < temperature_limit and not melted
+        t = r["metrics"].get(THERMAL_METRIC)
+        return t is not None and t <= temperature_limit
 
     def power(r):
         if "brownout_at_47km" not in r["metrics"]:
@@ -219,8 +223,13 @@ def campaign_stats(records, metric_names, seed: int, temperature_limit: float) -
         "members": len(records),
         "seed": seed,
         "failed_runs": len(records) - len(ok),
+        "failed": [{"index": i, "values": dict(zip(columns, values)),
+                    "error": r["error"].replace("\n", " | ")}
+                   for i, (r, values) in enumerate(zip(records, runs)) if r["error"] is not None],
         "metrics": metrics,
-        "fraction_under_thermal_limits": frac(thermal),
+        "thermal_criterion": (f"{THERMAL_METRIC} <= {vm.rust_float(temperature_limit)} K"
+                              if has_thermal else None),
+        "fraction_under_thermal_limits": frac(thermal) if has_thermal else None,
         "fraction_with_power_at_47km": frac(power),
     }
 
@@ -383,7 +392,8 @@ def main(argv=None) -> int:
     elapsed = time.perf_counter() - started
 
     out = Path(args.out)
-    st = campaign_stats(records, metric_names, args.seed, args.temperature_limit)
+    st = campaign_stats(records, metric_names, args.seed, args.temperature_limit,
+                        [name for name, _ in pairs], runs)
     write_outputs(out, [name for name, _ in pairs], metric_names, runs, records, st)
     by_worker: dict = {}
     for i in range(len(runs)):
@@ -400,7 +410,8 @@ def main(argv=None) -> int:
         if s is not None:
             print(f"{m:<30} " + " ".join(f"{s[k]:>12.5e}" for k in ("mean", "std", "p5", "p50", "p95")))
     if st["fraction_under_thermal_limits"] is not None:
-        print(f"fraction under the thermal limits: {st['fraction_under_thermal_limits']:.3f}")
+        print(f"under the thermal limit ({st['thermal_criterion']}): "
+              f"fraction {st['fraction_under_thermal_limits']:.3f}")
     if st["fraction_with_power_at_47km"] is not None:
         print(f"fraction with power left at 47 km: {st['fraction_with_power_at_47km']:.3f}")
     png = write_histogram(out, args.metric, records, args.members, args.seed)

@@ -1,8 +1,12 @@
 //! `aem sweep` and `aem montecarlo`: Table 8 by default, the CSV layout, reproducibility from
-//! the seed, independence from the number of workers, and the statistics.
+//! the seed, independence from the number of workers, and the statistics; then what they tell
+//! their users: failed runs (exit status, the list on stderr, summary.json, the `error`
+//! column), values against the FMUs' declared ranges (the clamp of an end point within 1e-9,
+//! the error beyond), 12-digit grid values, the thermal criterion, an unknown --metric, plain
+//! progress lines when stderr is a pipe, the files written, and --help.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::process::{Command, Output};
 
 use aem::system::fmu_dir;
 
@@ -26,16 +30,15 @@ fn require_fmus() {
     }
 }
 
+/// (header, rows) of a CSV (an error text is quoted, and may hold commas).
 fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    (
-        header,
-        lines
-            .map(|l| l.split(',').map(String::from).collect())
-            .collect(),
-    )
+    let mut r = csv::Reader::from_path(path).unwrap();
+    let header = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|x| x.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
 }
 
 #[test]
@@ -137,7 +140,7 @@ fn montecarlo_is_reproducible_and_independent_of_the_workers() {
     require_fmus();
     let dir = tmp("mc");
     let system = short_mission(&dir);
-    let run = |name: &str, seed: &str, jobs: &str| {
+    let run_with = |name: &str, seed: &str, jobs: &str, limit: &str| {
         let out = dir.join(name);
         let o = aem()
             .args(["montecarlo", "--system"])
@@ -151,14 +154,17 @@ fn montecarlo_is_reproducible_and_independent_of_the_workers() {
                 jobs,
                 "--metric",
                 "peak_entry_chip_temperature_K",
+                "--temperature-limit",
+                limit,
                 "--out",
             ])
             .arg(&out)
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        out
+        (out, String::from_utf8_lossy(&o.stdout).into_owned())
     };
+    let run = |name: &str, seed: &str, jobs: &str| run_with(name, seed, jobs, "398.15").0;
     let a = run("a", "7", "1");
     let b = run("b", "7", "2");
     let c = run("c", "8", "2");
@@ -192,15 +198,77 @@ fn montecarlo_is_reproducible_and_independent_of_the_workers() {
     assert!((m["p50"].as_f64().unwrap() - 0.5 * (v[2] + v[3])).abs() < 1e-9 * mean);
     assert!((m["p5"].as_f64().unwrap() - (v[0] + 0.25 * (v[1] - v[0]))).abs() < 1e-9 * mean);
     assert!(sd > 0.0, "the draws move the result");
-    // A bare 25 µm chip exceeds 398 K in the pulse; within the hour no member reaches 47 km,
-    // so none has power left there.
+    // A bare 25 µm chip exceeds 398 K in the pulse (about 572 K); within the hour no member
+    // reaches 47 km, so none has power left there.
+    assert_eq!(
+        stats["thermal_criterion"],
+        "peak_entry_chip_temperature_K <= 398.15 K"
+    );
+    assert!(v[0] > 560.0 && v[5] < 585.0, "{v:?}");
     assert_eq!(stats["fraction_under_thermal_limits"].as_f64(), Some(0.0));
+    assert_eq!(stats["failed_runs"], 0);
+    assert_eq!(stats["failed"], serde_json::json!([]));
     assert_eq!(stats["fraction_with_power_at_47km"].as_f64(), Some(0.0));
     assert!(
         a.join("stats.csv").is_file()
             && a.join("histogram_peak_entry_chip_temperature_K.png")
                 .is_file()
     );
+    // With a limit between the members' entry-pulse peaks, the fraction is the count of
+    // members.csv at most the limit: here 3 of 6 (4 with the limit exactly on the 4th).
+    let limit = 0.5 * (v[2] + v[3]);
+    let (d, stdout) = run_with("limit", "7", "2", &limit.to_string());
+    assert_eq!(members(&d), members(&a));
+    let at_limit: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("stats.json")).unwrap()).unwrap();
+    let under = v.iter().filter(|t| **t <= limit).count();
+    assert_eq!(under, 3);
+    assert_eq!(
+        at_limit["fraction_under_thermal_limits"].as_f64(),
+        Some(under as f64 / 6.0)
+    );
+    let criterion = format!("peak_entry_chip_temperature_K <= {limit} K");
+    assert_eq!(at_limit["thermal_criterion"], criterion.as_str());
+    assert!(
+        stdout.contains(&format!(
+            "under the thermal limit ({criterion}): 3 of 6 members, fraction 0.500\n"
+        )),
+        "{stdout}"
+    );
+    let (d4, _) = run_with("limit4", "7", "2", &v[3].to_string());
+    let at4: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d4.join("stats.json")).unwrap()).unwrap();
+    assert_eq!(
+        at4["fraction_under_thermal_limits"].as_f64(),
+        Some(4.0 / 6.0)
+    );
+    // The statistics table: plain notation, the unit from the key, 4 significant digits.
+    let row = stdout
+        .lines()
+        .find(|l| l.starts_with("peak_entry_chip_temperature_K "))
+        .unwrap();
+    let cells: Vec<&str> = row.split_whitespace().collect();
+    assert_eq!(&cells[1..3], ["K", "6"], "{row}");
+    assert_eq!(
+        cells[3],
+        format!("{:.1}", m["mean"].as_f64().unwrap()),
+        "{row}"
+    );
+    assert!(
+        !stdout.contains("e1 ") && !stdout.contains("e2 "),
+        "{stdout}"
+    );
+    for f in [
+        "members.csv",
+        "stats.csv",
+        "stats.json",
+        "histogram_peak_entry_chip_temperature_K.png",
+    ] {
+        assert!(
+            stdout.contains(&format!("wrote {}\n", d.join(f).display())),
+            "{stdout}"
+        );
+    }
     // The drawn parameters follow the documented generator.
     let first: Vec<f64> = rows[0][..2].iter().map(|x| x.parse().unwrap()).collect();
     let dists = [
@@ -208,4 +276,336 @@ fn montecarlo_is_reproducible_and_independent_of_the_workers() {
         aem::campaign::Distribution::parse("normal:7237:20").unwrap(),
     ];
     assert_eq!(aem::campaign::draw_members(&dists, 1, 7)[0], first);
+}
+
+// What the commands tell their users: failed runs (exit status, the list on stderr,
+// summary.json, the `error` column), values against the FMUs' declared ranges, 12-digit grid
+// values, an unknown --metric, plain progress lines on a pipe, the files written, --help.
+
+fn sweep(out: &Path, args: &[&str]) -> Output {
+    aem()
+        .arg("sweep")
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn column<'a>(header: &[String], rows: &'a [Vec<String>], name: &str) -> Vec<&'a str> {
+    let i = header.iter().position(|h| h == name).unwrap();
+    rows.iter().map(|r| r[i].as_str()).collect()
+}
+
+const THICKNESS_ERROR: &str = "entry: fmi2ExitInitializationMode: returned fmi2Error | [ERROR] \
+                               entry: fmi2ExitInitializationMode: parameter 'thickness' must be \
+                               > 0, got 0";
+
+#[test]
+fn a_failed_run_makes_the_sweep_fail_unless_keep_going_and_is_listed_everywhere() {
+    require_fmus();
+    let out = tmp("failed");
+    // thickness = 0 is within its declared min (0) but the FMU refuses it at initialization.
+    let o = sweep(&out, &["--param", "thickness=1e-4,0,2e-4"]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains(&format!(
+            "sweep: run 1 (thickness = 0 m) failed: {THICKNESS_ERROR}\n"
+        )),
+        "{err}"
+    );
+    assert!(
+        err.contains(
+            "sweep: 1 of 3 runs failed; exiting with an error (--keep-going to exit with \
+             success)"
+        ),
+        "{err}"
+    );
+    // Every file is written nevertheless, and printed.
+    let stdout = text(&o.stdout);
+    for f in ["sweep.csv", "summary.json", "sweep_useful_time_s.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+        assert!(
+            stdout.contains(&format!("wrote {}\n", out.join(f).display())),
+            "{stdout}"
+        );
+    }
+    let (header, rows) = read_csv(&out.join("sweep.csv"));
+    assert_eq!(rows.len(), 3, "a row per run, the failed one included");
+    assert_eq!(
+        column(&header, &rows, "error"),
+        ["", THICKNESS_ERROR, ""],
+        "the error on one line"
+    );
+    assert_eq!(column(&header, &rows, "useful_time_s")[1], "");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        summary,
+        serde_json::json!({
+            "runs": 3,
+            "failed_runs": 1,
+            "failed": [{"index": 1, "values": {"thickness": 0.0}, "error": THICKNESS_ERROR}],
+        })
+    );
+
+    let o = sweep(&out, &["--param", "thickness=1e-4,0,2e-4", "--keep-going"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("sweep: run 1 (thickness = 0 m) failed: ")
+            && err.contains("sweep: 1 of 3 runs failed (--keep-going: exiting with success)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn grid_end_points_are_clamped_to_a_declared_bound_within_1e_9_and_refused_beyond() {
+    require_fmus();
+    let out = tmp("clamp");
+    // π/2 = 1.57079632679489661923…: 1.5707963268 is 3e-12 relative above it.
+    let o = sweep(&out, &["--param", "angle_of_attack=lin:0.8:1.5707963268:4"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert_eq!(
+        err.lines()
+            .filter(|l| l.contains("angle_of_attack"))
+            .collect::<Vec<_>>(),
+        [
+            "sweep: angle_of_attack = 1.5707963268 rad is within 1e-9 (relative) of its declared \
+          max: using 1.5707963267948966 rad (90 deg)"
+        ]
+    );
+    let (header, rows) = read_csv(&out.join("sweep.csv"));
+    assert_eq!(
+        column(&header, &rows, "angle_of_attack"),
+        [
+            "0.8",
+            "1.05693210893",
+            "1.31386421786",
+            "1.5707963267948966"
+        ]
+    );
+    assert!(column(&header, &rows, "error").iter().all(|e| e.is_empty()));
+
+    // The README's old example: 1.5708 is 2.3e-6 above; refused before anything runs.
+    let out = tmp("beyond");
+    let o = sweep(
+        &out,
+        &[
+            "--param",
+            "thickness=25e-6",
+            "--param",
+            "angle_of_attack=lin:0.8:1.5708:4",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains(
+            "error: --param angle_of_attack=lin:0.8:1.5708:4: angle_of_attack = 1.5708 rad is \
+             above its max 1.57079632679 rad (90 deg)\n"
+        ),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(!out.join("sweep.csv").exists(), "nothing ran");
+    // A listed value below a declared min: the same kind of error.
+    let o = sweep(&out, &["--param", "thickness=1e-4,-1e-5"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("thickness = -0.00001 m is below its min 0 m (0 um)"),
+        "{}",
+        text(&o.stderr)
+    );
+}
+
+#[test]
+fn grid_values_are_written_with_12_significant_digits() {
+    require_fmus();
+    let out = tmp("digits");
+    let o = sweep(
+        &out,
+        &["--param", "thickness=log:25e-6:2.5e-3:3", "--keep-going"],
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (header, rows) = read_csv(&out.join("sweep.csv"));
+    assert_eq!(
+        column(&header, &rows, "thickness"),
+        ["0.000025", "0.00025", "0.0025"]
+    );
+    // The values set on the FMU are those: the useful time follows the thickness^-1/2 law of
+    // Table 8 (1.61 h and 0.16 h at the ends, paper).
+    let u: Vec<f64> = column(&header, &rows, "useful_time_s")
+        .iter()
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert!(((u[0] / u[1]) - 10f64.sqrt()).abs() < 0.05, "{u:?}");
+}
+
+#[test]
+fn an_unknown_metric_is_refused_listing_the_systems_metrics() {
+    require_fmus();
+    let out = tmp("metric");
+    let o = sweep(&out, &["--metric", "useful_time_h"]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = text(&o.stderr);
+    // The system is named by its path (where the default was found).
+    assert!(
+        err.contains("error: --metric useful_time_h: ")
+            && err.contains(
+                "entry_venus.toml has no such metric; its metrics are \
+                 peak_acceleration_altitude_m, peak_acceleration_load, time_to_ground_s, \
+                 useful_time_s\n"
+            ),
+        "{err}"
+    );
+    let o = aem()
+        .args([
+            "montecarlo",
+            "--members",
+            "1",
+            "--metric",
+            "peak_temperature",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("--metric peak_temperature: ")
+            && err.contains("venus_mission.toml has no such metric; its metrics are ")
+            && err.contains(" peak_entry_chip_temperature_K, "),
+        "{err}"
+    );
+}
+
+#[test]
+fn progress_on_a_pipe_is_plain_lines_without_carriage_returns() {
+    require_fmus();
+    let out = tmp("progress");
+    let o = sweep(&out, &["--param", "thickness=1e-4,2e-4,3e-4"]);
+    assert!(o.status.success());
+    let err = text(&o.stderr);
+    assert!(!err.contains('\r'), "{err:?}");
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("sweep: ")).collect();
+    assert!(
+        lines.last().unwrap().starts_with("sweep: done in "),
+        "{err}"
+    );
+    for l in &lines[..lines.len() - 1] {
+        // A line every few seconds: "sweep: 2/3 runs (67 %), 1.50 runs/s, ETA 1 s".
+        assert!(l.contains("/3 runs (") && l.contains(" runs/s"), "{l}");
+    }
+}
+
+/// The metric names of a system file's [metrics] table.
+fn metrics_of(example: &str) -> Vec<String> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(example);
+    let t: toml::Table = std::fs::read_to_string(p).unwrap().parse().unwrap();
+    t["metrics"].as_table().unwrap().keys().cloned().collect()
+}
+
+#[test]
+fn help_describes_every_option_the_distributions_and_the_default_systems_metrics() {
+    let help = |cmd: &str| text(&aem().args([cmd, "--help"]).output().unwrap().stdout);
+    let (s, m) = (help("sweep"), help("montecarlo"));
+    for name in metrics_of("entry_venus.toml") {
+        assert!(s.contains(&name), "sweep --help lacks the metric {name}");
+    }
+    for name in metrics_of("venus_mission.toml") {
+        assert!(
+            m.contains(&name),
+            "montecarlo --help lacks the metric {name}"
+        );
+    }
+    for form in ["uniform:LOW:HIGH", "normal:MEAN:STD", "lognormal:MU:SIGMA"] {
+        assert!(m.contains(form), "montecarlo --help lacks {form}");
+    }
+    for form in ["lin:START:STOP:COUNT", "log:START:STOP:COUNT"] {
+        assert!(s.contains(form), "sweep --help lacks {form}");
+    }
+    // Every option has a description: its line in the option list has text after the flag.
+    for (cmd, h) in [("sweep", &s), ("montecarlo", &m)] {
+        let options = h.split("Options:").nth(1).unwrap();
+        for l in options.lines().filter(|l| l.trim_start().starts_with("--")) {
+            let words = l.split_whitespace().count();
+            assert!(
+                words > 2,
+                "{cmd} --help: an option without a description: {l}"
+            );
+        }
+        assert!(h.contains("--keep-going"), "{cmd}");
+    }
+}
+
+#[test]
+fn a_member_drawn_outside_its_declared_range_fails_unrun_and_is_listed_in_stats_json() {
+    require_fmus();
+    let dir = tmp("mc-failed");
+    let system = short_mission(&dir);
+    let out = dir.join("out");
+    let mc = |extra: &[&str]| {
+        aem()
+            .args(["montecarlo", "--system"])
+            .arg(&system)
+            .args([
+                "--members",
+                "3",
+                "--seed",
+                "1",
+                "--dist",
+                "v0=normal:100:200",
+            ])
+            .args(extra)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    // The documented generator: which members draw v0 < 0 (its declared min).
+    let d = [aem::campaign::Distribution::parse("normal:100:200").unwrap()];
+    let drawn = aem::campaign::draw_members(&d, 3, 1);
+    let below: Vec<usize> = (0..3).filter(|&i| drawn[i][0] < 0.0).collect();
+    assert_eq!(below, [2], "{drawn:?}");
+    let v = aem::campaign::short_number(drawn[2][0]);
+    let error = format!("v0 = {v} m/s is below its min 0 m/s");
+    let o = mc(&[]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains(&format!(
+            "montecarlo: member 2 (v0 = {v} m/s) failed: {error}\n"
+        )) && err.contains("montecarlo: 1 of 3 members failed; exiting with an error"),
+        "{err}"
+    );
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
+    assert_eq!(stats["failed_runs"], 1);
+    assert_eq!(
+        stats["failed"],
+        serde_json::json!([{"index": 2, "values": {"v0": drawn[2][0]}, "error": error}])
+    );
+    let (header, rows) = read_csv(&out.join("members.csv"));
+    assert_eq!(column(&header, &rows, "error"), ["", "", error.as_str()]);
+    assert_eq!(
+        column(&header, &rows, "peak_entry_chip_temperature_K")[2],
+        ""
+    );
+    // The statistics are over the 2 members that ran.
+    assert_eq!(
+        stats["metrics"]["peak_entry_chip_temperature_K"]["count"],
+        2
+    );
+    let o = mc(&["--keep-going"]);
+    assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
+    assert!(text(&o.stderr).contains("montecarlo: member 2 (v0 = "));
 }

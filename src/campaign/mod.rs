@@ -19,18 +19,25 @@ use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
+use crate::master::ranges::{declared_ranges, DeclaredRange};
 use crate::master::{prepare, Overrides, Prepared, RunOutcome};
+use crate::progress::{Mode, Progress};
 use crate::system::{ParamValue, SystemFile};
 
 mod montecarlo;
 mod random;
+mod range;
 mod stats;
 mod sweep;
 
-pub use montecarlo::{campaign_stats, draw_members, montecarlo, CampaignStats, MonteCarloArgs};
+pub use montecarlo::{
+    campaign_stats, draw_members, montecarlo, CampaignStats, MonteCarloArgs, MonteCarloOutput,
+    THERMAL_METRIC,
+};
 pub use random::{Distribution, SplitMix64};
+pub use range::{metric_unit, round_significant, short_number};
 pub use stats::{percentile, stats, Stats};
-pub use sweep::{parse_values, sweep, SweepArgs, TABLE8};
+pub use sweep::{parse_values, sweep, SweepArgs, SweepOutput, TABLE8};
 
 /// Errors of a campaign, before or around its runs (a run that fails is recorded instead).
 #[derive(Debug, Clone, thiserror::Error)]
@@ -71,6 +78,9 @@ pub struct ParamRef {
     pub targets: Vec<(String, String)>,
     /// The name used for the CSV column (as written by the user).
     pub column: String,
+    /// The declared range of each target (parallel to `targets`; default for a non-Real
+    /// variable).
+    pub ranges: Vec<DeclaredRange>,
 }
 
 impl ParamRef {
@@ -117,9 +127,19 @@ pub fn resolve_param(prepared: &Prepared, name: &str) -> Result<ParamRef, Campai
             }
         }
     }
+    let mut ranges = Vec::new();
+    for (inst, var) in &targets {
+        let unit = prepared.units.iter().find(|u| &u.name == inst);
+        let declared = match unit {
+            Some(u) => declared_ranges(u)?.remove(var).unwrap_or_default(),
+            None => DeclaredRange::default(),
+        };
+        ranges.push(declared);
+    }
     Ok(ParamRef {
         targets,
         column: name.to_string(),
+        ranges,
     })
 }
 
@@ -128,7 +148,86 @@ pub fn resolve_param(prepared: &Prepared, name: &str) -> Result<ParamRef, Campai
 pub struct RunRecord {
     pub values: Vec<f64>,
     pub metrics: BTreeMap<String, Option<f64>>,
+    /// Why the run did not end normally, on one line ([`one_line`]); None if it did.
     pub error: Option<String>,
+}
+
+/// A run that failed, as listed in summary.json / stats.json and printed.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct FailedRun {
+    /// Its index (0-based: the row of sweep.csv / members.csv after the header).
+    pub index: usize,
+    /// Its parameter values, by column name.
+    pub values: BTreeMap<String, f64>,
+    /// Its error, on one line.
+    pub error: String,
+    /// "thickness = 0 m, angle_of_attack = 0.8 rad" (for printing).
+    #[serde(skip)]
+    pub label: String,
+}
+
+/// The failed runs of a campaign, in index order.
+pub fn failed_runs(params: &[ParamRef], records: &[RunRecord]) -> Vec<FailedRun> {
+    records
+        .iter()
+        .enumerate()
+        .filter_map(|(index, r)| {
+            let error = r.error.clone()?;
+            let label = params
+                .iter()
+                .zip(&r.values)
+                .map(|(p, v)| format!("{} = {}", p.column, p.with_unit(*v)))
+                .collect::<Vec<_>>()
+                .join(", ");
+            Some(FailedRun {
+                index,
+                values: params
+                    .iter()
+                    .zip(&r.values)
+                    .map(|(p, v)| (p.column.clone(), *v))
+                    .collect(),
+                error,
+                label,
+            })
+        })
+        .collect()
+}
+
+/// Prints every failed run on stderr ("montecarlo: member 3 (v0 = 7190 m/s) failed: ...")
+/// and a count of them, ending "; exiting with an error" unless `keep_going`.
+pub fn print_failed(label: &str, noun: &str, failed: &[FailedRun], total: usize, keep_going: bool) {
+    if failed.is_empty() {
+        return;
+    }
+    for f in failed {
+        eprintln!(
+            "{label}: {noun} {} ({}) failed: {}",
+            f.index, f.label, f.error
+        );
+    }
+    let tail = if keep_going {
+        " (--keep-going: exiting with success)"
+    } else {
+        "; exiting with an error (--keep-going to exit with success)"
+    };
+    eprintln!("{label}: {} of {total} {noun}s failed{tail}", failed.len());
+}
+
+/// Prints the path of every file written, one a line: "wrote results/sweep/sweep.csv".
+pub fn print_written(paths: &[std::path::PathBuf]) {
+    for p in paths {
+        crate::outln!("wrote {}", p.display());
+    }
+}
+
+/// An error text on one line: its lines joined by " | ", without the FMU log's header and
+/// its informational lines (`[INFO] ...`).
+pub fn one_line(text: &str) -> String {
+    text.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && *l != "FMU log:" && !l.starts_with("[INFO]"))
+        .collect::<Vec<_>>()
+        .join(" | ")
 }
 
 /// Runs `runs` (each a list of values for `params`) on `jobs` worker threads. `progress` gets
@@ -156,11 +255,30 @@ pub fn run_all(
                 for (p, v) in params.iter().zip(&runs[i]) {
                     p.apply(&mut overrides, *v);
                 }
-                let out: RunOutcome = prepared.run_with(&overrides, None, |_| {});
-                let rec = RunRecord {
-                    values: runs[i].clone(),
-                    metrics: out.metrics,
-                    error: out.error.map(|e| e.to_string()),
+                // A value outside a declared range (a drawn one) fails the run unrun.
+                let outside = params
+                    .iter()
+                    .zip(&runs[i])
+                    .find_map(|(p, v)| p.check(*v).err());
+                let rec = match outside {
+                    Some(e) => RunRecord {
+                        values: runs[i].clone(),
+                        metrics: prepared
+                            .system
+                            .metrics
+                            .keys()
+                            .map(|m| (m.clone(), None))
+                            .collect(),
+                        error: Some(e),
+                    },
+                    None => {
+                        let out: RunOutcome = prepared.run_with(&overrides, None, |_| {});
+                        RunRecord {
+                            values: runs[i].clone(),
+                            metrics: out.metrics,
+                            error: out.error.map(|e| one_line(&e.to_string())),
+                        }
+                    }
                 };
                 results.lock().unwrap()[i] = Some(rec);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1);
@@ -175,23 +293,49 @@ pub fn run_all(
         .collect())
 }
 
-/// Runs a campaign on `jobs` workers (printing progress if asked) and writes its runs to
+/// How a campaign runs: workers, and the progress shown on stderr ("LABEL: n/N UNIT").
+pub(crate) struct Running<'a> {
+    pub jobs: usize,
+    pub progress: bool,
+    pub label: &'a str,
+    pub unit: &'a str,
+}
+
+impl<'a> Running<'a> {
+    pub fn new((jobs, progress): (usize, bool), label: &'a str, unit: &'a str) -> Self {
+        Running {
+            jobs,
+            progress,
+            label,
+            unit,
+        }
+    }
+}
+
+/// Runs a campaign on `jobs` workers (showing progress if asked) and writes its runs to
 /// `csv` (creating the folder).
 pub(crate) fn run_and_write(
     prepared: &Prepared,
     params: &[ParamRef],
     runs: &[Vec<f64>],
     metric_names: &[String],
-    (jobs, progress): (usize, bool),
+    how: &Running,
     csv: &Path,
 ) -> Result<Vec<RunRecord>, CampaignError> {
-    let records = run_all(
-        prepared,
-        params,
-        runs,
-        jobs,
-        &progress_printer(runs.len(), progress),
-    )?;
+    let progress = Progress::new(
+        how.label,
+        runs.len() as u64,
+        how.unit,
+        Mode::detect(how.progress),
+    );
+    let records = run_all(prepared, params, runs, how.jobs, &|done| {
+        progress.set(done as u64)
+    });
+    match &records {
+        Ok(_) => progress.finish(),
+        Err(e) => progress.abandon(&e.to_string()),
+    }
+    let records = records?;
     let dir = csv.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir).map_err(|e| CampaignError::file(dir, e))?;
     write_runs_csv(csv, params, metric_names, &records)?;
@@ -220,15 +364,11 @@ pub fn write_runs_csv(
     });
     Ok(crate::table::write_file(path, &header, rows)?)
 }
-fn progress_printer(total: usize, enabled: bool) -> impl Fn(usize) + Sync {
-    move |done| {
-        if enabled && (done == total || done % (total / 20).max(1) == 0) {
-            eprint!("\r{done}/{total} runs");
-            if done == total {
-                eprintln!();
-            }
-        }
-    }
+
+/// Writes `value` as pretty JSON to `path`.
+pub(crate) fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), CampaignError> {
+    let text = serde_json::to_string_pretty(value).map_err(|e| CampaignError::file(path, e))?;
+    std::fs::write(path, text + "\n").map_err(|e| CampaignError::file(path, e))
 }
 
 pub(crate) fn load_system(path: &Path) -> Result<(SystemFile, Prepared), CampaignError> {
@@ -244,7 +384,7 @@ pub(crate) fn load_system(path: &Path) -> Result<(SystemFile, Prepared), Campaig
 /// Returns the system's metric names.
 pub(crate) fn check_campaign(
     prepared: &Prepared,
-    system: &SystemFile,
+    (system, path): (&SystemFile, &Path),
     params: &[ParamRef],
     values: &[f64],
     metric: &str,
@@ -257,7 +397,8 @@ pub(crate) fn check_campaign(
     let metric_names: Vec<String> = system.metrics.keys().cloned().collect();
     if !metric_names.iter().any(|m| m == metric) {
         return Err(CampaignError::Invalid(format!(
-            "--metric {metric}: the system defines the metrics {}",
+            "--metric {metric}: {} has no such metric; its metrics are {}",
+            path.display(),
             metric_names.join(", ")
         )));
     }

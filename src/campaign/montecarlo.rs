@@ -4,8 +4,12 @@ use std::collections::BTreeMap;
 
 use super::random::{Distribution, SplitMix64};
 use super::stats::{stats, Stats};
-use super::{check_campaign, load_system, resolve_param, run_and_write};
-use super::{CampaignError, RunRecord};
+use super::{check_campaign, failed_runs, load_system, resolve_param, run_and_write, write_json};
+use super::{CampaignError, FailedRun, ParamRef, RunRecord, Running};
+
+/// The metric of the thermal criterion: the chip's peak temperature in the entry pulse (the
+/// first hour), not over the whole descent (whose peak is the Venus surface's 735 K).
+pub const THERMAL_METRIC: &str = "peak_entry_chip_temperature_K";
 
 /// Arguments of `aem montecarlo`.
 pub struct MonteCarloArgs {
@@ -38,16 +42,23 @@ pub struct CampaignStats {
     pub members: usize,
     pub seed: u64,
     pub failed_runs: usize,
+    /// Every failed member: its index, parameter values and error.
+    pub failed: Vec<FailedRun>,
     pub metrics: BTreeMap<String, Option<Stats>>,
-    /// Fraction of the members whose peak chip temperature stayed below the limit and that did
-    /// not melt (null if the system has no thermal metrics).
+    /// The criterion of `fraction_under_thermal_limits`,
+    /// "peak_entry_chip_temperature_K <= 398.15 K" (null if the system has no such metric).
+    pub thermal_criterion: Option<String>,
+    /// Fraction of the members that ran whose [`THERMAL_METRIC`] is at most the limit (null if
+    /// the system has no such metric).
     pub fraction_under_thermal_limits: Option<f64>,
     /// Fraction of the members not browned out when they left the band at 47 km (null if the
     /// system has no `brownout_at_47km` metric).
     pub fraction_with_power_at_47km: Option<f64>,
 }
 
+/// The statistics of the members' `records` (failed ones excluded) and the fractions.
 pub fn campaign_stats(
+    params: &[ParamRef],
     records: &[RunRecord],
     metric_names: &[String],
     seed: u64,
@@ -70,15 +81,16 @@ pub fn campaign_stats(
             Some(v.iter().filter(|b| **b).count() as f64 / ok.len() as f64)
         }
     };
-    let thermal = frac(&|r| {
-        let t = r
-            .metrics
-            .get("peak_chip_temperature_K")
-            .copied()
-            .flatten()?;
-        let melted = r.metrics.get("melted").copied().flatten().unwrap_or(0.0) != 0.0;
-        Some(t < temperature_limit_K && !melted)
-    });
+    let has_thermal = metric_names.iter().any(|m| m == THERMAL_METRIC);
+    let thermal = if has_thermal {
+        // A member whose metric is undefined (it never got there) does not count as under.
+        frac(&|r| {
+            let t = r.metrics.get(THERMAL_METRIC).copied().flatten();
+            Some(t.is_some_and(|t| t <= temperature_limit_K))
+        })
+    } else {
+        None
+    };
     let power = frac(&|r| {
         if !r.metrics.contains_key("brownout_at_47km") {
             return None;
@@ -90,7 +102,10 @@ pub fn campaign_stats(
         members: records.len(),
         seed,
         failed_runs: records.len() - ok.len(),
+        failed: failed_runs(params, records),
         metrics,
+        thermal_criterion: has_thermal
+            .then(|| format!("{THERMAL_METRIC} <= {temperature_limit_K} K")),
         fraction_under_thermal_limits: thermal,
         fraction_with_power_at_47km: power,
     }
@@ -123,9 +138,19 @@ fn histogram(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
     pts
 }
 
+/// What `aem montecarlo` did: the statistics (with the failed members) and the files written.
+#[derive(Debug, Clone)]
+pub struct MonteCarloOutput {
+    pub stats: CampaignStats,
+    pub params: Vec<ParamRef>,
+    /// members.csv, stats.csv, stats.json, the histogram PNG.
+    pub written: Vec<std::path::PathBuf>,
+}
+
 /// `aem montecarlo`: N members with drawn parameters; writes members.csv, stats.csv,
-/// stats.json and a histogram PNG.
-pub fn montecarlo(args: &MonteCarloArgs) -> Result<CampaignStats, CampaignError> {
+/// stats.json and a histogram PNG. A member whose drawn value lies outside the variable's
+/// declared range fails without running.
+pub fn montecarlo(args: &MonteCarloArgs) -> Result<MonteCarloOutput, CampaignError> {
     if args.members == 0 {
         return Err(CampaignError::Invalid(
             "--members must be at least 1".into(),
@@ -142,16 +167,23 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<CampaignStats, CampaignError>
         );
     }
     let runs = draw_members(&dists, args.members, args.seed);
-    let metric_names = check_campaign(&prepared, &system, &params, &runs[0], &args.metric)?;
-    let records = run_and_write(
+    let metric_names = check_campaign(
         &prepared,
+        (&system, &args.system),
         &params,
-        &runs,
-        &metric_names,
-        (args.jobs, args.progress),
-        &args.out.join("members.csv"),
+        &runs[0],
+        &args.metric,
     )?;
-    let st = campaign_stats(&records, &metric_names, args.seed, args.temperature_limit_K);
+    let csv = args.out.join("members.csv");
+    let how = Running::new((args.jobs, args.progress), "montecarlo", "members");
+    let records = run_and_write(&prepared, &params, &runs, &metric_names, &how, &csv)?;
+    let st = campaign_stats(
+        &params,
+        &records,
+        &metric_names,
+        args.seed,
+        args.temperature_limit_K,
+    );
     let rows = st.metrics.iter().map(|(m, s)| match s {
         Some(s) => [m.clone(), s.count.to_string()]
             .into_iter()
@@ -162,16 +194,17 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<CampaignStats, CampaignError>
             .chain(std::iter::repeat_n(String::new(), 7))
             .collect(),
     });
+    let stats_csv = args.out.join("stats.csv");
     crate::table::write_file(
-        &args.out.join("stats.csv"),
+        &stats_csv,
         &[
             "metric", "count", "mean", "std", "p5", "p50", "p95", "min", "max",
         ],
         rows,
     )?;
     let json = args.out.join("stats.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&st).unwrap())
-        .map_err(|e| CampaignError::file(&json, e))?;
+    write_json(&json, &st)?;
+    let mut written = vec![csv, stats_csv, json];
     let vals: Vec<f64> = records
         .iter()
         .filter(|r| r.error.is_none())
@@ -186,11 +219,14 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<CampaignStats, CampaignError>
         "members",
         vec![crate::plot::Series::new("", histogram(&vals, 20))],
     );
-    crate::plot::figure(
-        &args.out.join(format!("histogram_{}.png", args.metric)),
-        &[panel],
-    )?;
-    Ok(st)
+    let png = args.out.join(format!("histogram_{}.png", args.metric));
+    crate::plot::figure(&png, &[panel])?;
+    written.push(png);
+    Ok(MonteCarloOutput {
+        stats: st,
+        params,
+        written,
+    })
 }
 
 #[cfg(test)]
@@ -254,9 +290,64 @@ mod tests {
             vec![0.0, 0.25, 0.5, 0.75, 1.0]
         );
         let l = parse_values("log:1e-3:1e-1:3").unwrap();
-        assert!((l[1] - 1e-2).abs() < 1e-15);
+        assert_eq!(l, vec![1e-3, 1e-2, 1e-1], "12 significant digits");
+        assert_eq!(
+            parse_values("log:25e-6:2.5e-3:3").unwrap(),
+            vec![2.5e-5, 2.5e-4, 2.5e-3]
+        );
+        assert_eq!(
+            parse_values("lin:0.8:1.5707963267948966:4").unwrap(),
+            vec![
+                0.8,
+                1.05693210893,
+                1.31386421786,
+                std::f64::consts::FRAC_PI_2
+            ],
+            "the ends as given, the values between to 12 digits"
+        );
         assert!(parse_values("log:0:1:3").is_err());
         assert!(parse_values("1,x").is_err());
+    }
+
+    fn member(t: Option<f64>, error: Option<&str>) -> RunRecord {
+        RunRecord {
+            values: vec![1.0],
+            metrics: [(THERMAL_METRIC.to_string(), t)].into_iter().collect(),
+            error: error.map(String::from),
+        }
+    }
+
+    #[test]
+    fn the_thermal_fraction_counts_the_entry_pulse_peak_at_most_the_limit() {
+        let p = ParamRef {
+            targets: vec![("entry".into(), "v0".into())],
+            column: "v0".into(),
+            ranges: vec![Default::default()],
+        };
+        let records = [
+            member(Some(390.0), None),
+            member(Some(398.15), None),
+            member(Some(571.6), None),
+            member(None, None),
+            member(None, Some("entry: fmi2DoStep: returned fmi2Error")),
+        ];
+        let names = [THERMAL_METRIC.to_string()];
+        let st = campaign_stats(std::slice::from_ref(&p), &records, &names, 1, 398.15);
+        // 2 of the 4 members that ran: at the limit counts as under; undefined does not.
+        assert_eq!(st.fraction_under_thermal_limits, Some(0.5));
+        assert_eq!(
+            st.thermal_criterion.as_deref(),
+            Some("peak_entry_chip_temperature_K <= 398.15 K")
+        );
+        assert_eq!(st.failed_runs, 1);
+        assert_eq!(st.failed.len(), 1);
+        assert_eq!(st.failed[0].index, 4);
+        assert_eq!(st.failed[0].label, "v0 = 1");
+        // Without the metric: no criterion, no fraction.
+        let other = [member(Some(300.0), None)];
+        let st = campaign_stats(&[p], &other, &["useful_time_s".to_string()], 1, 398.15);
+        assert_eq!(st.thermal_criterion, None);
+        assert_eq!(st.fraction_under_thermal_limits, None);
     }
 
     #[test]

@@ -31,6 +31,7 @@ pub mod load;
 pub mod log_capture;
 mod metrics;
 pub mod output;
+pub mod ranges;
 pub mod run;
 pub mod types;
 
