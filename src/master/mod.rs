@@ -15,6 +15,7 @@
 //!
 //! - [`types`]: variable types and descriptions, [`MasterError`];
 //! - [`load`]: one FMU's model description;
+//! - [`ranges`]: the declared `min`/`max`/units of its Real variables (read from the XML);
 //! - [`check`]: the system check ([`prepare`]);
 //! - `links`, `metrics`: connections and metrics resolved to value references;
 //! - [`run`]: the stepping loop;
