@@ -34,21 +34,20 @@
 //!    NUL-terminated and valid for the call.
 //! 5. *Out-parameters to one value* (`FMUstate*`, `size`, the status `value`)
 //!    are NULL (`fmi2Error`) or valid for reads and writes of one value.
-//! 6. *FMU states*: an `fmi2FMUstate` argument (or `*FMUstate` when not NULL)
-//!    is NULL or a state made by this layer's [`fmi2GetFMUstate`] or
-//!    [`fmi2DeSerializeFMUstate`] and not yet given to [`fmi2FreeFMUstate`].
+//! 6. *FMU states*: none. An `fmi2FMUstate` is a handle into the instance's own table of the
+//!    states it handed out, never dereferenced: a freed, foreign or made-up one is refused with
+//!    `fmi2Error` and a log line.
 
 #![allow(non_snake_case)]
 
 use crate::instance::{Instance, StatusKind, MAGIC};
 use crate::log::LogSink;
 use crate::model::Model;
-use crate::snapshot::FmuState;
 use crate::state::mask;
 use crate::status::Status;
 use fmi_sys::fmi2 as sys;
 use std::ffi::{CStr, CString};
-use std::os::raw::{c_char, c_void};
+use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
@@ -99,16 +98,15 @@ fn escape_format(message: &str) -> String {
     message.replace('\0', "").replace('%', "%%")
 }
 
-/// Opaque `fmi2FMUstate`.
-struct StateBox {
-    magic: u64,
-    state: FmuState,
-    /// serialized bytes, cached between `fmi2SerializedFMUstateSize` and
-    /// `fmi2SerializeFMUstate`
-    bytes: Option<Vec<u8>>,
+/// The handle an `fmi2FMUstate` stands for (its address; never dereferenced).
+fn handle(p: sys::fmi2FMUstate) -> usize {
+    p.addr()
 }
 
-const STATE_MAGIC: u64 = 0x4145_4d5f_5354_4154; // "AEM_STAT"
+/// The `fmi2FMUstate` of a handle of the instance's state table.
+fn state_ptr(h: usize) -> sys::fmi2FMUstate {
+    ptr::without_provenance_mut(h)
+}
 
 /// Run `f`, turning a panic into `fallback` (used where no instance exists).
 fn outer<R>(fallback: R, f: impl FnOnce() -> R) -> R {
@@ -143,21 +141,27 @@ unsafe fn with<M: Model>(c: C, fname: &str, f: impl FnOnce(&mut Instance<M>) -> 
     })
 }
 
-/// The string at `p`, `None` if NULL; invalid UTF-8 is replaced by a marker.
+/// A string argument that is not valid UTF-8.
+struct NotUtf8;
+
+/// The string at `p`, `Ok(None)` if NULL, `Err` if it is not valid UTF-8.
 ///
 /// # Safety
 /// `p` is NULL or a NUL-terminated string that outlives `'a`.
-unsafe fn opt_str<'a>(p: *const c_char) -> Option<&'a str> {
+unsafe fn opt_str<'a>(p: *const c_char) -> Result<Option<&'a str>, NotUtf8> {
     if p.is_null() {
-        None
+        Ok(None)
     } else {
-        Some(
-            // SAFETY: non-NULL, so NUL-terminated and alive for 'a (caller).
-            unsafe { CStr::from_ptr(p) }
-                .to_str()
-                .unwrap_or("<invalid UTF-8>"),
-        )
+        // SAFETY: non-NULL, so NUL-terminated and alive for 'a (caller).
+        unsafe { CStr::from_ptr(p) }
+            .to_str()
+            .map(Some)
+            .map_err(|_| NotUtf8)
     }
+}
+
+fn not_utf8<M: Model>(i: &mut Instance<M>, fname: &str, arg: &str) -> Status {
+    i.arg_error(&format!("{fname}: argument {arg} is not valid UTF-8"))
 }
 
 /// `&[T]` from (pointer, length); `None` if NULL with a non-zero length.
@@ -243,10 +247,11 @@ pub unsafe fn fmi2SetDebugLogging<M: Model>(
                 return null_arg(i, F, "categories");
             };
             let mut names = Vec::with_capacity(n);
-            for p in cats {
+            for (k, p) in cats.iter().enumerate() {
                 match opt_str(*p) {
-                    Some(s) => names.push(s),
-                    None => return null_arg(i, F, "categories[i]"),
+                    Ok(Some(s)) => names.push(s),
+                    Ok(None) => return null_arg(i, F, &format!("categories[{k}]")),
+                    Err(NotUtf8) => return not_utf8(i, F, &format!("categories[{k}]")),
                 }
             }
             i.set_debug_logging(logging_on != 0, &names)
@@ -276,12 +281,18 @@ pub unsafe fn fmi2Instantiate<M: Model>(
     // life.
     outer(ptr::null_mut(), || unsafe {
         let name = opt_str(instance_name);
+        let guid = opt_str(fmu_guid);
+        let location = opt_str(resource_location);
         let make_sink = || {
             functions.as_ref().and_then(|f| {
                 f.logger.map(|logger| CallbackSink {
                     logger,
                     env: f.componentEnvironment,
-                    name: CString::new(name.unwrap_or("").replace('\0', "")).unwrap_or_default(),
+                    name: if instance_name.is_null() {
+                        CString::default()
+                    } else {
+                        CStr::from_ptr(instance_name).to_owned()
+                    },
                 })
             })
         };
@@ -291,6 +302,19 @@ pub unsafe fn fmi2Instantiate<M: Model>(
             }
             ptr::null_mut()
         };
+        let (name, guid, location) = match (name, guid, location) {
+            (Ok(n), Ok(g), Ok(l)) => (n, g, l),
+            (n, g, _) => {
+                let arg = match (n, g) {
+                    (Err(NotUtf8), _) => "instanceName",
+                    (_, Err(NotUtf8)) => "fmuGUID",
+                    _ => "fmuResourceLocation",
+                };
+                return fail(&format!(
+                    "fmi2Instantiate: argument {arg} is not valid UTF-8"
+                ));
+            }
+        };
         let Some(name) = name else {
             return fail("fmi2Instantiate: argument instanceName must not be NULL");
         };
@@ -298,8 +322,8 @@ pub unsafe fn fmi2Instantiate<M: Model>(
             Instance::<M>::new(
                 name,
                 fmu_type == sys::fmi2Type_fmi2CoSimulation,
-                opt_str(fmu_guid),
-                opt_str(resource_location),
+                guid,
+                location,
                 make_sink().map(|s| Box::new(s) as Box<dyn LogSink>),
                 logging_on != 0,
             )
@@ -500,10 +524,11 @@ pub unsafe fn fmi2SetString<M: Model>(
                 return null_arg(i, F, "value");
             };
             let mut vals = Vec::with_capacity(nvr);
-            for p in ptrs {
+            for (k, p) in ptrs.iter().enumerate() {
                 match opt_str(*p) {
-                    Some(s) => vals.push(s),
-                    None => return null_arg(i, F, "value[i]"),
+                    Ok(Some(s)) => vals.push(s),
+                    Ok(None) => return null_arg(i, F, &format!("value[{k}]")),
+                    Err(NotUtf8) => return not_utf8(i, F, &format!("value[{k}]")),
                 }
             }
             i.set_string(vrs, &vals)
@@ -511,58 +536,27 @@ pub unsafe fn fmi2SetString<M: Model>(
     }
 }
 
-/// The state behind `p`, `None` if NULL or not a state (bad magic).
-///
-/// # Safety
-/// The [FMU state rule](self#safety) (6), and no other reference to the state
-/// for `'a`.
-unsafe fn state_box<'a>(p: sys::fmi2FMUstate) -> Option<&'a mut StateBox> {
-    if p.is_null() {
-        return None;
-    }
-    // SAFETY: non-NULL, so a live Box<StateBox> made by new_state_box (caller).
-    let b = unsafe { &mut *(p as *mut StateBox) };
-    (b.magic == STATE_MAGIC).then_some(b)
-}
-
-fn new_state_box(state: FmuState) -> sys::fmi2FMUstate {
-    Box::into_raw(Box::new(StateBox {
-        magic: STATE_MAGIC,
-        state,
-        bytes: None,
-    })) as *mut c_void
-}
-
 /// `fmi2GetFMUstate`: a new FMU state into `*fmu_state` if NULL, else updates the state there.
 ///
 /// # Safety
 ///
-/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `fmu_state` and 6 for `*fmu_state`.
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `fmu_state`.
 pub unsafe fn fmi2GetFMUstate<M: Model>(c: C, fmu_state: *mut sys::fmi2FMUstate) -> S {
     const F: &str = "fmi2GetFMUstate";
-    // SAFETY: rules 1, 2, 5 and 6 (# Safety): `c` for `with`, `fmu_state` NULL or valid for
-    // `as_mut`, `*fmu_state` NULL or a live state for `state_box`.
+    // SAFETY: rules 1, 2 and 5 (# Safety): `c` for `with`, `fmu_state` NULL or valid for
+    // `as_mut`.
     unsafe {
         with::<M>(c, F, |i| {
             let Some(slot) = fmu_state.as_mut() else {
                 return null_arg(i, F, "FMUstate");
             };
-            if slot.is_null() {
-                match i.get_fmu_state() {
-                    Ok(s) => {
-                        *slot = new_state_box(s);
-                        Status::Ok
-                    }
-                    Err(st) => st,
+            let into = (!slot.is_null()).then(|| handle(*slot));
+            match i.get_fmu_state(into) {
+                Ok(h) => {
+                    *slot = state_ptr(h);
+                    Status::Ok
                 }
-            } else {
-                match state_box(*slot) {
-                    Some(b) => {
-                        b.bytes = None;
-                        i.update_fmu_state(&mut b.state)
-                    }
-                    None => i.arg_error(&format!("{F}: *FMUstate is not an FMU state of this FMU")),
-                }
+                Err(st) => st,
             }
         })
     }
@@ -572,50 +566,39 @@ pub unsafe fn fmi2GetFMUstate<M: Model>(c: C, fmu_state: *mut sys::fmi2FMUstate)
 ///
 /// # Safety
 ///
-/// The [module](self#safety)'s rules 1 and 2 for `c`, 6 for `fmu_state`.
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
 pub unsafe fn fmi2SetFMUstate<M: Model>(c: C, fmu_state: sys::fmi2FMUstate) -> S {
     const F: &str = "fmi2SetFMUstate";
-    // SAFETY: rules 1, 2 and 6 (# Safety): `c` for `with`, `fmu_state` NULL or a live state for
-    // `state_box`.
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs; `fmu_state` is not dereferenced.
     unsafe {
-        with::<M>(c, F, |i| match state_box(fmu_state) {
-            Some(b) => i.set_fmu_state(&b.state),
-            None if fmu_state.is_null() => null_arg(i, F, "FMUstate"),
-            None => i.arg_error(&format!("{F}: FMUstate is not an FMU state of this FMU")),
+        with::<M>(c, F, |i| {
+            if fmu_state.is_null() {
+                return null_arg(i, F, "FMUstate");
+            }
+            i.set_fmu_state(handle(fmu_state))
         })
     }
 }
 
-/// `fmi2FreeFMUstate`: drops the state at `*fmu_state` and sets it NULL.
+/// `fmi2FreeFMUstate`: frees the state at `*fmu_state` and sets it NULL.
 ///
 /// # Safety
 ///
-/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `fmu_state` and 6 for `*fmu_state`;
-/// the freed state must not be used again.
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `fmu_state`.
 pub unsafe fn fmi2FreeFMUstate<M: Model>(c: C, fmu_state: *mut sys::fmi2FMUstate) -> S {
     const F: &str = "fmi2FreeFMUstate";
-    // SAFETY: rules 1, 2, 5 and 6 (# Safety): `c` for `with`, `fmu_state` for `as_mut`, and
-    // `*fmu_state`, checked by `state_box`, is the Box made by new_state_box, retaken once and
-    // cleared.
+    // SAFETY: rules 1, 2 and 5 (# Safety): `c` for `with`, `fmu_state` NULL or valid for
+    // `as_mut`.
     unsafe {
         with::<M>(c, F, |i| {
-            if let Err(s) = i.check_fmu_state_call(F, mask::FREE_FMU_STATE) {
-                return s;
-            }
             let Some(slot) = fmu_state.as_mut() else {
                 return null_arg(i, F, "FMUstate");
             };
-            if slot.is_null() {
-                return Status::Ok;
+            let st = i.free_fmu_state((!slot.is_null()).then(|| handle(*slot)));
+            if st == Status::Ok {
+                *slot = ptr::null_mut();
             }
-            if state_box(*slot).is_none() {
-                return i.arg_error(&format!("{F}: *FMUstate is not an FMU state of this FMU"));
-            }
-            let mut b = Box::from_raw(*slot as *mut StateBox);
-            b.magic = 0;
-            drop(b);
-            *slot = ptr::null_mut();
-            Status::Ok
+            st
         })
     }
 }
@@ -624,31 +607,26 @@ pub unsafe fn fmi2FreeFMUstate<M: Model>(c: C, fmu_state: *mut sys::fmi2FMUstate
 ///
 /// # Safety
 ///
-/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `size` and 6 for `fmu_state`.
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `size`.
 pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     c: C,
     fmu_state: sys::fmi2FMUstate,
     size: *mut usize,
 ) -> S {
     const F: &str = "fmi2SerializedFMUstateSize";
-    // SAFETY: rules 1, 2, 5 and 6 (# Safety): `c` for `with`, `size` for `as_mut`, `fmu_state` for
-    // `state_box`.
+    // SAFETY: rules 1, 2 and 5 (# Safety): `c` for `with`, `size` NULL or valid for `as_mut`.
     unsafe {
         with::<M>(c, F, |i| {
-            if let Err(s) = i.check_fmu_state_call(F, mask::SERIALIZED_FMU_STATE_SIZE) {
-                return s;
-            }
             let Some(size) = size.as_mut() else {
                 return null_arg(i, F, "size");
             };
-            let Some(b) = state_box(fmu_state) else {
-                return i.arg_error(&format!(
-                    "{F}: FMUstate is NULL or not an FMU state of this FMU"
-                ));
-            };
-            let bytes = b.bytes.get_or_insert_with(|| b.state.serialize());
-            *size = bytes.len();
-            Status::Ok
+            match i.serialized_fmu_state_size(handle(fmu_state)) {
+                Ok(n) => {
+                    *size = n;
+                    Status::Ok
+                }
+                Err(st) => st,
+            }
         })
     }
 }
@@ -658,7 +636,7 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
 /// # Safety
 ///
 /// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for `serialized` (writable for `size`
-/// bytes) and 6 for `fmu_state`.
+/// bytes).
 pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     c: C,
     fmu_state: sys::fmi2FMUstate,
@@ -666,30 +644,12 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     size: usize,
 ) -> S {
     const F: &str = "fmi2SerializeFMUstate";
-    // SAFETY: rules 1, 2, 3 and 6 (# Safety): `c` for `with`, `fmu_state` for `state_box`, and
-    // `serialized` valid for `size` >= the written length bytes for `slice_mut`.
+    // SAFETY: rules 1, 2 and 3 (# Safety): `c` for `with`, `serialized` NULL or valid for writes
+    // of `size` bytes for `slice_mut`.
     unsafe {
         with::<M>(c, F, |i| {
-            if let Err(s) = i.check_fmu_state_call(F, mask::SERIALIZE_FMU_STATE) {
-                return s;
-            }
-            let Some(b) = state_box(fmu_state) else {
-                return i.arg_error(&format!(
-                    "{F}: FMUstate is NULL or not an FMU state of this FMU"
-                ));
-            };
-            let bytes = b.bytes.get_or_insert_with(|| b.state.serialize());
-            if size < bytes.len() {
-                return i.arg_error(&format!(
-                    "{F}: buffer of {size} bytes is too small, {} bytes needed (see fmi2SerializedFMUstateSize)",
-                    bytes.len()
-                ));
-            }
-            let Some(out) = slice_mut(serialized as *mut u8, bytes.len()) else {
-                return null_arg(i, F, "serializedState");
-            };
-            out.copy_from_slice(bytes);
-            Status::Ok
+            let out = slice_mut(serialized as *mut u8, size);
+            i.serialize_fmu_state(handle(fmu_state), size, out)
         })
     }
 }
@@ -718,8 +678,8 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
                 return null_arg(i, F, "serializedState");
             };
             match i.deserialize_fmu_state(bytes) {
-                Ok(s) => {
-                    *slot = new_state_box(s);
+                Ok(h) => {
+                    *slot = state_ptr(h);
                     Status::Ok
                 }
                 Err(st) => st,

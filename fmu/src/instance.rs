@@ -4,14 +4,16 @@
 use crate::guid::guid;
 use crate::log::{LogSink, Logger};
 use crate::model::{Model, ModelError, Setup, Severity, StepOutcome};
-use crate::snapshot::FmuState;
+use crate::snapshot::{Experiment, FmuState, Held};
 use crate::state::{check, mask, State};
 use crate::status::Status;
 use crate::store::Values;
 use crate::variable::{Causality, VarType, Variability, Variable};
 use std::any::Any;
+use std::collections::HashMap;
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub(crate) const MAGIC: u64 = 0x4145_4d5f_464d_5532; // "AEM_FMU2"
 
@@ -46,6 +48,53 @@ pub struct Instance<M: Model> {
     /// last computed the initial values (they are recomputed lazily, at the
     /// next `fmi2Get*` or at `fmi2ExitInitializationMode`).
     init_dirty: bool,
+    /// Every FMU state handed out and not yet freed, by handle (the `fmi2FMUstate` value the
+    /// master holds). The instance owns them: `fmi2FreeInstance` frees what the master did not.
+    states: HashMap<usize, Held>,
+    /// The Real outputs and calculated parameters (store position, variable): finite after
+    /// every call that returns `fmi2OK`.
+    checked: Vec<(usize, &'static Variable)>,
+}
+
+/// The next FMU-state handle: unique in the process, so that a handle of another instance (or
+/// one freed already) is never taken for a live state of this one. Never 0 (NULL).
+static NEXT_HANDLE: AtomicUsize = AtomicUsize::new(1);
+
+fn new_handle() -> usize {
+    // multiples of 16, like the addresses a master may expect of an opaque pointer
+    NEXT_HANDLE.fetch_add(1, Ordering::Relaxed) << 4
+}
+
+/// Why `x` is no value of `v` a master may set: not finite, or outside `min`/`max`.
+fn range_error(v: &Variable, x: f64) -> Option<String> {
+    if !x.is_finite() {
+        return Some(format!("{} must be finite, got {x}", var_id(v)));
+    }
+    if v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
+        return Some(format!(
+            "{} = {x} is outside [{}, {}]",
+            var_id(v),
+            v.min.map_or("-inf".into(), |m| m.to_string()),
+            v.max.map_or("inf".into(), |m| m.to_string())
+        ));
+    }
+    None
+}
+
+/// The first parameter or input of `values` that `fmi2Set*` would refuse (range checks), as
+/// a message.
+fn invalid_setting(values: &Values) -> Option<String> {
+    values.info().variables.iter().find_map(|v| {
+        if !matches!(v.causality, Causality::Parameter | Causality::Input) {
+            return None;
+        }
+        let (_, pos) = values.lookup(v.vr)?;
+        match v.ty {
+            VarType::Real => range_error(v, values.reals[pos]),
+            VarType::Integer => range_error(v, values.integers[pos] as f64),
+            VarType::Boolean | VarType::String => None,
+        }
+    })
 }
 
 fn panic_message(p: &(dyn Any + Send)) -> String {
@@ -136,7 +185,21 @@ impl<M: Model> Instance<M> {
             last_step_status: Status::Ok,
             time_vr,
             init_dirty: true,
+            states: HashMap::new(),
+            checked: Vec::new(),
         };
+        inst.checked = info
+            .variables
+            .iter()
+            .filter(|v| {
+                v.ty == VarType::Real
+                    && matches!(
+                        v.causality,
+                        Causality::Output | Causality::CalculatedParameter
+                    )
+            })
+            .filter_map(|v| inst.store.lookup(v.vr).map(|(_, pos)| (pos, v)))
+            .collect();
         inst.set_time(0.0);
         inst.log.event(&format!(
             "fmi2Instantiate: instance '{instance_name}' of {} created ({})",
@@ -160,6 +223,36 @@ impl<M: Model> Instance<M> {
     }
     pub fn store(&self) -> &Values {
         &self.store
+    }
+    /// The number of FMU states handed out and not yet freed.
+    pub fn live_fmu_states(&self) -> usize {
+        self.states.len()
+    }
+
+    fn experiment(&self) -> Experiment {
+        Experiment {
+            start_time: self.setup.start_time,
+            stop_time: self.setup.stop_time,
+            tolerance: self.setup.tolerance,
+        }
+    }
+
+    /// The first Real output or calculated parameter of `values` that is not finite, as a
+    /// message.
+    fn non_finite(&self, values: &Values) -> Option<String> {
+        self.checked
+            .iter()
+            .find(|(pos, _)| !values.reals[*pos].is_finite())
+            .map(|(pos, v)| format!("{} = {} is not finite", var_id(v), values.reals[*pos]))
+    }
+
+    /// `Err(fmi2Error)` with a log line if an output or calculated parameter in the store is
+    /// not finite (the rule: a call that returns `fmi2OK` leaves every one finite).
+    fn check_finite(&mut self, fname: &str) -> Result<(), Status> {
+        match self.non_finite(&self.store) {
+            None => Ok(()),
+            Some(msg) => Err(self.error(&format!("{fname}: {msg}"))),
+        }
     }
 
     fn set_time(&mut self, t: f64) {
@@ -238,20 +331,13 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check(mask::SETUP_EXPERIMENT, F) {
             return s;
         }
-        if !start_time.is_finite() {
-            return self.error(&format!("{F}: startTime {start_time} is not finite"));
-        }
-        if let Some(stop) = stop_time {
-            if !(stop.is_finite() && stop >= start_time) {
-                return self.error(&format!(
-                    "{F}: stopTime {stop} must be finite and >= startTime {start_time}"
-                ));
-            }
-        }
-        if let Some(tol) = tolerance {
-            if !(tol.is_finite() && tol > 0.0) {
-                return self.error(&format!("{F}: tolerance {tol} must be finite and > 0"));
-            }
+        let e = Experiment {
+            start_time,
+            stop_time,
+            tolerance,
+        };
+        if let Err(e) = e.check() {
+            return self.error(&format!("{F}: {e}"));
         }
         self.setup.start_time = start_time;
         self.setup.stop_time = stop_time;
@@ -282,6 +368,11 @@ impl<M: Model> Instance<M> {
         // Initialization Mode stand (bit-identical) unless something was set since.
         match self.initialize_if_dirty() {
             Ok(()) => {
+                if let Some(msg) = self.non_finite(&self.store) {
+                    // invalid initial values: as a model error
+                    self.init_dirty = true;
+                    return self.model_error(F, ModelError::error(msg), false);
+                }
                 self.state = State::StepComplete;
                 self.last_successful_time = self.time;
                 self.log
@@ -353,6 +444,10 @@ impl<M: Model> Instance<M> {
                 "{fname}: cannot compute the initial values: {}",
                 e.message
             ))
+        })?;
+        self.check_finite(fname).inspect_err(|_| {
+            // computed again (and refused again) until a master corrects the value
+            self.init_dirty = true;
         })
     }
 
@@ -434,18 +529,10 @@ impl<M: Model> Instance<M> {
     }
 
     fn check_range(&mut self, fname: &str, v: &Variable, x: f64) -> Result<(), Status> {
-        if !x.is_finite() {
-            return Err(self.error(&format!("{fname}: {} must be finite, got {x}", var_id(v))));
+        match range_error(v, x) {
+            None => Ok(()),
+            Some(e) => Err(self.error(&format!("{fname}: {e}"))),
         }
-        if v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
-            return Err(self.error(&format!(
-                "{fname}: {} = {x} is outside [{}, {}]",
-                var_id(v),
-                v.min.map_or("-inf".into(), |m| m.to_string()),
-                v.max.map_or("inf".into(), |m| m.to_string())
-            )));
-        }
-        Ok(())
     }
 
     /// Validate all values first, then write them all (a rejected call
@@ -476,21 +563,46 @@ impl<M: Model> Instance<M> {
                 }
             }
         }
+        if vrs.is_empty() {
+            return Status::Ok;
+        }
+        let step_mode = self.state == State::StepComplete;
+        // in step mode the model sees the values at once and may refuse them
+        let kept = if step_mode {
+            self.store.keep(vrs)
+        } else {
+            Vec::new()
+        };
         for (vr, x) in vrs.iter().zip(vals) {
             if let Some((_, pos)) = self.store.lookup(*vr) {
                 write(&mut self.store, pos, *x);
             }
         }
-        if matches!(self.state, State::Instantiated | State::InitializationMode) && !vrs.is_empty()
-        {
+        if !step_mode {
             self.init_dirty = true;
+            return Status::Ok;
         }
-        if self.state == State::StepComplete && !vrs.is_empty() {
-            if let Err(e) = self.model.on_set(vrs, &mut self.store, &mut self.log) {
-                return self.model_error(fname, e, false);
-            }
+        let refused = match self.model.on_set(vrs, &mut self.store, &mut self.log) {
+            Err(e) => Some(e.message),
+            Ok(()) => self.non_finite(&self.store),
+        };
+        let Some(why) = refused else {
+            return Status::Ok;
+        };
+        // A refused set changes nothing: the previous values go back, and the model gets
+        // them again (they were accepted before). The instance stays in Step Mode: FMI 2.0.4
+        // §2.1.3 binds the master after fmi2Error (only fmi2SetFMUstate, fmi2Reset or
+        // fmi2FreeInstance) without requiring the FMU to refuse more calls, and the instance
+        // is intact.
+        self.store.put_back(kept);
+        if let Err(e) = self.model.on_set(vrs, &mut self.store, &mut self.log) {
+            let msg = format!(
+                "{why}; the previous values cannot be applied again: {}",
+                e.message
+            );
+            return self.model_error(fname, ModelError::error(msg), false);
         }
-        Status::Ok
+        self.error(&format!("{fname}: {why} (the call changed nothing)"))
     }
 
     pub fn set_real(&mut self, vrs: &[u32], vals: &[f64]) -> Status {
@@ -678,8 +790,17 @@ impl<M: Model> Instance<M> {
                 self.time
             ));
         }
-        let result = self.model.do_step(t, h, &mut self.store, &mut self.log);
+        let mut result = self.model.do_step(t, h, &mut self.store, &mut self.log);
         self.store.clear_derivatives();
+        if result.is_ok() {
+            if let Some(msg) = self.non_finite(&self.store) {
+                // the model's state is not trusted any more: the master may restore a state
+                result = Err(ModelError::error(format!(
+                    "the step [{t}, {}] left {msg}",
+                    t + h
+                )));
+            }
+        }
         let st = match result {
             Ok(StepOutcome::Complete) => {
                 self.set_time(t + h);
@@ -792,62 +913,164 @@ impl<M: Model> Instance<M> {
 
     // ----- FMU state -----
 
-    pub fn get_fmu_state(&mut self) -> Result<FmuState, Status> {
-        self.check(mask::GET_FMU_STATE, "fmi2GetFMUstate")?;
-        Ok(FmuState {
+    /// A snapshot of the instance now.
+    fn snapshot(&mut self) -> FmuState {
+        FmuState {
             guid: self.guid.clone(),
             state: self.state,
             time: self.time,
             terminated: self.terminated,
             last_successful_time: self.last_successful_time,
+            experiment: self.experiment(),
             values: self.store.clone(),
             model: self.model.save_state(),
-        })
-    }
-
-    /// Overwrite `target` in place (reusing its allocations).
-    pub fn update_fmu_state(&mut self, target: &mut FmuState) -> Status {
-        match self.get_fmu_state() {
-            Ok(s) => {
-                *target = s;
-                Status::Ok
-            }
-            Err(s) => s,
         }
     }
 
-    pub fn set_fmu_state(&mut self, s: &FmuState) -> Status {
+    /// The live FMU state `handle` of this instance, or a logged error.
+    fn held(&mut self, fname: &str, handle: usize) -> Result<&mut Held, Status> {
+        if !self.states.contains_key(&handle) {
+            return Err(self.error(&format!(
+                "{fname}: FMUstate {handle:#x} is not a live FMU state of this instance (freed already, or of another instance)"
+            )));
+        }
+        Ok(self.states.get_mut(&handle).expect("checked"))
+    }
+
+    /// `fmi2GetFMUstate`: a new state (`into` None), or the live state `into` overwritten.
+    /// Returns its handle.
+    pub fn get_fmu_state(&mut self, into: Option<usize>) -> Result<usize, Status> {
+        const F: &str = "fmi2GetFMUstate";
+        self.check(mask::GET_FMU_STATE, F)?;
+        if let Some(h) = into {
+            self.held(F, h)?;
+        }
+        let state = self.snapshot();
+        let h = into.unwrap_or_else(new_handle);
+        self.states.insert(h, Held::new(state));
+        Ok(h)
+    }
+
+    /// Why the state `s` is not one of this instance: another GUID, a parameter or input that
+    /// `fmi2Set*` would refuse.
+    fn foreign_state(&self, s: &FmuState) -> Option<String> {
+        if s.guid != self.guid {
+            return Some(format!(
+                "the FMU state belongs to GUID {}, this instance is {}",
+                s.guid, self.guid
+            ));
+        }
+        invalid_setting(&s.values).map(|e| format!("the FMU state holds an invalid value: {e}"))
+    }
+
+    /// `fmi2SetFMUstate`. A state that is refused leaves the instance as it was.
+    pub fn set_fmu_state(&mut self, handle: usize) -> Status {
         const F: &str = "fmi2SetFMUstate";
         if let Err(st) = self.check(mask::SET_FMU_STATE, F) {
             return st;
         }
-        if s.guid != self.guid {
-            return self.error(&format!(
-                "{F}: the FMU state belongs to GUID {}, this instance is {}",
-                s.guid, self.guid
-            ));
+        if let Err(st) = self.held(F, handle) {
+            return st;
         }
+        // taken out while the instance changes, and put back whatever happens
+        let held = self.states.remove(&handle).expect("checked");
+        let st = self.restore(F, &held.state);
+        self.states.insert(handle, held);
+        st
+    }
+
+    fn restore(&mut self, fname: &str, s: &FmuState) -> Status {
+        // what fmi2OK leaves: valid parameters and inputs, finite outputs
+        let invalid = self.foreign_state(s).or_else(|| {
+            self.non_finite(&s.values)
+                .map(|e| format!("the FMU state holds an output that is not finite: {e}"))
+        });
+        if let Some(e) = invalid {
+            return self.error(&format!("{fname}: {e}"));
+        }
+        // the model validates before it changes anything
         if let Err(e) = self.model.restore_state(&s.model, &s.values) {
-            return self.model_error(F, e, false);
+            return self.error(&format!("{fname}: {}", e.message));
         }
         self.store = s.values.clone();
         self.state = s.state;
         self.time = s.time;
         self.terminated = s.terminated;
         self.last_successful_time = s.last_successful_time;
+        self.setup.start_time = s.experiment.start_time;
+        self.setup.stop_time = s.experiment.stop_time;
+        self.setup.tolerance = s.experiment.tolerance;
         self.init_dirty = true;
         Status::Ok
     }
 
-    pub fn check_fmu_state_call(&mut self, fname: &str, m: u32) -> Result<(), Status> {
-        self.check(m, fname)
+    /// `fmi2FreeFMUstate` of `handle` (None: NULL, nothing to do).
+    pub fn free_fmu_state(&mut self, handle: Option<usize>) -> Status {
+        const F: &str = "fmi2FreeFMUstate";
+        if let Err(st) = self.check(mask::FREE_FMU_STATE, F) {
+            return st;
+        }
+        let Some(h) = handle else {
+            return Status::Ok;
+        };
+        if let Err(st) = self.held(F, h) {
+            return st;
+        }
+        self.states.remove(&h);
+        Status::Ok
     }
 
-    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<FmuState, Status> {
+    /// `fmi2SerializedFMUstateSize`.
+    pub fn serialized_fmu_state_size(&mut self, handle: usize) -> Result<usize, Status> {
+        const F: &str = "fmi2SerializedFMUstateSize";
+        self.check(mask::SERIALIZED_FMU_STATE_SIZE, F)?;
+        Ok(self.held(F, handle)?.bytes().len())
+    }
+
+    /// `fmi2SerializeFMUstate` into `out` (the master's buffer of `size` bytes; None if NULL).
+    pub fn serialize_fmu_state(
+        &mut self,
+        handle: usize,
+        size: usize,
+        out: Option<&mut [u8]>,
+    ) -> Status {
+        const F: &str = "fmi2SerializeFMUstate";
+        if let Err(st) = self.check(mask::SERIALIZE_FMU_STATE, F) {
+            return st;
+        }
+        let n = match self.held(F, handle) {
+            Ok(h) => h.bytes().len(),
+            Err(st) => return st,
+        };
+        if size < n {
+            return self.error(&format!(
+                "{F}: buffer of {size} bytes is too small, {n} bytes needed (see fmi2SerializedFMUstateSize)"
+            ));
+        }
+        let Some(out) = out else {
+            return self.error(&format!("{F}: argument serializedState must not be NULL"));
+        };
+        let bytes = self.held(F, handle).expect("checked").bytes();
+        out[..n].copy_from_slice(bytes);
+        Status::Ok
+    }
+
+    /// `fmi2DeSerializeFMUstate`: a new live state from `bytes`, validated like set values
+    /// (ranges, then the model's own checks on a scratch model), or a logged error.
+    pub fn deserialize_fmu_state(&mut self, bytes: &[u8]) -> Result<usize, Status> {
         const F: &str = "fmi2DeSerializeFMUstate";
         self.check(mask::DESERIALIZE_FMU_STATE, F)?;
-        FmuState::deserialize(bytes, M::info(), &self.guid)
-            .map_err(|e| self.error(&format!("{F}: {e}")))
+        let s = FmuState::deserialize(bytes, M::info(), &self.guid)
+            .map_err(|e| self.error(&format!("{F}: {e}")))?;
+        if let Some(e) = self.foreign_state(&s) {
+            return Err(self.error(&format!("{F}: {e}")));
+        }
+        if let Err(e) = M::new().restore_state(&s.model, &s.values) {
+            return Err(self.error(&format!("{F}: {}", e.message)));
+        }
+        let h = new_handle();
+        self.states.insert(h, Held::new(s));
+        Ok(h)
     }
 
     /// Log an error coming from argument checking in `abi`.

@@ -120,6 +120,11 @@ pub trait Model: Sized + 'static {
 
     /// Called after a successful `fmi2Set*` during step mode (inputs or
     /// tunable parameters changed) with the value references written.
+    ///
+    /// An error refuses the set: the layer puts the previous values back into the store and
+    /// calls `on_set` again with them (they were accepted before), then returns `fmi2Error`;
+    /// the instance stays in Step Mode. So `on_set` validates before it changes the model,
+    /// and applying the same values again leaves it as it was.
     fn on_set(
         &mut self,
         _vrs: &[u32],
@@ -151,8 +156,10 @@ pub trait Model: Sized + 'static {
     fn save_state(&mut self) -> Vec<u8>;
 
     /// Restore from bytes produced by [`Model::save_state`] of the same model
-    /// type; `store` already holds the restored values. Must validate `bytes`
-    /// before mutating `self` (a corrupt state must leave `self` unchanged).
+    /// type; `store` holds the restored values (already range-checked by the layer). Must
+    /// validate `bytes` and the store's parameters before mutating `self` (a corrupt or
+    /// forged state must leave `self` unchanged). `fmi2DeSerializeFMUstate` runs it on a
+    /// fresh [`Model::new`] to validate a state before handing it out.
     fn restore_state(&mut self, bytes: &[u8], store: &Values) -> Result<(), ModelError>;
 
     /// `fmi2Reset`: back to the freshly instantiated state. The layer resets

@@ -1,5 +1,5 @@
 //! The FMI 2.0 Co-Simulation state machine as a bitmask, with one mask of
-//! allowed states per `fmi2*` function (after Reference-FMUs `model.h`).
+//! allowed states per `fmi2*` function (FMI 2.0.4 §4.2.4; see [`mask`]).
 
 /// One state of an instance (a single bit).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,8 +53,15 @@ const STEP_CANCELED: u32 = State::StepCanceled as u32;
 const TERMINATED: u32 = State::Terminated as u32;
 const ERROR: u32 = State::Error as u32;
 
+/// One mask of allowed states per function, checked against the table of FMI 2.0.4 §4.2.4
+/// ("State Machine of Calling Sequence from Master to Slave": one row per function, one column
+/// per state) and §2.1.3 (status codes: after `fmi2Error` a master may restore a state taken
+/// before with `fmi2SetFMUstate`, or reset or free the instance; after `fmi2Fatal` nothing but
+/// freeing it). The masks equal the Reference FMUs' (`src/fmi2Functions.c`, `MASK_fmi2*`, the
+/// Co-Simulation columns) except where a comment says otherwise.
 pub mod mask {
     use super::*;
+    /// §4.2.4: every state but Fatal.
     pub const GET_TYPES_PLATFORM: u32 = START_AND_END
         | INSTANTIATED
         | INIT
@@ -64,7 +71,9 @@ pub mod mask {
         | STEP_CANCELED
         | TERMINATED
         | ERROR;
+    /// §4.2.4: as fmi2GetTypesPlatform.
     pub const GET_VERSION: u32 = GET_TYPES_PLATFORM;
+    /// §4.2.4: every state of an instance but Fatal (Error included, to log more).
     pub const SET_DEBUG_LOGGING: u32 = INSTANTIATED
         | INIT
         | STEP_COMPLETE
@@ -73,7 +82,11 @@ pub mod mask {
         | STEP_CANCELED
         | TERMINATED
         | ERROR;
+    /// §4.2.4: only before any instance exists.
     pub const INSTANTIATE: u32 = START_AND_END;
+    /// §4.2.4: every state of an instance but StepInProgress (which this layer never enters)
+    /// and Fatal; §2.1.3 forbids every call after fmi2Fatal, but freeing the instance is what a
+    /// master does then, so this layer also frees in Fatal (it does not leak).
     pub const FREE_INSTANCE: u32 = INSTANTIATED
         | INIT
         | STEP_COMPLETE
@@ -82,28 +95,54 @@ pub mod mask {
         | TERMINATED
         | ERROR
         | State::Fatal as u32;
+    /// §4.2.4: Instantiated only.
     pub const SETUP_EXPERIMENT: u32 = INSTANTIATED;
+    /// §4.2.4: Instantiated only.
     pub const ENTER_INITIALIZATION_MODE: u32 = INSTANTIATED;
+    /// §4.2.4: Initialization Mode only.
     pub const EXIT_INITIALIZATION_MODE: u32 = INIT;
+    /// §4.2.4: StepComplete and StepFailed (not after fmi2Error: §2.1.3).
     pub const TERMINATE: u32 = STEP_COMPLETE | STEP_FAILED;
+    /// §4.2.4 and §2.1.3: every state of an instance but StepInProgress and Fatal (Error
+    /// included: reset is the way out of it).
     pub const RESET: u32 =
         INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    /// §4.2.4 (fmi2GetReal/Integer/Boolean/String): from Initialization Mode on, Error
+    /// included (a master may read what the instance holds after an error).
     pub const GET: u32 = INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    /// §4.2.4 (fmi2SetReal/Integer/Boolean/String): Instantiated, Initialization Mode and
+    /// StepComplete; which variables may be set in which of them is causality's and
+    /// variability's (§2.2.7), checked per variable.
     pub const SET: u32 = INSTANTIATED | INIT | STEP_COMPLETE;
+    /// §4.2.4 and §2.1.3: every state of an instance but StepInProgress and Fatal, Error
+    /// included: a master may keep the state it failed in (for a look at it).
     pub const GET_FMU_STATE: u32 =
-        INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED;
+        INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    /// §2.1.3: "If one of the functions returns fmi2Error, it can be tried to restart the
+    /// simulation from a formerly stored FMU state by calling fmi2SetFMUstate"; §4.2.4: as
+    /// fmi2GetFMUstate, Error included.
     pub const SET_FMU_STATE: u32 = GET_FMU_STATE;
-    pub const FREE_FMU_STATE: u32 = GET_FMU_STATE | ERROR;
-    pub const SERIALIZED_FMU_STATE_SIZE: u32 = GET_FMU_STATE | ERROR;
-    pub const SERIALIZE_FMU_STATE: u32 = GET_FMU_STATE | ERROR;
+    /// §4.2.4: as fmi2GetFMUstate.
+    pub const FREE_FMU_STATE: u32 = GET_FMU_STATE;
+    /// §4.2.4: as fmi2GetFMUstate.
+    pub const SERIALIZED_FMU_STATE_SIZE: u32 = GET_FMU_STATE;
+    /// §4.2.4: as fmi2GetFMUstate.
+    pub const SERIALIZE_FMU_STATE: u32 = GET_FMU_STATE;
+    /// §4.2.4: as fmi2GetFMUstate (a state to restore after fmi2Error may come from a file).
     pub const DESERIALIZE_FMU_STATE: u32 = GET_FMU_STATE;
-    pub const GET_DIRECTIONAL_DERIVATIVE: u32 =
-        INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
-    pub const SET_REAL_INPUT_DERIVATIVES: u32 = INSTANTIATED | INIT | STEP_COMPLETE;
+    /// §4.2.4: as the get functions.
+    pub const GET_DIRECTIONAL_DERIVATIVE: u32 = GET;
+    /// §4.2.4: as the set functions.
+    pub const SET_REAL_INPUT_DERIVATIVES: u32 = SET;
+    /// §4.2.4: after initialization, Error included.
     pub const GET_REAL_OUTPUT_DERIVATIVES: u32 =
         STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    /// §4.2.4: StepComplete only.
     pub const DO_STEP: u32 = STEP_COMPLETE;
+    /// §4.2.4: StepInProgress only (never entered: fmi2DoStep never returns fmi2Pending).
     pub const CANCEL_STEP: u32 = STEP_IN_PROGRESS;
+    /// §4.2.4 (fmi2GetStatus, fmi2Get{Real,Integer,Boolean,String}Status): StepComplete,
+    /// StepInProgress, StepFailed and Terminated.
     pub const GET_STATUS: u32 = STEP_COMPLETE | STEP_IN_PROGRESS | STEP_FAILED | TERMINATED;
 }
 

@@ -6,6 +6,15 @@ use std::ffi::{CStr, CString};
 
 const NONE: u32 = u32::MAX;
 
+/// One value kept by [`Values::keep`].
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Kept {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(CString),
+}
+
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Slot {
     /// index into `ModelInfo::variables`
@@ -197,6 +206,35 @@ impl Values {
     pub fn set_string(&mut self, vr: u32, x: &str) {
         let p = self.pos(vr, VarType::String);
         self.strings[p] = CString::new(x.replace('\0', "")).unwrap_or_default();
+    }
+
+    /// The current values of `vrs` (unknown ones skipped), to [`Values::put_back`] later.
+    pub(crate) fn keep(&self, vrs: &[u32]) -> Vec<(usize, Kept)> {
+        vrs.iter()
+            .filter_map(|&vr| self.lookup(vr))
+            .map(|(v, pos)| {
+                let k = match v.ty {
+                    VarType::Real => Kept::Real(self.reals[pos]),
+                    VarType::Integer => Kept::Integer(self.integers[pos]),
+                    VarType::Boolean => Kept::Boolean(self.booleans[pos]),
+                    VarType::String => Kept::String(self.strings[pos].clone()),
+                };
+                (pos, k)
+            })
+            .collect()
+    }
+
+    /// Write back what [`Values::keep`] kept (in reverse order: a vr given twice gets its
+    /// first, oldest value).
+    pub(crate) fn put_back(&mut self, kept: Vec<(usize, Kept)>) {
+        for (pos, k) in kept.into_iter().rev() {
+            match k {
+                Kept::Real(x) => self.reals[pos] = x,
+                Kept::Integer(x) => self.integers[pos] = x,
+                Kept::Boolean(x) => self.booleans[pos] = x,
+                Kept::String(x) => self.strings[pos] = x,
+            }
+        }
     }
 
     pub(crate) fn c_string(&self, pos: usize) -> &CStr {

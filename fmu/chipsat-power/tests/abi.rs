@@ -245,12 +245,15 @@ fn bad_input_during_stepping_is_an_error_naming_the_input() {
     assert_eq!(fmu.step(0.0, 0.1), OK);
     assert_eq!(fmu.set_real(vr::CHIP_TEMPERATURE, -3.0), ERROR);
     assert_logged(&["fmi2SetReal", "'chip_temperature'", "outside"]);
+    let before = fmu.real(vr::CHIP_TEMPERATURE);
     assert_eq!(fmu.set_real(vr::CHIP_TEMPERATURE, 0.0), ERROR);
     assert_logged(&[
         "fmi2SetReal",
-        "input 'chip_temperature' must be finite and > 0, got 0",
+        "input 'chip_temperature' must be finite and > 0, got 0 (the call changed nothing)",
     ]);
-    assert_eq!(fmu.step(0.1, 0.1), ERROR);
+    // a refused set changes nothing: the instance steps on with the old value
+    assert_eq!(fmu.real(vr::CHIP_TEMPERATURE), before);
+    assert_eq!(fmu.step(0.1, 0.1), OK);
 }
 
 fn outputs(fmu: &Fmu) -> Vec<u64> {

@@ -339,7 +339,7 @@ fn bad_inputs_during_stepping_are_errors_naming_the_input() {
     assert_logged(&["fmi2SetReal", "'velocity'", "finite"]);
     assert_eq!(fmu.step(0.1, 0.1), OK, "rejected values change nothing");
     // physically invalid values the table cannot express: fmi2Error naming
-    // the input (the instance must then be reset)
+    // the input; the set changes nothing (the instance steps on with the old value)
     for (v, x, needle) in [
         (vr::KNUDSEN, 0.0, "input 'knudsen' must be > 0, got 0"),
         (
@@ -351,13 +351,11 @@ fn bad_inputs_during_stepping_are_errors_naming_the_input() {
         let fmu = Fmu::instantiate();
         fmu.init();
         assert_eq!(fmu.step(0.0, 0.1), OK);
+        let before = fmu.real(v);
         assert_eq!(fmu.set_real(v, x), ERROR);
-        assert_logged(&["fmi2SetReal", needle]);
-        assert_eq!(fmu.step(0.1, 0.1), ERROR);
-        take_log();
-        assert_eq!(fmu.reset(), OK);
-        fmu.init();
-        assert_eq!(fmu.step(0.0, 0.1), OK);
+        assert_logged(&["fmi2SetReal", needle, "(the call changed nothing)"]);
+        assert_eq!(fmu.real(v).to_bits(), before.to_bits());
+        assert_eq!(fmu.step(0.1, 0.1), OK);
     }
 }
 

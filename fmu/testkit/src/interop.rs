@@ -15,6 +15,10 @@
 //! - [`check_state_restore_per_parameter`]: for every parameter, the serialized FMU state of
 //!   an instance with that parameter perturbed, restored into a fresh default instance,
 //!   continues exactly as the original (the restore takes the state's parameters).
+//! - [`check_refused_sets_change_nothing`]: every `fmi2Set*` the layer or the model refuses
+//!   (out of range, NaN/inf, wrong type, not UTF-8, a value the model refuses in Step Mode)
+//!   returns `fmi2Error` with a log line naming the function, keeps the old value and the
+//!   instance's state: the run goes on bit-identically to one that never saw the call.
 
 use crate::{take_log, Exports, Fmu, ERROR, OK};
 use aem_fmu::{Causality, Initial, Start, VarType, Variability, Variable};
@@ -584,4 +588,137 @@ pub fn check_state_restore_per_parameter(x: &'static Exports, c: &RestoreCheck) 
          the check cannot tell a restore from the default simulation",
         probed.len()
     );
+}
+
+/// Values of `v` that `fmi2Set*` refuses whatever the model, with what the log line says: NaN
+/// and inf, just outside a declared bound, a value of another type.
+fn refused_values(v: &Variable) -> Vec<(Value, &'static str)> {
+    let outside = |bound: Option<f64>, dir: f64| {
+        let in_i32 = |b: &f64| v.ty != VarType::Integer || b.abs() < i32::MAX as f64;
+        bound.filter(in_i32).map(|b| match v.ty {
+            VarType::Integer => (Value::Integer((b + dir) as i32), "is outside"),
+            _ => (Value::Real(b + dir * b.abs().max(1.0)), "is outside"),
+        })
+    };
+    let mut vals = match v.ty {
+        VarType::Real => vec![
+            (Value::Real(f64::NAN), "must be finite"),
+            (Value::Real(f64::INFINITY), "must be finite"),
+        ],
+        _ => vec![],
+    };
+    if matches!(v.ty, VarType::Real | VarType::Integer) {
+        vals.extend(outside(v.min, -1.0));
+        vals.extend(outside(v.max, 1.0));
+    }
+    vals.push((wrong_type(v), "is of type"));
+    vals
+}
+
+/// A value of another FMI type than `v`'s.
+fn wrong_type(v: &Variable) -> Value {
+    match v.ty {
+        VarType::Real => Value::Integer(1),
+        _ => Value::Real(1.0),
+    }
+}
+
+/// Every refused set on the variables `vars` of `fmu`: fmi2Error, a log line naming `fname`
+/// (the function), and the value read back unchanged (`when` names the phase in messages).
+fn refuse_all(
+    fmu: &Fmu,
+    vars: &[&'static Variable],
+    model_refused: &[(&Variable, Value)],
+    when: &str,
+) {
+    for v in vars {
+        let before = read(fmu, v);
+        let mut tries = refused_values(v);
+        tries.extend(
+            model_refused
+                .iter()
+                .filter(|(m, _)| m.vr == v.vr)
+                .map(|(_, val)| (val.clone(), "(the call changed nothing)")),
+        );
+        for (val, needle) in tries {
+            take_log();
+            let st = match val {
+                Value::Integer(i) if v.ty != VarType::Integer => fmu.set_integer(v.vr, i),
+                Value::Real(r) if v.ty != VarType::Real => fmu.set_real(v.vr, r),
+                ref val => set(fmu, v, val),
+            };
+            let log = take_log();
+            assert_eq!(
+                st, ERROR,
+                "{when}: {} = {val:?} was accepted: {log:?}",
+                v.name
+            );
+            assert!(
+                log.iter()
+                    .any(|(_, m)| m.contains("fmi2Set") && m.contains(needle)),
+                "{when}: {} = {val:?}: no log line with {needle:?}: {log:?}",
+                v.name
+            );
+            assert_eq!(
+                read(fmu, v),
+                before,
+                "{when}: {} = {val:?} changed it",
+                v.name
+            );
+        }
+        if v.ty == VarType::String {
+            take_log();
+            assert_eq!(
+                fmu.set_string_bytes(v.vr, c"caf\xe9"),
+                ERROR,
+                "{when}: {}",
+                v.name
+            );
+            crate::assert_logged(&["fmi2SetString: argument value[0] is not valid UTF-8"]);
+            assert_eq!(
+                read(fmu, v),
+                before,
+                "{when}: {} = invalid UTF-8 changed it",
+                v.name
+            );
+        }
+    }
+}
+
+/// See the module documentation: over `config`, refused sets of every parameter and input
+/// before initialization and of every input and tunable parameter in Step Mode, plus the
+/// values `model_refused` (name, value) that only the model refuses in Step Mode; then one
+/// step of `step`, whose outputs must equal, bit for bit, those of an instance that never saw
+/// the refused calls.
+pub fn check_refused_sets_change_nothing(
+    x: &'static Exports,
+    config: Config,
+    model_refused: &[(&str, Value)],
+    step: f64,
+) {
+    let model_refused: Vec<(&Variable, Value)> = model_refused
+        .iter()
+        .map(|(n, val)| (var(x, n), val.clone()))
+        .collect();
+    let outputs: Vec<&Variable> = unknowns(x);
+    let run = |probe: bool| {
+        let fmu = entered(x, config, 10.0 * step);
+        if probe {
+            refuse_all(&fmu, &knowns(x), &[], "Initialization Mode");
+        }
+        assert_eq!(fmu.exit(), OK, "exit: {:?}", take_log());
+        if probe {
+            let settable: Vec<&Variable> = x
+                .info
+                .variables
+                .iter()
+                .filter(|v| v.settable_after_init())
+                .collect();
+            refuse_all(&fmu, &settable, &model_refused, "Step Mode");
+        }
+        assert_eq!(fmu.step(0.0, step), OK, "step: {:?}", take_log());
+        read_all(&fmu, &outputs, "after the step")
+    };
+    let reference = run(false);
+    assert_eq!(run(true), reference, "refused sets changed the run");
 }

@@ -265,6 +265,11 @@ impl Fmu {
         let p = s.as_ptr();
         call!(self.set_string(&vr, 1, &p))
     }
+    /// fmi2SetString of raw bytes (e.g. not valid UTF-8).
+    pub fn set_string_bytes(&self, vr: u32, x: &CStr) -> u32 {
+        let p = x.as_ptr();
+        call!(self.set_string(&vr, 1, &p))
+    }
     pub fn real(&self, vr: u32) -> f64 {
         let mut x = f64::NAN;
         assert_eq!(call!(self.get_real(&vr, 1, &mut x)), OK);

@@ -302,7 +302,7 @@ fn null_pointers() {
     // SAFETY: `fmu.c` is a live instance, used by this thread only; `vr` and `value` point to one
     // value each, and the NULL string in `value` is rejected unread (what is tested).
     assert_eq!(unsafe { f::fmi2SetString(fmu.c, &vr::LABEL, 1, &p) }, ERROR);
-    assert_logged(&["fmi2SetString: argument value[i] must not be NULL"]);
+    assert_logged(&["fmi2SetString: argument value[0] must not be NULL"]);
     // SAFETY: `fmu.c` is a live instance, used by this thread only; the NULL arguments are
     // rejected unread (what is tested).
     assert_eq!(unsafe { f::fmi2GetFMUstate(fmu.c, ptr::null_mut()) }, ERROR);
