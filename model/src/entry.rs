@@ -246,6 +246,17 @@ impl EntryConfig {
                 )?;
                 check("eta_n", *eta_n, (0.0..=1.0).contains(eta_n), "in [0, 1]")?;
                 check("eta_t", *eta_t, (0.0..=1.0).contains(eta_t), "in [0, 1]")?;
+                // Derived quantities: tiny or huge but finite dimensions must not give a zero
+                // or infinite mass or area (a NaN trajectory).
+                let (mass, area) = (self.vehicle.mass_kg(), self.vehicle.reference_area_m2());
+                check(
+                    "side_length",
+                    *side_length_m,
+                    mass.is_finite() && mass > 0.0 && area.is_finite() && area > 0.0,
+                    &format!(
+                        "such that the mass ({mass} kg) and the reference area ({area} m2) are finite and > 0"
+                    ),
+                )?;
             }
             Vehicle::FixedCoefficients {
                 mass_kg,

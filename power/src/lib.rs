@@ -245,6 +245,26 @@ impl PowerConfig {
             c.atol_energy_J > 0.0,
             "> 0",
         )?;
+        // Derived quantities: the capacitance and, through the charge at max_voltage_V, the
+        // stored energy q^2 / 2C must be finite and > 0 (extreme but finite parameters must
+        // not give an inf or NaN output).
+        let cap = c.nominal_capacitance_F();
+        let q_max = cap * c.max_voltage_V;
+        if !(cap.is_finite() && cap > 0.0 && (q_max * q_max).is_finite()) {
+            return Err(PowerError::InvalidParameter {
+                parameter: "areal_capacitance_F_m2",
+                message: format!(
+                    "with area_m2 = {} and max_voltage_V = {} must give a finite capacitance > 0 and stored energy, got {} F/m2 (capacitance {cap} F, charge at max_voltage_V {q_max} C)",
+                    c.area_m2, c.max_voltage_V, c.areal_capacitance_F_m2
+                ),
+            });
+        }
+        require(
+            "payload_power_W",
+            c.payload_power_W,
+            c.payload_mode_power_W().is_finite(),
+            "such that the payload mode power (MCU + payload + duty-averaged radio) is finite",
+        )?;
         Ok(())
     }
 

@@ -316,6 +316,26 @@ impl ThermalConfig {
             c.atol_energy_J_m2 > 0.0,
             "> 0",
         )?;
+        // Derived quantities: the masses per area must be finite and > 0 (two tiny but
+        // positive factors give 0, two huge ones inf: no heat capacity, NaN temperatures).
+        let chip_mass = c.chip_density_kg_m3 * c.chip_thickness_m;
+        require(
+            "chip_thickness_m",
+            c.chip_thickness_m,
+            chip_mass.is_finite() && chip_mass > 0.0,
+            &format!(
+                "such that the chip mass per area (chip_density_kg_m3 * chip_thickness_m = {chip_mass} kg/m2) is finite and > 0"
+            ),
+        )?;
+        let aerogel_mass = c.aerogel_density_kg_m3 * c.aerogel_thickness_m;
+        require(
+            "aerogel_thickness_m",
+            c.aerogel_thickness_m,
+            c.aerogel_thickness_m == 0.0 || (aerogel_mass.is_finite() && aerogel_mass > 0.0),
+            &format!(
+                "0 or such that the aerogel mass per area (aerogel_density_kg_m3 * aerogel_thickness_m = {aerogel_mass} kg/m2) is finite and > 0"
+            ),
+        )?;
         self.validate_custom_gas()
     }
 
@@ -791,6 +811,27 @@ pub struct ThermalModel {
     initial_enthalpy_J_m2: f64,
 }
 
+/// [`compute_drive`], refused when finite inputs give a heat flux or heat-transfer
+/// coefficient that is not finite (e.g. a velocity of 1e200 m/s): the error names the
+/// velocity (the flux grows with its cube) and the density.
+fn checked_drive(
+    c: &ThermalConfig,
+    gas: &GasModel,
+    i: &ThermalInputs,
+) -> Result<Drive, ThermalError> {
+    let d = compute_drive(c, gas, i);
+    if d.q_aero_W_m2.is_finite() && d.h_W_m2K.is_finite() {
+        return Ok(d);
+    }
+    Err(ThermalError::InvalidInput {
+        input: "velocity_m_s",
+        message: format!(
+            "{:e} with density_kg_m3 = {} gives a heat flux of {} W/m2 and a heat-transfer coefficient of {} W/(m2 K): both must be finite",
+            i.velocity_m_s, i.density_kg_m3, d.q_aero_W_m2, d.h_W_m2K
+        ),
+    })
+}
+
 fn compute_drive(c: &ThermalConfig, gas: &GasModel, i: &ThermalInputs) -> Drive {
     let q_fm =
         heating::free_molecular_flux(c.energy_accommodation, i.density_kg_m3, i.velocity_m_s);
@@ -890,13 +931,14 @@ impl ThermalModel {
         if rates == ThermalInputs::ZERO {
             return self.set_inputs(inputs);
         }
+        let drive = checked_drive(&self.sys.config, &self.sys.gas, &inputs)?;
         self.inputs = inputs;
         self.sys.ramp = Some(InputRamp {
             start_s: self.time_s,
             inputs,
             rates,
         });
-        self.sys.drive = compute_drive(&self.sys.config, &self.sys.gas, &inputs);
+        self.sys.drive = drive;
         self.update_rate()
     }
 
@@ -904,10 +946,11 @@ impl ThermalModel {
     /// carries its step size across the change: nothing restarts.
     pub fn set_inputs(&mut self, inputs: ThermalInputs) -> Result<(), ThermalError> {
         inputs.validate()?;
+        let drive = checked_drive(&self.sys.config, &self.sys.gas, &inputs)?;
         // A ramp still in progress ends here, even for the same inputs.
         if self.sys.ramp.take().is_some() || inputs != self.inputs {
             self.inputs = inputs;
-            self.sys.drive = compute_drive(&self.sys.config, &self.sys.gas, &inputs);
+            self.sys.drive = drive;
             self.update_rate()?;
         }
         Ok(())
