@@ -1,6 +1,9 @@
-//! `aem verify` on the packaged FMUs: the benchmark cases pass, a perturbed case fails naming
-//! the variable, a single FMU selects its own cases, and JUnit XML is written.
+//! `aem verify` on the packaged FMUs: the benchmark cases pass; a perturbed case fails with the
+//! exact text (case, variable, abscissa, got/reference with units, error > tolerance); a missing
+//! column names its side; a broken options.toml fails only its case; a single FMU selects its
+//! own cases; the JUnit XML (read back with quick-xml) has times, tables, failures and errors.
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -76,12 +79,20 @@ fn every_benchmark_case_passes_and_junit_is_written() {
         assert!(stdout.contains(case), "case {case} ran:\n{stdout}");
     }
     assert!(stdout.contains(" 0 failed"), "{stdout}");
-    let xml = std::fs::read_to_string(&junit).unwrap();
-    assert!(xml.contains("failures=\"0\""));
+    assert!(
+        stdout.ends_with(&format!("JUnit: {}\n", junit.display())),
+        "{stdout}"
+    );
+    let (top, suites) = read_junit(&junit);
+    assert_eq!([&top["failures"], &top["errors"]], ["0", "0"]);
+    assert_eq!(suites.len(), 7);
+    let testcases: Vec<&TestCase> = suites.iter().flat_map(|s| &s.cases).collect();
     assert_eq!(
-        xml.matches("<testcase ").count(),
+        testcases.len(),
         stdout.lines().filter(|l| l.ends_with("pass")).count()
     );
+    assert!(testcases.iter().all(|c| c.problems.is_empty()));
+    assert!(stdout.contains(&format!("\n{} passed, 0 failed\n", testcases.len())));
 }
 
 #[test]
@@ -97,15 +108,7 @@ fn a_perturbed_parameter_fails_and_names_the_variable() {
     )
     .unwrap();
     let junit = bench.join("junit.xml");
-    let o = aem()
-        .args(["verify"])
-        .arg(fmu_dir())
-        .arg("--benchmarks")
-        .arg(&bench)
-        .arg("--junit")
-        .arg(&junit)
-        .output()
-        .unwrap();
+    let o = verify_set(&bench, &["--junit", junit.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{stdout}");
     let failed: Vec<&str> = stdout.lines().filter(|l| l.ends_with("FAIL")).collect();
@@ -115,11 +118,19 @@ fn a_perturbed_parameter_fails_and_names_the_variable() {
             .any(|l| l.contains("chipsat_venus") && l.contains("velocity")),
         "{stdout}"
     );
-    let xml = std::fs::read_to_string(&junit).unwrap();
+    let (_, suites) = read_junit(&junit);
+    let velocity = suites[0]
+        .cases
+        .iter()
+        .find(|c| c.attrs["name"] == "velocity")
+        .unwrap();
+    let (tag, message, _) = &velocity.problems[0];
+    assert_eq!(tag, "failure");
     assert!(
-        xml.contains("<testcase classname=\"chipsat_venus\" name=\"velocity\">")
-            && xml.contains("<failure message="),
-        "{xml}"
+        message.starts_with("chipsat_venus: velocity at altitude ")
+            && message.contains(" km: got ")
+            && stdout.contains(&format!("\n    {message}\n")),
+        "{message}\n{stdout}"
     );
 }
 
@@ -215,14 +226,14 @@ fn a_case_whose_system_leaves_the_benchmark_set_is_refused() {
     )
     .unwrap();
     let o = verify_set(&bench, &[]);
-    let stderr = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "{stderr}");
-    assert!(
-        stderr.contains(
-            "system = \"../../examples/venus_mission.toml\" is outside the benchmark folder"
-        ),
-        "{stderr}"
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    let said = format!(
+        "    coupled: {}: key `system`: system = \"../../examples/venus_mission.toml\" is \
+         outside the benchmark folder",
+        bench.join("coupled/options.toml").display()
     );
+    assert!(stdout.contains(&said), "{said}\n{stdout}");
 }
 
 /// The cases with an exact solution carry the script that computes their reference without the
@@ -230,7 +241,11 @@ fn a_case_whose_system_leaves_the_benchmark_set_is_refused() {
 /// columns and time grid, every value to 1e-12 relative (a libm's last bits may differ).
 #[test]
 fn the_analytic_references_are_what_their_scripts_compute() {
-    let cases = aem::verify::load_cases(&repo().join("tests/benchmarks")).unwrap();
+    let cases = aem::verify::load_cases(&repo().join("tests/benchmarks"))
+        .unwrap()
+        .into_iter()
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap();
     let scripted: Vec<&aem::verify::Case> = cases
         .iter()
         .filter(|c| c.options.reference_script.is_some())
@@ -290,4 +305,397 @@ fn generate_keeps_a_scripted_reference() {
     );
     assert_eq!(std::fs::read(case.join("reference.csv")).unwrap(), before);
     assert!(!case.join("reference.md").exists());
+}
+
+/// A JUnit testsuite as read back: its attributes, testcases and `<system-out>`.
+#[derive(Debug, Default)]
+struct Suite {
+    attrs: BTreeMap<String, String>,
+    cases: Vec<TestCase>,
+    system_out: String,
+}
+
+#[derive(Debug, Default)]
+struct TestCase {
+    attrs: BTreeMap<String, String>,
+    /// (`failure` or `error`, its message, its text).
+    problems: Vec<(String, String, String)>,
+}
+
+/// The testsuites element's attributes and its testsuites, parsed with quick-xml.
+fn read_junit(path: &Path) -> (BTreeMap<String, String>, Vec<Suite>) {
+    use quick_xml::events::{BytesStart, Event};
+    let xml = std::fs::read_to_string(path).unwrap();
+    let mut r = quick_xml::Reader::from_str(&xml);
+    let attrs = |e: &BytesStart| -> BTreeMap<String, String> {
+        e.attributes()
+            .map(|a| {
+                let a = a.unwrap();
+                let key = String::from_utf8(a.key.as_ref().to_vec()).unwrap();
+                (key, a.unescape_value().unwrap().into_owned())
+            })
+            .collect()
+    };
+    let (mut top, mut suites) = (BTreeMap::new(), Vec::<Suite>::new());
+    // Inside <system-out>, inside <failure> or <error>.
+    let (mut in_out, mut in_problem) = (false, false);
+    loop {
+        let (e, empty) = match r.read_event().unwrap() {
+            Event::Start(e) => (e, false),
+            Event::Empty(e) => (e, true),
+            Event::End(e) => {
+                match e.name().as_ref() {
+                    b"system-out" => in_out = false,
+                    b"failure" | b"error" => in_problem = false,
+                    _ => {}
+                }
+                continue;
+            }
+            Event::Text(t) => {
+                let t = t.unescape().unwrap();
+                let suite = suites.last_mut();
+                if in_out {
+                    suite.unwrap().system_out += &t;
+                } else if in_problem {
+                    let case = suite.unwrap().cases.last_mut().unwrap();
+                    case.problems.last_mut().unwrap().2 += &t;
+                }
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        match e.name().as_ref() {
+            b"testsuites" => top = attrs(&e),
+            b"testsuite" => suites.push(Suite {
+                attrs: attrs(&e),
+                ..Default::default()
+            }),
+            b"testcase" => {
+                let suite = suites.last_mut().expect("a testcase inside a testsuite");
+                suite.cases.push(TestCase {
+                    attrs: attrs(&e),
+                    problems: vec![],
+                })
+            }
+            tag @ (b"failure" | b"error") => {
+                let tag = String::from_utf8(tag.to_vec()).unwrap();
+                let message = attrs(&e).remove("message").expect("a message");
+                let case = suites.last_mut().unwrap().cases.last_mut().unwrap();
+                case.problems.push((tag, message, String::new()));
+                in_problem = !empty;
+            }
+            b"system-out" => in_out = !empty,
+            _ => {}
+        }
+    }
+    (top, suites)
+}
+
+/// A `time` attribute: present and a non-negative number of seconds.
+fn assert_time(attrs: &BTreeMap<String, String>) {
+    let t: f64 = attrs
+        .get("time")
+        .unwrap_or_else(|| panic!("no time in {attrs:?}"))
+        .parse()
+        .unwrap();
+    assert!(t >= 0.0, "{attrs:?}");
+}
+
+/// Copies `case` and multiplies its reference's `column` by `factor`.
+fn scale_column(case: &str, to: &Path, column: &str, factor: f64) {
+    let dir = copy_case(case, to);
+    let path = dir.join("reference.csv");
+    let t = aem::verify::Table::read(&path).unwrap();
+    let mut t2 = t.clone();
+    let k = t.names.iter().position(|n| n == column).unwrap();
+    t2.cols[k] = t.cols[k].iter().map(|y| y * factor).collect();
+    std::fs::write(&path, t2.to_csv()).unwrap();
+}
+
+/// The table row of `case` and `variable`, split into its cells.
+fn row<'a>(stdout: &'a str, case: &str, variable: &str) -> Vec<&'a str> {
+    let cells = stdout
+        .lines()
+        .map(|l| {
+            l.split("  ")
+                .map(str::trim)
+                .filter(|c| !c.is_empty())
+                .collect::<Vec<_>>()
+        })
+        .find(|c| c.len() > 2 && c[0] == case && c[1] == variable);
+    cells.unwrap_or_else(|| panic!("no row {case} {variable}:\n{stdout}"))
+}
+
+/// ARD's altitude reference 1 % high: the worst point is the start (the largest altitude, the
+/// initial value, which the FMU gives exactly), and the failure says all of it.
+const ARD_FAILURE: &str = "ard_earth: altitude at time 0 s: got 120000 m, reference 121200 m, \
+                           error 1200 > tolerance 2.2";
+
+#[test]
+fn a_scaled_reference_column_gives_the_exact_failure_text() {
+    require_fmus();
+    let bench = tmp("scaled");
+    scale_column("ard_earth", &bench, "altitude", 1.01);
+    let junit = bench.join("junit.xml");
+    let o = verify_set(&bench, &["--junit", junit.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    assert!(
+        stdout.contains(&format!("\n    {ARD_FAILURE}\n")),
+        "{ARD_FAILURE}\n{stdout}"
+    );
+    assert_eq!(
+        row(&stdout, "ard_earth", "altitude"),
+        [
+            "ard_earth",
+            "altitude",
+            "m",
+            "1200",
+            "1200",
+            "2.21",
+            "time 0 s",
+            "FAIL"
+        ]
+    );
+    assert_eq!(row(&stdout, "ard_earth", "velocity")[7], "pass");
+    assert!(stdout.contains("2 passed, 1 failed\n"), "{stdout}");
+    let (top, suites) = read_junit(&junit);
+    assert_eq!(
+        (top["tests"].as_str(), top["failures"].as_str()),
+        ("3", "1")
+    );
+    let failures: Vec<(&str, &str)> = suites[0]
+        .cases
+        .iter()
+        .flat_map(|c| &c.problems)
+        .map(|(tag, message, _)| (tag.as_str(), message.as_str()))
+        .collect();
+    assert_eq!(failures, [("failure", ARD_FAILURE)]);
+}
+
+#[test]
+fn a_missing_column_names_the_side_that_lacks_it_and_shows_no_error() {
+    require_fmus();
+    let bench = tmp("missing");
+    let case = copy_case("chipsat_venus", &bench);
+    // The reference without mach; drag_coefficient renamed, on both sides, to a variable the
+    // FMU does not have.
+    let reference = aem::verify::Table::read(&case.join("reference.csv")).unwrap();
+    let mut t = reference.clone();
+    let k = t.names.iter().position(|n| n == "mach").unwrap();
+    t.names.remove(k);
+    t.cols.remove(k);
+    for n in &mut t.names {
+        if n == "drag_coefficient" {
+            *n = "drag_coef".into();
+        }
+    }
+    std::fs::write(case.join("reference.csv"), t.to_csv()).unwrap();
+    let opts = std::fs::read_to_string(case.join("options.toml")).unwrap();
+    assert!(opts.contains("variable = \"drag_coefficient\""));
+    std::fs::write(
+        case.join("options.toml"),
+        opts.replace(
+            "variable = \"drag_coefficient\"",
+            "variable = \"drag_coef\"",
+        ),
+    )
+    .unwrap();
+    let o = verify_set(&bench, &[]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    for (variable, said) in [
+        ("mach", "chipsat_venus: the reference lacks column `mach`"),
+        (
+            "drag_coef",
+            "chipsat_venus: the FMU result lacks column `drag_coef`",
+        ),
+    ] {
+        assert!(
+            stdout.contains(&format!("\n    {said}\n")),
+            "{said}\n{stdout}"
+        );
+        assert_eq!(
+            row(&stdout, "chipsat_venus", variable)[3..],
+            ["missing", "missing", "missing", "-", "FAIL"],
+            "{stdout}"
+        );
+    }
+    assert_eq!(row(&stdout, "chipsat_venus", "velocity")[7], "pass");
+    assert!(stdout.contains("2 passed, 2 failed\n"), "{stdout}");
+}
+
+/// A set with a good case, three broken options.toml, a case the FMU cannot run and a
+/// failing case: each broken case fails alone, naming its file and key; the others run; the
+/// JUnit file has every case with its time, its table and its failures and errors.
+#[test]
+fn a_bad_options_toml_fails_only_its_case_and_junit_is_written() {
+    require_fmus();
+    let bench = tmp("bad-options");
+    copy_case("power_analytic", &bench);
+    scale_column("ard_earth", &bench, "altitude", 1.01);
+    let good = std::fs::read_to_string(bench.join("power_analytic/options.toml")).unwrap();
+    let write_case = |name: &str, from: &str, to: &str| {
+        assert!(good.contains(from), "{from}");
+        let dir = bench.join(name);
+        std::fs::create_dir_all(&dir).unwrap();
+        let reference = bench.join("power_analytic/reference.csv");
+        std::fs::copy(reference, dir.join("reference.csv")).unwrap();
+        std::fs::write(dir.join("options.toml"), good.replacen(from, to, 1)).unwrap();
+        dir.join("options.toml").display().to_string()
+    };
+    let line_of = |what: &str| good.lines().position(|l| l.starts_with(what)).unwrap() + 1;
+    let wrong_type = write_case("bad_type", "stop_time = 0.2\n", "stop_time = \"0.2 s\"\n");
+    let unknown_key = write_case(
+        "bad_key",
+        "[[compare]]\n",
+        "[[compare]]\ntolerence = 1e-3\n",
+    );
+    let wrong_parameter = write_case("bad_parameter", "esr = 0.0\n", "esr = \"none\"\n");
+    write_case("fmu_error", "esr = 0.0\n", "esr = -1.0\n");
+    let said = [
+        format!(
+            "bad_key: {unknown_key}: line {}, key `compare.tolerence`: unknown field \
+             `tolerence`, expected one of `variable`, `rtol`, `atol`",
+            line_of("[[compare]]") + 1
+        ),
+        format!(
+            "bad_parameter: {wrong_parameter}: key `parameters.esr`: 'esr' is a Real variable, \
+             got Str(\"none\")"
+        ),
+        format!(
+            "bad_type: {wrong_type}: line {}, key `stop_time`: invalid type: string \"0.2 s\", \
+             expected f64",
+            line_of("stop_time")
+        ),
+        "fmu_error: the simulation failed: fmu: fmi2SetReal(esr): returned fmi2Error".into(),
+    ];
+    let junit = bench.join("junit.xml");
+    let o = verify_set(&bench, &["--junit", junit.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{stdout}");
+    for (case, stage, s) in [
+        ("bad_key", "options.toml", &said[0]),
+        ("bad_parameter", "options.toml", &said[1]),
+        ("bad_type", "options.toml", &said[2]),
+        ("fmu_error", "simulation", &said[3]),
+    ] {
+        assert_eq!(
+            row(&stdout, case, stage)[2..],
+            ["-", "-", "-", "-", "-", "ERROR"]
+        );
+        assert!(stdout.contains(&format!("\n    {s}\n")), "{s}\n{stdout}");
+    }
+    for v in [
+        "voltage",
+        "stored_energy",
+        "brownout_time",
+        "bits_transmitted",
+    ] {
+        assert_eq!(row(&stdout, "power_analytic", v)[7], "pass", "{stdout}");
+    }
+    assert!(
+        stdout.contains(&format!("\n    {ARD_FAILURE}\n")),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("\n6 passed, 1 failed, 4 cases could not run\n"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.ends_with(&format!("JUnit: {}\n", junit.display())),
+        "{stdout}"
+    );
+
+    let (top, suites) = read_junit(&junit);
+    assert_time(&top);
+    let counts = |a: &BTreeMap<String, String>| {
+        ["tests", "failures", "errors"].map(|k| a[k].parse::<usize>().unwrap())
+    };
+    assert_eq!(counts(&top), [11, 1, 4]);
+    let names: Vec<&str> = suites.iter().map(|s| s.attrs["name"].as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "ard_earth",
+            "bad_key",
+            "bad_parameter",
+            "bad_type",
+            "fmu_error",
+            "power_analytic"
+        ]
+    );
+    for s in &suites {
+        assert_time(&s.attrs);
+        let name = &s.attrs["name"];
+        assert!(
+            s.system_out.starts_with("case ") && s.system_out.contains(&format!("\n{name} ")),
+            "{name}: {}",
+            s.system_out
+        );
+        for c in &s.cases {
+            assert_time(&c.attrs);
+            assert_eq!(&c.attrs["classname"], name);
+        }
+    }
+    // (testcase, failure or error, message) of a testsuite.
+    let problems = |suite: &Suite| -> Vec<(String, String, String)> {
+        let mut out = Vec::new();
+        for c in &suite.cases {
+            for (tag, message, _) in &c.problems {
+                out.push((c.attrs["name"].clone(), tag.clone(), message.clone()));
+            }
+        }
+        out
+    };
+    let one = |testcase: &str, tag: &str, message: &str| {
+        vec![(testcase.to_string(), tag.to_string(), message.to_string())]
+    };
+    // One failure per failing variable, with the text of the report.
+    assert_eq!(
+        problems(&suites[0]),
+        one("altitude", "failure", ARD_FAILURE)
+    );
+    assert_eq!(counts(&suites[0].attrs), [3, 1, 0]);
+    for (k, s) in said[..3].iter().enumerate() {
+        assert_eq!(problems(&suites[k + 1]), one("options.toml", "error", s));
+        assert_eq!(counts(&suites[k + 1].attrs), [1, 0, 1]);
+    }
+    assert_eq!(problems(&suites[4]), one("simulation", "error", &said[3]));
+    // The whole message, with the FMU's log, is the error's text.
+    let text = &suites[4].cases[0].problems[0].2;
+    assert!(
+        text.starts_with(&said[3])
+            && text.contains("variable 'esr' (vr=15) = -1 is outside [0, inf]"),
+        "{text}"
+    );
+    assert!(problems(&suites[5]).is_empty());
+    assert_eq!(counts(&suites[5].attrs), [4, 0, 0]);
+}
+
+/// A run that stops before its cases (no FMU in the folder) still leaves a JUnit file, with
+/// the error.
+#[test]
+fn junit_is_written_when_the_run_stops_early() {
+    let dir = tmp("no-fmus");
+    let junit = dir.join("junit.xml");
+    let o = aem()
+        .arg("verify")
+        .arg(&dir)
+        .arg("--junit")
+        .arg(&junit)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    let said = format!(
+        "{}: no .fmu files (given on the command line)",
+        dir.display()
+    );
+    assert!(stderr.contains(&said), "{stderr}");
+    let (top, suites) = read_junit(&junit);
+    assert_eq!(top["errors"], "1");
+    let (tag, message, _) = &suites[0].cases[0].problems[0];
+    assert_eq!((tag.as_str(), message), ("error", &said));
 }

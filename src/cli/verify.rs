@@ -3,6 +3,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use aem::progress::{Mode, Progress};
+
 use super::Error;
 
 /// Verify FMUs against the benchmark trajectories (exit code 0 only if every check passes).
@@ -10,11 +12,14 @@ use super::Error;
 pub struct Args {
     /// An .fmu file or a folder of FMUs (default: the FMU folder, see --fmu-dir).
     target: Option<PathBuf>,
-    /// Also write JUnit XML (one testcase per case and variable).
+    /// Also write JUnit XML: a testsuite per case (its time, its table as system-out), a
+    /// testcase per variable (a failure with the message); written also when a case or the
+    /// whole run fails.
     #[arg(long)]
     junit: Option<PathBuf>,
-    /// Benchmark folder (default: the distribution's share/aem/benchmarks, or
-    /// tests/benchmarks of the source tree).
+    /// Benchmark folder, one sub-folder per case with its options.toml and reference.csv
+    /// (default: the distribution's share/aem/benchmarks, or tests/benchmarks of the source
+    /// tree).
     #[arg(long)]
     benchmarks: Option<PathBuf>,
     /// Regenerate the references of the applicable cases (high-accuracy mode) instead;
@@ -24,7 +29,15 @@ pub struct Args {
 }
 
 pub fn run(a: &Args) -> Result<ExitCode, Error> {
-    Ok(if verify(&a.target, &a.junit, &a.benchmarks, a.generate)? {
+    let result = verify(&a.target, &a.junit, &a.benchmarks, a.generate);
+    // The JUnit file is always written: a run that stopped before its cases leaves one with
+    // the error.
+    if let (Err(e), Some(j), false) = (&result, &a.junit, a.generate) {
+        if std::fs::write(j, aem::verify::junit_error(&e.to_string())).is_ok() {
+            aem::outln!("JUnit: {}", j.display());
+        }
+    }
+    Ok(if result? {
         ExitCode::SUCCESS
     } else {
         ExitCode::FAILURE
@@ -62,30 +75,10 @@ fn verify(
     };
     let cases = verify::load_cases(&bench)?;
     if generate {
-        // As typed, but for the executable's own path.
-        let command = std::iter::once("aem".to_string())
-            .chain(std::env::args().skip(1))
-            .collect::<Vec<_>>()
-            .join(" ");
-        for case in &cases {
-            if let Some(script) = &case.options.reference_script {
-                aem::outln!(
-                    "kept {} (the exact solution: python3 {})",
-                    case.dir.join("reference.csv").display(),
-                    case.dir.join(script).display()
-                );
-            } else if verify::case_fmus(case)?
-                .iter()
-                .all(|id| available.contains(id))
-            {
-                verify::generate(case, &fmu_dir, &command)?;
-                aem::outln!("generated {}", case.dir.join("reference.csv").display());
-            }
-        }
-        return Ok(true);
+        return generate_references(&cases, &fmu_dir, &available);
     }
-    let checks = verify::verify(&cases, &fmu_dir, &available)?;
-    if checks.is_empty() {
+    let applicable = verify::applicable(&cases, &available).len();
+    if applicable == 0 {
         return Err(format!(
             "no benchmark case in {} applies to {}",
             bench.display(),
@@ -93,10 +86,51 @@ fn verify(
         )
         .into());
     }
-    aem::outln!("{}", verify::report(&checks).trim_end());
+    let progress = Progress::new("verify", applicable as u64, "cases", Mode::detect(true));
+    let reports = verify::verify(&cases, &fmu_dir, &available, |_| progress.inc(1));
+    progress.finish();
+    aem::outln!("{}", verify::report(&reports).trim_end());
     if let Some(j) = junit {
-        std::fs::write(j, verify::junit(&checks)).map_err(|e| format!("{}: {e}", j.display()))?;
+        std::fs::write(j, verify::junit(&reports)).map_err(|e| format!("{}: {e}", j.display()))?;
         aem::outln!("JUnit: {}", j.display());
     }
-    Ok(checks.iter().all(|c| c.passed))
+    Ok(reports.iter().all(verify::CaseReport::passed))
+}
+
+/// `--generate`: new references for the cases that apply and have no exact solution.
+fn generate_references(
+    cases: &[Result<aem::verify::Case, aem::verify::BrokenCase>],
+    fmu_dir: &std::path::Path,
+    available: &[String],
+) -> Result<bool, Error> {
+    use aem::verify;
+    // As typed, but for the executable's own path.
+    let command = std::iter::once("aem".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let applicable = verify::applicable(cases, available);
+    let progress = Progress::new(
+        "verify --generate",
+        applicable.len() as u64,
+        "cases",
+        Mode::detect(true),
+    );
+    for case in applicable {
+        let case = case.as_ref().map_err(|b| b.error.clone())?;
+        if let Some(script) = &case.options.reference_script {
+            aem::outln!(
+                "kept {} (the exact solution: python3 {})",
+                case.dir.join("reference.csv").display(),
+                case.dir.join(script).display()
+            );
+        } else {
+            verify::generate(case, fmu_dir, &command)?;
+            aem::outln!("generated {}", case.dir.join("reference.csv").display());
+            aem::outln!("generated {}", case.dir.join("reference.md").display());
+        }
+        progress.inc(1);
+    }
+    progress.finish();
+    Ok(true)
 }

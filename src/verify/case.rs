@@ -8,6 +8,7 @@ use crate::master::{prepare, Overrides};
 use crate::system::{Connection, Experiment, FmuEntry, ParamValue, SystemFile};
 use crate::table::Table;
 
+use super::units::{units_of_fmu_folder, Unit};
 use super::{Options, VerifyError};
 
 pub(crate) fn is_system(o: &Options) -> bool {
@@ -95,22 +96,88 @@ fn column(o: &Options, var: &str) -> String {
     }
 }
 
-/// Runs a case and returns its table: x and the compared variables.
+/// A case's simulation: its table and the units of its variables.
+pub struct Simulated {
+    /// x (time, the abscissa variable or the swept parameter) and the compared variables; a
+    /// variable the FMUs do not have is left out (the comparison says so).
+    pub table: Table,
+    /// The units of the table's variables, from the FMUs' model descriptions.
+    pub units: BTreeMap<String, Unit>,
+}
+
+/// (instance, variable) of a case variable.
+fn instance_var<'a>(o: &Options, var: &'a str) -> Option<(&'a str, &'a str)> {
+    if is_system(o) {
+        var.split_once('.')
+    } else {
+        Some(("fmu", var))
+    }
+}
+
+/// The units of `vars`, from the model descriptions of the prepared system's FMUs.
+fn units_of(
+    o: &Options,
+    prepared: &crate::master::Prepared,
+    vars: &[String],
+) -> Result<BTreeMap<String, Unit>, VerifyError> {
+    use fmi::traits::FmiImport;
+    let mut by_instance = BTreeMap::new();
+    for u in &prepared.units {
+        let units = units_of_fmu_folder(u.import.archive_path())
+            .map_err(|e| VerifyError::Options(format!("{}: {e}", u.path.display())))?;
+        by_instance.insert(u.name.as_str(), units);
+    }
+    let mut out = BTreeMap::new();
+    for v in vars {
+        let unit = if v == "time" {
+            Some(Unit::plain("s"))
+        } else {
+            instance_var(o, v)
+                .and_then(|(inst, name)| by_instance.get(inst).and_then(|u| u.get(name)))
+                .cloned()
+        };
+        out.insert(v.clone(), unit.unwrap_or_default());
+    }
+    Ok(out)
+}
+
+/// A single-FMU case's parameter that does not fit the FMU is its `options.toml`'s error:
+/// "<dir>/options.toml: key `parameters.esr`: 'esr' is a Real variable, got Str(\"none\")".
+fn options_error(case_dir: &Path, o: &Options, e: crate::master::MasterError) -> VerifyError {
+    let parameter = e
+        .message
+        .strip_prefix("fmus.fmu.parameters.")
+        .and_then(|m| m.split_once(": "));
+    match parameter {
+        Some((name, why)) if e.call == "system file" && !is_system(o) => {
+            VerifyError::Options(format!(
+                "{}: key `parameters.{name}`: {why}",
+                case_dir.join("options.toml").display()
+            ))
+        }
+        _ => e.into(),
+    }
+}
+
+/// Runs a case: its table and units.
 pub fn simulate_case(
     case_dir: &Path,
     o: &Options,
     fmu_dir: &Path,
     tolerance: Option<f64>,
-) -> Result<Table, VerifyError> {
+) -> Result<Simulated, VerifyError> {
     let (sys, sys_dir) = case_system(case_dir, o, fmu_dir, tolerance)?;
-    let prepared = prepare(sys, &sys_dir)?;
-    let wanted: Vec<String> = std::iter::once(
-        o.sweep
-            .as_ref()
-            .map_or(o.x.clone(), |s| s.parameter.clone()),
-    )
-    .chain(o.compare.iter().map(|c| c.variable.clone()))
-    .collect();
+    let prepared = prepare(sys, &sys_dir).map_err(|e| options_error(case_dir, o, e))?;
+    let mut wanted: Vec<String> = vec![o
+        .sweep
+        .as_ref()
+        .map_or(o.x.clone(), |s| s.parameter.clone())];
+    for c in &o.compare {
+        if !wanted.contains(&c.variable) {
+            wanted.push(c.variable.clone());
+        }
+    }
+    let units = units_of(o, &prepared, &wanted)?;
     let run = |overrides: &Overrides| -> Result<Table, VerifyError> {
         let mut buf = Vec::new();
         let out = prepared.run_with(overrides, Some(&mut buf as &mut dyn Write), |_| {});
@@ -122,52 +189,52 @@ pub fn simulate_case(
             "simulation",
         )?)
     };
+    let mut table = Table {
+        origin: "simulation".into(),
+        ..Table::default()
+    };
     match &o.sweep {
         None => {
             let t = run(&Default::default())?;
-            let mut table = Table::default();
             for w in &wanted {
-                let c = t
-                    .col(&column(o, w))
-                    .ok_or_else(|| VerifyError::NoVariable(w.clone()))?;
-                table.names.push(w.clone());
-                table.cols.push(c.to_vec());
-            }
-            Ok(table)
-        }
-        Some(sweep) => {
-            let mut table = Table {
-                names: wanted.clone(),
-                cols: vec![Vec::new(); wanted.len()],
-                origin: "simulation".into(),
-            };
-            let (inst, p) = if is_system(o) {
-                let (i, p) = sweep.parameter.split_once('.').ok_or_else(|| {
-                    VerifyError::Options(
-                        "sweep.parameter: write instance.name in a system case".into(),
-                    )
-                })?;
-                (i.to_string(), p.to_string())
-            } else {
-                ("fmu".to_string(), sweep.parameter.clone())
-            };
-            for v in &sweep.values {
-                let mut ov = Overrides::new();
-                ov.entry(inst.clone())
-                    .or_default()
-                    .insert(p.clone(), ParamValue::Real(*v));
-                let t = run(&ov)?;
-                table.cols[0].push(*v);
-                for (k, w) in wanted.iter().enumerate().skip(1) {
-                    let c = t
-                        .col(&column(o, w))
-                        .ok_or_else(|| VerifyError::NoVariable(w.clone()))?;
-                    table.cols[k].push(*c.last().unwrap());
+                if let Some(c) = t.col(&column(o, w)) {
+                    table.names.push(w.clone());
+                    table.cols.push(c.to_vec());
                 }
             }
-            Ok(table)
+        }
+        Some(sweep) => {
+            let (inst, p) = instance_var(o, &sweep.parameter).ok_or_else(|| {
+                VerifyError::Options("sweep.parameter: write instance.name in a system case".into())
+            })?;
+            let mut cols: Vec<Option<Vec<f64>>> = vec![Some(Vec::new()); wanted.len()];
+            for v in &sweep.values {
+                let mut ov = Overrides::new();
+                ov.entry(inst.to_string())
+                    .or_default()
+                    .insert(p.to_string(), ParamValue::Real(*v));
+                let t = run(&ov)?;
+                for (k, w) in wanted.iter().enumerate() {
+                    let last = if k == 0 {
+                        Some(*v)
+                    } else {
+                        t.col(&column(o, w)).and_then(|c| c.last().copied())
+                    };
+                    cols[k] = cols[k].take().zip(last).map(|(mut c, x)| {
+                        c.push(x);
+                        c
+                    });
+                }
+            }
+            for (w, c) in wanted.iter().zip(cols) {
+                if let Some(c) = c {
+                    table.names.push(w.clone());
+                    table.cols.push(c);
+                }
+            }
         }
     }
+    Ok(Simulated { table, units })
 }
 
 /// A benchmark case on disk.
@@ -177,8 +244,18 @@ pub struct Case {
     pub options: Options,
 }
 
-/// Every case folder under `root` (sorted by name).
-pub fn load_cases(root: &Path) -> Result<Vec<Case>, VerifyError> {
+/// A case folder whose `options.toml` could not be read or is wrong.
+#[derive(Debug, Clone)]
+pub struct BrokenCase {
+    pub name: String,
+    pub file: PathBuf,
+    /// "<file>: line 7, key `compare.rtol`: invalid type: string \"tight\", expected f64".
+    pub error: String,
+}
+
+/// Every case folder under `root` (sorted by name): a case, or why its `options.toml` is
+/// wrong. Only an unreadable `root` is an error.
+pub fn load_cases(root: &Path) -> Result<Vec<Result<Case, BrokenCase>>, VerifyError> {
     let mut cases = Vec::new();
     let entries = std::fs::read_dir(root).map_err(|e| VerifyError::file(root, e))?;
     for e in entries {
@@ -187,31 +264,105 @@ pub fn load_cases(root: &Path) -> Result<Vec<Case>, VerifyError> {
         if !opt.is_file() {
             continue;
         }
-        let text = std::fs::read_to_string(&opt).map_err(|e| VerifyError::file(&opt, e))?;
-        let options: Options = toml::from_str(&text).map_err(|e| VerifyError::file(&opt, e))?;
-        if options.fmu.is_some() == options.system.is_some() {
-            return Err(VerifyError::file(
-                &opt,
-                "give exactly one of 'fmu' and 'system'",
+        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
+        cases.push(match load_options(&opt) {
+            Ok(options) => Ok(Case { name, dir, options }),
+            Err(error) => Err(BrokenCase {
+                name,
+                file: opt,
+                error,
+            }),
+        });
+    }
+    let name = |c: &Result<Case, BrokenCase>| match c {
+        Ok(c) => c.name.clone(),
+        Err(b) => b.name.clone(),
+    };
+    cases.sort_by_key(name);
+    Ok(cases)
+}
+
+/// A case's options, or an error naming the file, the line and the key.
+fn load_options(opt: &Path) -> Result<Options, String> {
+    let file = opt.display();
+    let text = std::fs::read_to_string(opt).map_err(|e| format!("{file}: {e}"))?;
+    let options: Options = toml::from_str(&text).map_err(|e| toml_error(opt, &text, &e))?;
+    if options.fmu.is_some() == options.system.is_some() {
+        return Err(format!(
+            "{file}: keys `fmu` and `system`: give exactly one of them"
+        ));
+    }
+    if let Some(system) = &options.system {
+        // Inside the benchmark set, so that a copied set (a distribution's) still works.
+        if !crate::locate::stays_inside(system, 1) {
+            return Err(format!(
+                "{file}: key `system`: system = \"{}\" is outside the benchmark folder: keep the system file inside the benchmark set, relative to the case folder, so that a copied set still works",
+                system.display()
             ));
         }
-        if let Some(system) = &options.system {
-            // Inside the benchmark set, so that a copied set (a distribution's) still works.
-            if !crate::locate::stays_inside(system, 1) {
-                return Err(VerifyError::file(
-                    &opt,
-                    format!(
-                        "system = \"{}\" is outside the benchmark folder: keep the system file inside the benchmark set, relative to the case folder, so that a copied set still works",
-                        system.display()
-                    ),
-                ));
-            }
-        }
-        let name = dir.file_name().unwrap().to_string_lossy().into_owned();
-        cases.push(Case { name, dir, options });
     }
-    cases.sort_by(|a, b| a.name.cmp(&b.name));
-    Ok(cases)
+    Ok(options)
+}
+
+/// "<file>: line 7, key `compare.rtol`: invalid type: string \"tight\", expected f64": the
+/// line from the error's span, the key from the message (unknown or missing field) or from
+/// the line (`key = value`), under the table the line is in.
+pub(crate) fn toml_error(file: &Path, text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().trim();
+    let line_no = e
+        .span()
+        .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1);
+    let lines: Vec<&str> = text.lines().collect();
+    let line = line_no.and_then(|n| lines.get(n - 1)).copied();
+    // "[parameters]" -> "parameters", "[[compare]]" -> "compare".
+    let header = |l: &str| {
+        let l = l.trim();
+        l.starts_with('[')
+            .then(|| l.trim_matches(|c| c == '[' || c == ']').trim().to_string())
+    };
+    let missing = message.starts_with("missing field");
+    let table = if missing {
+        // A missing field's span is its whole table, from its header (none at the top).
+        line.and_then(header)
+    } else {
+        // The last header above the line, or the line's own (an unknown table's header is
+        // not its table).
+        let above = |n: usize| {
+            if line.and_then(header).is_some() {
+                n - 1
+            } else {
+                n
+            }
+        };
+        line_no.and_then(|n| {
+            lines[..above(n).min(lines.len())]
+                .iter()
+                .rev()
+                .find_map(|l| header(l))
+        })
+    };
+    let named = ["unknown field `", "missing field `"]
+        .iter()
+        .find_map(|p| message.strip_prefix(p))
+        .and_then(|rest| rest.split_once('`'))
+        .map(|(k, _)| k.to_string());
+    let on_line = line
+        .and_then(|l| l.split_once('='))
+        .map(|(k, _)| k.trim().trim_matches('"').to_string())
+        .filter(|k| !k.is_empty() && !k.starts_with('['));
+    let key = named.or(on_line).map(|k| match &table {
+        Some(t) => format!("{t}.{k}"),
+        None => k,
+    });
+    // The top level's missing field has no line of its own.
+    let line_no = line_no.filter(|_| !(missing && table.is_none()));
+    let place = match (line_no, key) {
+        (Some(n), Some(k)) => format!(": line {n}, key `{k}`"),
+        (Some(n), None) => format!(": line {n}"),
+        (None, Some(k)) => format!(": key `{k}`"),
+        (None, None) => String::new(),
+    };
+    format!("{}{place}: {message}", file.display())
 }
 
 /// The model identifiers of the FMUs a case needs.
@@ -222,7 +373,10 @@ pub fn case_fmus(case: &Case) -> Result<Vec<String>, VerifyError> {
             let sys = SystemFile::load(&case.dir.join(p))?;
             Ok(sys.fmus.values().filter_map(|f| f.fmu.clone()).collect())
         }
-        _ => unreachable!("checked in load_cases"),
+        _ => Err(VerifyError::Options(format!(
+            "{}: give exactly one of `fmu` and `system`",
+            case.dir.join("options.toml").display()
+        ))),
     }
 }
 
@@ -244,4 +398,61 @@ pub fn available_fmus(target: &Path) -> Result<(PathBuf, Vec<String>), VerifyErr
     }
     ids.sort();
     Ok((target.to_path_buf(), ids))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn error(text: &str) -> String {
+        let e = toml::from_str::<Options>(text).unwrap_err();
+        toml_error(Path::new("bad/options.toml"), text, &e)
+    }
+
+    const HEAD: &str = "fmu = \"X\"\nstop_time = 1.0\nstep_size = 1.0\n";
+    const FIELDS: &str = "expected one of `description`, `fmu`, `system`, `start_time`, \
+        `stop_time`, `step_size`, `tolerance`, `reference_tolerance`, `reference_script`, \
+        `tolerance_parameters`, `parameters`, `x`, `sweep`, `compare`";
+    const COMPARE: &str = "[[compare]]\nvariable = \"y\"\nrtol = 1.0\natol = 1.0\n";
+
+    #[test]
+    fn a_toml_error_names_the_file_the_line_and_the_key() {
+        assert_eq!(
+            error(&format!("{HEAD}bogus = 3\n{COMPARE}")),
+            format!("bad/options.toml: line 4, key `bogus`: unknown field `bogus`, {FIELDS}")
+        );
+        assert_eq!(
+            error(&format!(
+                "fmu = \"X\"\nstop_time = \"one\"\nstep_size = 1.0\n{COMPARE}"
+            )),
+            "bad/options.toml: line 2, key `stop_time`: invalid type: string \"one\", expected f64"
+        );
+        assert_eq!(
+            error(&format!(
+                "{HEAD}{COMPARE}[[compare]]\nvariable = \"z\"\nrtol = \"tight\"\natol = 1.0\n"
+            )),
+            "bad/options.toml: line 10, key `compare.rtol`: invalid type: string \"tight\", \
+             expected f64"
+        );
+        assert_eq!(
+            error(&format!(
+                "{HEAD}[[compare]]\nvariable = \"y\"\nrtol = 1.0\n"
+            )),
+            "bad/options.toml: line 4, key `compare.atol`: missing field `atol`"
+        );
+        assert_eq!(
+            error(&format!("fmu = \"X\"\nstep_size = 1.0\n{COMPARE}")),
+            "bad/options.toml: key `stop_time`: missing field `stop_time`"
+        );
+        assert_eq!(
+            error(&format!(
+                "fmu = \"X\"\nstop_time = 1.0 2\nstep_size = 1.0\n{COMPARE}"
+            )),
+            "bad/options.toml: line 2, key `stop_time`: expected newline, `#`"
+        );
+        assert_eq!(
+            error(&format!("{HEAD}[extra]\nx = 1\n{COMPARE}")),
+            format!("bad/options.toml: line 4, key `extra`: unknown field `extra`, {FIELDS}")
+        );
+    }
 }

@@ -11,7 +11,8 @@ pub fn generate(case: &Case, fmu_dir: &Path, command: &str) -> Result<(), Verify
         &case.options,
         fmu_dir,
         Some(case.options.reference_tolerance),
-    )?;
+    )?
+    .table;
     let csv = case.dir.join("reference.csv");
     std::fs::write(&csv, table.to_csv()).map_err(|e| VerifyError::file(&csv, e))?;
     let commit = std::process::Command::new("git")

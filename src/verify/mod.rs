@@ -19,10 +19,12 @@
 //! - [`case`]: the cases on disk and how one is simulated;
 //! - [`compare`]: the comparison with the reference;
 //! - [`report`]: the text report and the JUnit XML;
+//! - [`units`]: the variables' units, from the FMUs' model descriptions;
 //! - [`generate`]: new references.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use serde::Deserialize;
 
@@ -33,13 +35,16 @@ pub mod case;
 pub mod compare;
 pub mod generate;
 pub mod report;
+pub mod units;
 
-pub use case::{available_fmus, case_fmus, load_cases, simulate_case, Case};
+pub use case::{available_fmus, case_fmus, load_cases, simulate_case, BrokenCase, Case, Simulated};
 pub use compare::{compare, interpolate};
 pub use generate::generate;
-pub use report::{junit, report};
+pub use report::{junit, junit_error, report};
+pub use units::Unit;
 
-/// Errors of `aem verify` that stop it (a case that fails to run fails its checks instead).
+/// Errors of `aem verify` that stop it (a case that fails to load or run is reported instead,
+/// see [`Outcome::Error`]).
 #[derive(Debug, Clone, thiserror::Error)]
 pub enum VerifyError {
     /// A file or folder could not be read or parsed.
@@ -54,8 +59,6 @@ pub enum VerifyError {
     /// A case's options do not fit its system or its FMU.
     #[error("{0}")]
     Options(String),
-    #[error("the simulation has no variable '{0}'")]
-    NoVariable(String),
 }
 
 impl VerifyError {
@@ -137,59 +140,163 @@ pub struct Compare {
 pub struct Check {
     pub case: String,
     pub variable: String,
-    /// Largest |y − y_ref|.
+    /// The variable's unit (that of its values, errors and tolerances).
+    pub unit: Unit,
+    /// The abscissa: "time", a variable such as "altitude", or the swept parameter.
+    pub x: String,
+    pub x_unit: Unit,
+    /// Largest |y − y_ref| (infinite for a NaN).
     pub max_error: f64,
-    /// |y − y_ref| at the point of the largest error ratio (error / tolerance).
-    pub worst_error: f64,
-    /// atol + rtol·|y_ref| at that point.
-    pub tolerance: f64,
-    /// Where the worst point is (x value).
-    pub at: f64,
+    /// The point of the largest error ratio (error / tolerance); None when nothing was
+    /// compared.
+    pub worst: Option<Worst>,
     pub passed: bool,
-    /// Set when the case could not be run or compared.
+    /// A column is missing from the reference or the result.
+    pub missing: bool,
+    /// Why it failed when that is not a tolerance exceeded: the missing columns, or the
+    /// abscissa the result does not reach.
     pub failure: Option<String>,
 }
 
-/// Verifies every applicable case; the checks in case order.
-pub fn verify(
-    cases: &[Case],
-    fmu_dir: &Path,
-    available: &[String],
-) -> Result<Vec<Check>, VerifyError> {
-    let mut checks = Vec::new();
-    for case in cases {
-        let needed = case_fmus(case)?;
-        if !needed.iter().all(|id| available.contains(id)) {
-            continue;
-        }
-        let fail_all = |msg: String| {
-            case.options
-                .compare
-                .iter()
-                .map(|c| Check {
-                    case: case.name.clone(),
-                    variable: c.variable.clone(),
-                    max_error: f64::INFINITY,
-                    worst_error: f64::INFINITY,
-                    tolerance: c.atol,
-                    at: f64::NAN,
-                    passed: false,
-                    failure: Some(msg.clone()),
-                })
-                .collect::<Vec<_>>()
-        };
-        let ref_path = case.dir.join("reference.csv");
-        let reference = match Table::read(&ref_path) {
-            Ok(t) => t,
-            Err(e) => {
-                checks.extend(fail_all(e.to_string()));
-                continue;
-            }
-        };
-        match simulate_case(&case.dir, &case.options, fmu_dir, case.options.tolerance) {
-            Ok(result) => checks.extend(compare(&case.name, &case.options, &result, &reference)),
-            Err(e) => checks.extend(fail_all(format!("simulation failed: {e}"))),
+/// The worst point of a check.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Worst {
+    /// The abscissa value (in the abscissa's unit).
+    pub at: f64,
+    /// The result, interpolated to `at`.
+    pub got: f64,
+    pub reference: f64,
+    /// |got − reference|.
+    pub error: f64,
+    /// atol + rtol·|reference|.
+    pub tolerance: f64,
+}
+
+/// What stopped a case before its comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Stage {
+    /// Its `options.toml` (or the system file it names) could not be read or is wrong.
+    Options,
+    /// Its `reference.csv` could not be read.
+    Reference,
+    /// The FMUs could not run it.
+    Simulation,
+}
+
+impl std::fmt::Display for Stage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Stage::Options => "options.toml",
+            Stage::Reference => "reference.csv",
+            Stage::Simulation => "simulation",
+        })
+    }
+}
+
+/// How one case ended.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    /// It ran and was compared: one check per compared variable.
+    Checked(Vec<Check>),
+    /// It could not be loaded or run; the message names the case and the culprit.
+    Error { stage: Stage, message: String },
+}
+
+/// One case's outcome and the wall time it took (load, simulation and comparison).
+#[derive(Debug, Clone)]
+pub struct CaseReport {
+    pub name: String,
+    pub seconds: f64,
+    pub outcome: Outcome,
+}
+
+impl CaseReport {
+    /// Whether every check of the case passed.
+    pub fn passed(&self) -> bool {
+        matches!(&self.outcome, Outcome::Checked(c) if c.iter().all(|c| c.passed))
+    }
+
+    /// Its checks (none for a case that could not run).
+    pub fn checks(&self) -> &[Check] {
+        match &self.outcome {
+            Outcome::Checked(c) => c,
+            Outcome::Error { .. } => &[],
         }
     }
-    Ok(checks)
+}
+
+/// Whether a case applies to the FMUs available: its own FMU, or every FMU of its system,
+/// is there. A case that cannot tell (its system file is wrong) applies, so that it fails.
+fn applies(case: &Result<Case, BrokenCase>, available: &[String]) -> bool {
+    match case {
+        Ok(c) => case_fmus(c).map_or(true, |ids| ids.iter().all(|id| available.contains(id))),
+        Err(_) => true,
+    }
+}
+
+/// The cases that apply to the FMUs available (see [`verify`]).
+pub fn applicable<'a>(
+    cases: &'a [Result<Case, BrokenCase>],
+    available: &[String],
+) -> Vec<&'a Result<Case, BrokenCase>> {
+    cases.iter().filter(|c| applies(c, available)).collect()
+}
+
+/// Verifies every case that applies to the FMUs available, in case order; a case whose
+/// `options.toml` is wrong (a [`BrokenCase`]) is reported as an error, and the others still
+/// run. `done` is called after each case.
+pub fn verify(
+    cases: &[Result<Case, BrokenCase>],
+    fmu_dir: &Path,
+    available: &[String],
+    mut done: impl FnMut(&CaseReport),
+) -> Vec<CaseReport> {
+    let mut reports = Vec::new();
+    for case in applicable(cases, available) {
+        let started = Instant::now();
+        let (name, outcome) = match case {
+            Err(b) => (
+                b.name.clone(),
+                Outcome::Error {
+                    stage: Stage::Options,
+                    message: format!("{}: {}", b.name, b.error),
+                },
+            ),
+            Ok(c) => (c.name.clone(), run_case(c, fmu_dir)),
+        };
+        let report = CaseReport {
+            name,
+            seconds: started.elapsed().as_secs_f64(),
+            outcome,
+        };
+        done(&report);
+        reports.push(report);
+    }
+    reports
+}
+
+/// Reads a case's reference, runs it and compares.
+fn run_case(case: &Case, fmu_dir: &Path) -> Outcome {
+    let error = |stage, e: &dyn std::fmt::Display| Outcome::Error {
+        stage,
+        message: format!("{}: {e}", case.name),
+    };
+    if let Err(e) = case_fmus(case) {
+        return error(Stage::Options, &e);
+    }
+    let reference = match Table::read(&case.dir.join("reference.csv")) {
+        Ok(t) => t,
+        Err(e) => return error(Stage::Reference, &e),
+    };
+    match simulate_case(&case.dir, &case.options, fmu_dir, case.options.tolerance) {
+        Ok(sim) => Outcome::Checked(compare(
+            &case.name,
+            &case.options,
+            &sim.table,
+            &reference,
+            &sim.units,
+        )),
+        Err(e @ VerifyError::Options(_)) => error(Stage::Options, &e),
+        Err(e) => error(Stage::Simulation, &format!("the simulation failed: {e}")),
+    }
 }
