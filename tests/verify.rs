@@ -699,3 +699,36 @@ fn junit_is_written_when_the_run_stops_early() {
     let (tag, message, _) = &suites[0].cases[0].problems[0];
     assert_eq!((tag.as_str(), message), ("error", &said));
 }
+
+/// The README's minimal `options.toml` for a user's own cases: `--generate` makes its
+/// reference (and says where), and the case then passes.
+#[test]
+fn the_readme_minimal_case_generates_and_passes() {
+    require_fmus();
+    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let after = readme
+        .split_once("A minimal `options.toml`")
+        .expect("the README's minimal options.toml")
+        .1;
+    let toml = after
+        .split_once("```toml\n")
+        .and_then(|(_, rest)| rest.split_once("```"))
+        .unwrap()
+        .0;
+    let bench = tmp("readme");
+    let case = bench.join("my_entry");
+    std::fs::create_dir_all(&case).unwrap();
+    std::fs::write(case.join("options.toml"), toml).unwrap();
+    let stdout = assert_success(&verify_set(&bench, &["--generate"]));
+    assert_eq!(
+        stdout,
+        format!(
+            "generated {}\ngenerated {}\n",
+            case.join("reference.csv").display(),
+            case.join("reference.md").display()
+        )
+    );
+    let stdout = assert_success(&verify_set(&bench, &[]));
+    assert_eq!(row(&stdout, "my_entry", "altitude")[2], "m");
+    assert!(stdout.ends_with("\n1 passed, 0 failed\n"), "{stdout}");
+}
