@@ -87,6 +87,11 @@ pub fn compare(
                 );
                 return check;
             };
+            if xr.is_empty() {
+                check.passed = false;
+                check.failure = Some(format!("{case}: the reference has no rows"));
+                return check;
+            }
             let mut worst_ratio = 0.0f64;
             for (&x, &y_ref) in xr.iter().zip(yr) {
                 let tol = c.atol + c.rtol * y_ref.abs();
