@@ -1,7 +1,8 @@
 //! `aem mission`: the product's main job. Runs the coupled Venus mission
 //! (`examples/venus_mission.toml`: ChipSatEntry → ChipSatThermal → ChipSatPower) through the
-//! co-simulation master, prints the headline numbers and writes `summary.json`, the CSV of
-//! every variable and the PNG plots.
+//! co-simulation master, prints the outcome and the headline numbers and writes
+//! `summary.json` (with `"outcome"`), the CSV of every variable and the plots, printing every
+//! path it wrote.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -10,8 +11,9 @@ use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
-use crate::master::{prepare, RunOutcome};
+use crate::master::{plain, prepare, Outcome, RunOutcome};
 use crate::plot::{figure, Panel, Series};
+use crate::progress::{Mode, Progress};
 use crate::system::SystemFile;
 use crate::table::{Table, TableError};
 
@@ -49,11 +51,15 @@ pub enum MissionError {
     #[error("{file}: {reason}")]
     File { file: String, reason: String },
     /// The run ended with an error; the results so far are in `out`.
-    #[error("the mission stopped early (results so far are kept in {}):\n{error}", out.display())]
+    #[error("the mission stopped early at t = {} s (results so far are kept in {}):\n{error}", plain(*time_s, 9), out.display())]
     Stopped {
         out: PathBuf,
+        time_s: f64,
         error: crate::master::MasterError,
     },
+    /// The run failed before its first step (e.g. an FMU refused its parameters).
+    #[error("the mission could not start:\n{error}")]
+    NotStarted { error: crate::master::MasterError },
 }
 
 fn file_error(path: &Path, e: impl std::fmt::Display) -> MissionError {
@@ -79,42 +85,64 @@ pub const HEADLINE: &[(&str, &str, &str)] = &[
     ("bits_transmitted", "data returned before brown-out", "kbit"),
 ];
 
-fn format_metric(name: &str, unit: &str, v: Option<f64>) -> String {
+/// A headline value in plain notation with its unit (and the SI value where the unit is
+/// scaled).
+fn format_metric(unit: &str, v: Option<f64>) -> String {
     match v {
         None => "n/a".into(),
         Some(x) => match unit {
-            "h" => format!("{:.3} h ({x:.0} s)", x / 3600.0),
-            "W/cm2" => format!("{:.4} W/cm2 ({x:.1} W/m2)", x / 1e4),
-            "kbit" => format!("{:.3} kbit", x / 1e3),
-            "s" if name == "brownout_time_s" => format!("{x:.3} s ({:.3} h)", x / 3600.0),
-            _ => format!("{x:.4} {unit}"),
+            "h" => format!("{} h ({} s)", plain(x / 3600.0, 4), plain(x, 6)),
+            "W/cm2" => format!("{} W/cm2 ({} W/m2)", plain(x / 1e4, 4), plain(x, 4)),
+            "kbit" => format!("{} kbit", plain(x / 1e3, 4)),
+            "s" => format!("{} s ({} h)", plain(x, 4), plain(x / 3600.0, 4)),
+            _ => format!("{} {unit}", plain(x, 4)),
         },
     }
 }
 
-/// Runs a mission system file and writes everything into `out`.
+/// The headline table: the outcome, then every [`HEADLINE`] metric, the labels padded to the
+/// longest so that every value starts in the same column.
+pub fn headline_table(outcome: Outcome, metrics: &BTreeMap<String, Option<f64>>) -> String {
+    let width = HEADLINE
+        .iter()
+        .map(|(_, label, _)| label.chars().count())
+        .max()
+        .unwrap_or(0)
+        + 2;
+    let mut s = format!("{:<width$}{outcome}\n", "outcome");
+    for (name, label, unit) in HEADLINE {
+        let v = metrics.get(*name).copied().flatten();
+        s += &format!("{label:<width$}{}\n", format_metric(unit, v));
+    }
+    s
+}
+
+/// Runs a mission system file and writes everything into `out`. Every parameter is checked
+/// before anything runs; a run that ends without an impact returns its [`RunOutcome`] (the
+/// caller decides), one that ends with an error returns [`MissionError::Stopped`] (or
+/// [`MissionError::NotStarted`]) after writing summary.json.
 pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome, MissionError> {
     let system = SystemFile::load(system_path)?;
     ensure_fmus(&system)?;
+    let prepared = prepare(system, system_path.parent().unwrap_or(Path::new(".")))
+        .map_err(|e| e.in_file(system_path))?;
     std::fs::create_dir_all(out).map_err(|e| file_error(out, e))?;
-    let prepared = prepare(system, system_path.parent().unwrap_or(Path::new(".")))?;
     let csv_path = out.join("mission.csv");
     let file = File::create(&csv_path).map_err(|e| file_error(&csv_path, e))?;
     let mut w = BufWriter::new(file);
-    let started = std::time::Instant::now();
-    let mut last_pct = 0;
-    let outcome = prepared.run(Some(&mut w), |f| {
-        let pct = (f * 100.0) as u32;
-        if progress && pct >= last_pct + 5 {
-            last_pct = pct;
-            eprint!("\rmission: {pct:3}% of the simulated time span");
-        }
-    });
-    if progress {
-        eprintln!(
-            "\rmission: done in {:.1} s                        ",
-            started.elapsed().as_secs_f64()
-        );
+    let exp = &prepared.system.experiment;
+    let span_s = exp.stop_time - exp.start_time;
+    let bar = Progress::new(
+        "mission",
+        span_s.ceil() as u64,
+        "s simulated",
+        Mode::detect(progress),
+    );
+    let outcome = prepared.run(Some(&mut w), |f| bar.set((f * span_s) as u64));
+    if outcome.outcome == Outcome::Impact {
+        bar.finish();
+    } else {
+        bar.abandon(&format!("outcome {}", outcome.outcome));
     }
     w.flush().map_err(|e| file_error(&csv_path, e))?;
     drop(w);
@@ -130,19 +158,14 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
         }
     }
     let mut summary = serde_json::Map::new();
+    summary.insert("outcome".into(), json!(outcome.outcome));
     for (k, v) in &metrics {
         summary.insert(k.clone(), json!(v));
     }
     summary.insert("system".into(), json!(crate::locate::shown(system_path)));
     summary.insert("final_time_s".into(), json!(outcome.final_time));
     summary.insert("communication_steps".into(), json!(outcome.steps));
-    summary.insert(
-        "terminated_by".into(),
-        json!(outcome
-            .terminated_by
-            .as_ref()
-            .map(|(n, t)| json!({"fmu": n, "time_s": t}))),
-    );
+    summary.insert("terminated_by".into(), json!(outcome.terminated_by));
     summary.insert(
         "error".into(),
         json!(outcome.error.as_ref().map(|e| e.to_string())),
@@ -150,23 +173,26 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
     let summary_path = out.join("summary.json");
     std::fs::write(
         &summary_path,
-        serde_json::to_string_pretty(&summary).unwrap(),
+        serde_json::to_string_pretty(&summary).expect("JSON of numbers and strings"),
     )
     .map_err(|e| file_error(&summary_path, e))?;
 
-    crate::outln!("{}", prepared.system.description);
-    for (name, label, unit) in HEADLINE {
-        crate::outln!(
-            "{label:<34}{}",
-            format_metric(name, unit, metrics.get(*name).cloned().flatten())
-        );
+    let started = outcome.steps > 0;
+    if started {
+        crate::outln!("{}", prepared.system.description);
+        crate::outln!("{}", headline_table(outcome.outcome, &metrics).trim_end());
     }
     crate::outln!("summary: {}", summary_path.display());
     crate::outln!("every variable: {}", csv_path.display());
     if let Some(e) = &outcome.error {
-        return Err(MissionError::Stopped {
-            out: out.to_path_buf(),
-            error: e.clone(),
+        return Err(if started {
+            MissionError::Stopped {
+                out: out.to_path_buf(),
+                time_s: outcome.final_time,
+                error: e.clone(),
+            }
+        } else {
+            MissionError::NotStarted { error: e.clone() }
         });
     }
     let plots = plot_mission(&csv_path, out)?;

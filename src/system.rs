@@ -26,6 +26,11 @@
 //! time_to_ground_s = "terminated:entry"
 //! ```
 //!
+//! Parameters are set in the FMU's own units (SI). An angle declared in rad can be written in
+//! degrees with a `_deg` suffix: `gamma0_deg = 5` sets `gamma0` to 5·π/180 rad
+//! ([`deg_key`]); writing both `gamma0` and `gamma0_deg` is an error, and so is `_deg` on a
+//! variable not declared in rad. The same holds for parameter overrides.
+//!
 //! Metric kinds: `final`, `max`, `min` (over every communication point), `first_true` (time a
 //! Boolean first became true, null if never), `terminated` (the time an FMU ended the
 //! simulation, null if it did not), `max_until:t:inst.variable` (maximum up to time t),
@@ -97,6 +102,26 @@ pub enum ParamValue {
     Int(i64),
     Real(f64),
     Str(String),
+}
+
+impl std::fmt::Display for ParamValue {
+    /// As written in TOML: `true`, `5`, `2.5e-5`, `"venus"`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamValue::Bool(b) => write!(f, "{b}"),
+            ParamValue::Int(i) => write!(f, "{i}"),
+            ParamValue::Real(x) => write!(f, "{x}"),
+            ParamValue::Str(s) => write!(f, "\"{s}\""),
+        }
+    }
+}
+
+/// The suffix of a parameter key written in degrees.
+pub const DEG_SUFFIX: &str = "_deg";
+
+/// `NAME` of a key `NAME_deg` (a value in degrees for the variable `NAME` in rad), else None.
+pub fn deg_key(key: &str) -> Option<&str> {
+    key.strip_suffix(DEG_SUFFIX).filter(|n| !n.is_empty())
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -260,39 +285,40 @@ impl SystemFile {
         let e = &self.experiment;
         if !e.start_time.is_finite() {
             return Err(format!(
-                "experiment.start_time must be finite, got {}",
+                "experiment.start_time must be finite, got {} s",
                 e.start_time
             ));
         }
         if !(e.stop_time.is_finite() && e.stop_time > e.start_time) {
             return Err(format!(
-                "experiment.stop_time must be > start_time, got {}",
-                e.stop_time
+                "experiment.stop_time must be after start_time = {} s, got {} s",
+                e.start_time, e.stop_time
             ));
         }
         if !(e.step_size.is_finite() && e.step_size > 0.0) {
             return Err(format!(
-                "experiment.step_size must be > 0, got {}",
+                "experiment.step_size must be > 0 s, got {} s",
                 e.step_size
             ));
         }
+        let multiple = |x: f64| {
+            let k = x / e.step_size;
+            x.is_finite() && x > 0.0 && (k - k.round()).abs() < 1e-9 && k.round() >= 1.0
+        };
         if let Some(o) = e.output_interval {
-            let k = o / e.step_size;
-            if !(o.is_finite() && o > 0.0 && (k - k.round()).abs() < 1e-9 && k.round() >= 1.0) {
+            if !multiple(o) {
                 return Err(format!(
-                    "experiment.output_interval must be a positive multiple of step_size, got {o}"
+                    "experiment.output_interval must be a positive multiple of step_size = {} s, got {o} s",
+                    e.step_size
                 ));
             }
         }
-        for [until, every] in &e.output_schedule {
-            let k = every / e.step_size;
-            if !(until.is_finite()
-                && every.is_finite()
-                && *every > 0.0
-                && (k - k.round()).abs() < 1e-9
-                && k.round() >= 1.0)
-            {
-                return Err(format!("experiment.output_schedule: [{until}, {every}] needs a finite time and a positive multiple of step_size"));
+        for (k, [until, every]) in e.output_schedule.iter().enumerate() {
+            if !(until.is_finite() && multiple(*every)) {
+                return Err(format!(
+                    "experiment.output_schedule[{k}] = [{until}, {every}]: needs a finite time in s and an interval in s that is a positive multiple of step_size = {} s",
+                    e.step_size
+                ));
             }
         }
         if let Some(t) = e.tolerance {

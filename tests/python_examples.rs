@@ -170,11 +170,11 @@ fn compare_summary(rust: &aem::master::RunOutcome, py: &serde_json::Value) {
             "terminated_by: {}",
             py["terminated_by"]
         ),
-        Some((fmu, t)) => {
-            assert_eq!(py["terminated_by"]["fmu"].as_str(), Some(fmu.as_str()));
+        Some(end) => {
+            assert_eq!(py["terminated_by"]["fmu"].as_str(), Some(end.fmu.as_str()));
             assert!(close(
                 py["terminated_by"]["time_s"].as_f64().unwrap(),
-                *t,
+                end.time_s,
                 1e-12
             ));
         }
@@ -250,7 +250,7 @@ fn fmpy_mission_matches_the_rust_master_full() {
     let (summary, py_csv) = python_mission(&py, &system, &dir.join("fmpy"), None);
     let t_py = t0.elapsed().as_secs_f64();
     assert_eq!(
-        rust.terminated_by.as_ref().map(|(n, _)| n.as_str()),
+        rust.terminated_by.as_ref().map(|end| end.fmu.as_str()),
         Some("entry"),
         "the full mission ends at ground impact"
     );

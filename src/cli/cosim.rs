@@ -5,10 +5,13 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use aem::master::{plain, Outcome, RunOutcome};
+
 use super::Error;
 
 /// Co-simulate any system file of FMI 2.0 CS FMUs: writes DIR/results.csv (every variable)
-/// and DIR/summary.json (the system's metrics).
+/// and DIR/summary.json (the outcome and the system's metrics). Exits non-zero unless an FMU
+/// ended the run with an impact (outcome `impact`).
 #[derive(clap::Args)]
 pub struct Args {
     /// System file (TOML, or JSON with a .json extension).
@@ -16,48 +19,96 @@ pub struct Args {
     /// Output folder.
     #[arg(long, default_value = "results")]
     out: PathBuf,
+    /// Exit 0 also when the run ends without an impact (outcome `escaped` or `time_limit`);
+    /// an error still fails.
+    #[arg(long)]
+    allow_incomplete: bool,
 }
 
 pub fn run(a: &Args) -> Result<ExitCode, Error> {
-    cosim(&a.system, &a.out)?;
-    Ok(ExitCode::SUCCESS)
+    let outcome = cosim(&a.system, &a.out)?;
+    Ok(exit_for(&outcome, a.allow_incomplete, &a.system))
 }
 
-fn cosim(system: &Path, out: &Path) -> Result<(), Error> {
-    // The FMUs named by identifier, up front (a malformed file is reported by the run).
-    if let Ok(sys) = aem::system::SystemFile::load(system) {
-        aem::mission::ensure_fmus(&sys)?;
+/// The exit code of a run that produced `outcome`: success for an impact (and, with
+/// `--allow-incomplete`, for `escaped` and `time_limit`), with the reason on stderr otherwise,
+/// after the system file's path.
+pub fn exit_for(outcome: &RunOutcome, allow_incomplete: bool, system: &Path) -> ExitCode {
+    let Some(why) = outcome.reason() else {
+        return ExitCode::SUCCESS;
+    };
+    let file = system.display();
+    match outcome.outcome {
+        Outcome::Escaped | Outcome::TimeLimit if allow_incomplete => {
+            eprintln!("warning: {file}: {why} (--allow-incomplete: exit 0)");
+            ExitCode::SUCCESS
+        }
+        _ => {
+            eprintln!("error: {file}: {why}");
+            ExitCode::FAILURE
+        }
     }
+}
+
+/// Runs the system file and writes everything; an error begins with the system file's path.
+fn cosim(system: &Path, out: &Path) -> Result<RunOutcome, Error> {
+    let in_file = |e: &dyn std::fmt::Display| format!("{}: {e}", system.display());
+    // The FMUs named by identifier, up front (a malformed file is reported by the check).
+    if let Ok(sys) = aem::system::SystemFile::load(system) {
+        aem::mission::ensure_fmus(&sys).map_err(|e| in_file(&e))?;
+    }
+    let prepared = aem::master::prepare_file(system)?;
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let csv_path = out.join("results.csv");
     let file = File::create(&csv_path).map_err(|e| format!("{}: {e}", csv_path.display()))?;
     let mut w = BufWriter::new(file);
-    let outcome = aem::master::run_file(system, Some(&mut w), |_| {}).map_err(|e| e.to_string())?;
+    let outcome = prepared.run(Some(&mut w), |_| {});
     w.flush()
         .map_err(|e| format!("{}: {e}", csv_path.display()))?;
     let summary = serde_json::json!({
+        "outcome": outcome.outcome,
         "metrics": outcome.metrics,
         "final_time_s": outcome.final_time,
         "communication_steps": outcome.steps,
-        "terminated_by": outcome.terminated_by.as_ref().map(|(n, t)| serde_json::json!({"fmu": n, "time_s": t})),
+        "terminated_by": outcome.terminated_by,
         "error": outcome.error.as_ref().map(|e| e.to_string()),
     });
     let summary_path = out.join("summary.json");
     std::fs::write(
         &summary_path,
-        serde_json::to_string_pretty(&summary).unwrap(),
+        serde_json::to_string_pretty(&summary).expect("JSON of numbers and strings"),
     )
     .map_err(|e| format!("{}: {e}", summary_path.display()))?;
-    for (k, v) in &outcome.metrics {
-        aem::outln!("{k:<32}{}", v.map_or("n/a".to_string(), |x| x.to_string()));
+    let units = prepared.metric_units();
+    let width = units
+        .iter()
+        .map(|(k, _)| k.chars().count())
+        .chain(["outcome".len()])
+        .max()
+        .unwrap_or(0)
+        + 2;
+    aem::outln!("{:<width$}{}", "outcome", outcome.outcome);
+    for (k, unit) in &units {
+        let v = outcome.metrics.get(k).copied().flatten();
+        let text = match (v, unit) {
+            (None, _) => "n/a".to_string(),
+            (Some(x), Some(u)) => format!("{} {u}", plain(x, 6)),
+            (Some(x), None) => plain(x, 6),
+        };
+        aem::outln!("{k:<width$}{text}");
     }
     aem::outln!(
         "results: {}\nsummary: {}",
         csv_path.display(),
         summary_path.display()
     );
-    match outcome.error {
-        Some(e) => Err(format!("stopped early (rows so far are kept):\n{e}").into()),
-        None => Ok(()),
+    match &outcome.error {
+        Some(e) => Err(in_file(&format_args!(
+            "stopped at t = {} s (rows so far are kept in {}):\n{e}",
+            plain(outcome.final_time, 9),
+            csv_path.display()
+        ))
+        .into()),
+        None => Ok(outcome),
     }
 }

@@ -3,10 +3,12 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use super::{system_or, Error};
+use super::{cosim::exit_for, system_or, Error};
 
 /// Run the default coupled Venus mission (entry + thermal + power FMUs), building the FMUs
-/// first if needed: prints the headline numbers, writes summary.json, mission.csv and plots.
+/// first if needed: prints the outcome and the headline numbers, writes summary.json,
+/// mission.csv and plots, and prints their paths. Exits non-zero unless the chip reached the
+/// ground (outcome `impact`).
 #[derive(clap::Args)]
 pub struct Args {
     /// Output folder.
@@ -18,10 +20,14 @@ pub struct Args {
     /// Do not show progress.
     #[arg(long)]
     quiet: bool,
+    /// Exit 0 also when the run ends without an impact (outcome `escaped` or `time_limit`);
+    /// an error still fails.
+    #[arg(long)]
+    allow_incomplete: bool,
 }
 
 pub fn run(a: &Args) -> Result<ExitCode, Error> {
     let system = system_or(&a.system, "venus_mission.toml")?;
-    aem::mission::run(&system, &a.out, !a.quiet)?;
-    Ok(ExitCode::SUCCESS)
+    let outcome = aem::mission::run(&system, &a.out, !a.quiet)?;
+    Ok(exit_for(&outcome, a.allow_incomplete, &system))
 }

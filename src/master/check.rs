@@ -1,30 +1,64 @@
 //! The system check: every FMU loaded, and the system file's parameters, connections and
-//! metrics checked against the model descriptions before anything runs.
+//! metrics checked against the model descriptions before anything runs. A parameter (or a
+//! start value of an input) must lie in the variable's declared `[min, max]`; the message
+//! gives the range in the declared unit and its display unit, e.g.
+//! "entry.gamma0 = 5 rad is outside [-1.5708, 1.5708] rad ([-90, 90] deg); for degrees write
+//! gamma0_deg = 5".
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use fmi::fmi2::schema::{Causality, Variability};
 
-use crate::system::{resolve_fmu_path, ParamValue, SystemFile, VarRef};
+use crate::system::{deg_key, resolve_fmu_path, ParamValue, SystemFile, VarRef, DEG_SUFFIX};
 
 use super::links::{group_links, init_order, Link};
 use super::metrics::MetricSet;
 use super::output::OutputColumns;
+use super::text::{digits_to_tell, plain};
 use super::types::{config_error, MasterError, VarInfo, VarType};
 use super::{Prepared, Unit};
 
-/// Checks that `pname` of `u` can be set before initialisation to `value`.
-pub fn check_parameter(u: &Unit, pname: &str, value: &ParamValue) -> Result<(), MasterError> {
+/// Checks that `key` of `u` can be set before initialisation to `value`: the variable exists,
+/// is a parameter or an input, takes the value's type, and the value lies in its declared
+/// `[min, max]`. A key `NAME_deg` sets the variable `NAME`, declared in rad, from degrees.
+/// Returns the variable's name and the value to set (in the variable's unit).
+pub fn resolve_parameter(
+    u: &Unit,
+    key: &str,
+    value: &ParamValue,
+) -> Result<(String, ParamValue), MasterError> {
     let name = &u.name;
-    let what = format!("fmus.{name}.parameters.{pname}");
-    let v = u
-        .var(pname)
-        .ok_or_else(|| config_error(format!("{what}: FMU '{name}' has no variable '{pname}'")))?;
+    let what = format!("fmus.{name}.parameters.{key}");
+    let (v, in_deg) = match (u.var(key), deg_key(key)) {
+        (Some(v), _) => (v, false),
+        (None, Some(base)) => {
+            let v = u.var(base).ok_or_else(|| {
+                config_error(format!(
+                    "{what}: FMU '{name}' has no variable '{base}' (nor '{key}')"
+                ))
+            })?;
+            if !v.is_rad() {
+                let unit = v
+                    .unit
+                    .as_deref()
+                    .map_or("no unit".to_string(), |u| format!("unit {u}"));
+                return Err(config_error(format!(
+                    "{what}: '{base}' is declared with {unit}, not rad; a {DEG_SUFFIX} key sets an angle in rad from degrees"
+                )));
+            }
+            (v, true)
+        }
+        (None, None) => {
+            return Err(config_error(format!(
+                "{what}: FMU '{name}' has no variable '{key}'"
+            )))
+        }
+    };
     if !matches!(v.causality, Causality::Parameter | Causality::Input) {
         return Err(config_error(format!(
-            "{what}: '{pname}' has causality {:?}, not a parameter or input",
-            v.causality
+            "{what}: '{}' has causality {}, not a parameter or input",
+            v.name, v.causality
         )));
     }
     let ok = matches!(
@@ -36,15 +70,149 @@ pub fn check_parameter(u: &Unit, pname: &str, value: &ParamValue) -> Result<(), 
     );
     if !ok {
         return Err(config_error(format!(
-            "{what}: '{pname}' is a {} variable, got {value:?}",
-            v.ty
+            "{what}: '{}' is a {} variable, got {value}",
+            v.name, v.ty
         )));
     }
-    Ok(())
+    if let (VarType::Integer | VarType::Enumeration, ParamValue::Int(i)) = (v.ty, value) {
+        if i32::try_from(*i).is_err() {
+            return Err(config_error(format!(
+                "{what}: {i} does not fit a 32-bit Integer"
+            )));
+        }
+    }
+    let number = match value {
+        ParamValue::Real(x) => Some(*x),
+        ParamValue::Int(i) => Some(*i as f64),
+        _ => None,
+    };
+    let Some(x) = number else {
+        return Ok((v.name.clone(), value.clone()));
+    };
+    if in_deg {
+        let rad = x.to_radians();
+        check_range(u, v, key, x, true)?;
+        return Ok((v.name.clone(), ParamValue::Real(rad)));
+    }
+    check_range(u, v, key, x, false)?;
+    Ok((v.name.clone(), value.clone()))
+}
+
+/// Checks that `pname` of `u` can be set before initialisation to `value`
+/// ([`resolve_parameter`]).
+pub fn check_parameter(u: &Unit, pname: &str, value: &ParamValue) -> Result<(), MasterError> {
+    resolve_parameter(u, pname, value).map(|_| ())
+}
+
+/// A table of parameters (the system file's of one FMU, or overrides) with every key resolved
+/// to its variable and every value checked ([`resolve_parameter`]); `NAME` and `NAME_deg`
+/// both given is an error.
+pub fn resolve_parameters(
+    u: &Unit,
+    params: &BTreeMap<String, ParamValue>,
+) -> Result<BTreeMap<String, ParamValue>, MasterError> {
+    let mut out: BTreeMap<String, ParamValue> = BTreeMap::new();
+    let mut written: BTreeMap<String, &str> = BTreeMap::new();
+    for (key, value) in params {
+        let (var, v) = resolve_parameter(u, key, value)?;
+        if let Some(first) = written.insert(var.clone(), key) {
+            return Err(config_error(format!(
+                "fmus.{}.parameters: both '{first}' and '{key}' set '{var}'; keep one",
+                u.name
+            )));
+        }
+        out.insert(var, v);
+    }
+    Ok(out)
+}
+
+/// Checks `x` against the declared range of `v`: in the variable's unit, or in degrees when
+/// the key (`key`) was written in degrees (`in_deg`).
+fn check_range(u: &Unit, v: &VarInfo, key: &str, x: f64, in_deg: bool) -> Result<(), MasterError> {
+    let to_key_unit = |b: f64| if in_deg { b.to_degrees() } else { b };
+    let (min, max) = (v.min.map(to_key_unit), v.max.map(to_key_unit));
+    let inside = min.is_none_or(|m| x >= m) && max.is_none_or(|m| x <= m);
+    if inside {
+        return Ok(());
+    }
+    let bounds: Vec<f64> = min.into_iter().chain(max).collect();
+    let d = digits_to_tell(x, &bounds);
+    let unit = if in_deg { "deg" } else { v.unit_text() };
+    let with_unit = |s: String, unit: &str| {
+        if unit.is_empty() {
+            s
+        } else {
+            format!("{s} {unit}")
+        }
+    };
+    let range = |f: &dyn Fn(f64) -> f64, unit: &str| -> String {
+        let p = |b: Option<f64>| b.map(|b| plain(f(b), d));
+        let s = match (p(v.min), p(v.max)) {
+            (Some(a), Some(b)) => format!("outside [{a}, {b}]"),
+            (Some(a), None) => format!("below the minimum {a}"),
+            (None, Some(b)) => format!("above the maximum {b}"),
+            (None, None) => unreachable!("a range violated has a bound"),
+        };
+        with_unit(s, unit)
+    };
+    // The range in the key's unit, then in the other one (rad, or the display unit).
+    let mut text = range(&|b| to_key_unit(b), unit);
+    let other = if in_deg {
+        Some((
+            "rad".to_string(),
+            Box::new(|b: f64| b) as Box<dyn Fn(f64) -> f64>,
+        ))
+    } else {
+        v.display_unit
+            .as_ref()
+            .filter(|du| Some(du.name.as_str()) != v.unit.as_deref())
+            .map(|du| {
+                let du = du.clone();
+                (
+                    du.name.clone(),
+                    Box::new(move |b| du.show(b)) as Box<dyn Fn(f64) -> f64>,
+                )
+            })
+    };
+    if let Some((name, f)) = other {
+        let r = range(&*f, &name);
+        let r = r
+            .trim_start_matches("outside ")
+            .trim_start_matches("below the minimum ")
+            .trim_start_matches("above the maximum ");
+        text = format!("{text} ({r})");
+    }
+    let mut message = format!(
+        "{}.{key} = {} is {text}",
+        u.name,
+        with_unit(plain(x, d), unit)
+    );
+    // A value in degrees written for a variable in rad: well past the range in rad (not
+    // just a rounding past a bound), inside it in degrees.
+    if !in_deg && v.is_rad() {
+        let r = x.to_radians();
+        let scale = match (v.min, v.max) {
+            (Some(a), Some(b)) => b - a,
+            (a, b) => a.or(b).map_or(0.0, f64::abs),
+        };
+        let excess = v
+            .min
+            .map_or(0.0, |m| m - x)
+            .max(v.max.map_or(0.0, |m| x - m));
+        let fits = v.min.is_none_or(|m| r >= m) && v.max.is_none_or(|m| r <= m);
+        if fits && excess > 0.01 * scale {
+            message += &format!(
+                "; for degrees write {}{DEG_SUFFIX} = {}",
+                v.name,
+                plain(x, d)
+            );
+        }
+    }
+    Err(config_error(message))
 }
 
 /// Loads every FMU of the system and checks names, types and causalities.
-pub fn prepare(system: SystemFile, system_dir: &Path) -> Result<Prepared, MasterError> {
+pub fn prepare(mut system: SystemFile, system_dir: &Path) -> Result<Prepared, MasterError> {
     let mut units = Vec::new();
     for (name, entry) in &system.fmus {
         units.push(Unit::load(name, &resolve_fmu_path(entry, system_dir))?);
@@ -67,12 +235,11 @@ pub fn prepare(system: SystemFile, system_dir: &Path) -> Result<Prepared, Master
         Ok((ui, v.clone()))
     };
 
-    // Parameters: the variable exists, can be set before initialisation, and the value fits.
-    for (name, entry) in &system.fmus {
+    // Parameters: the variable exists, can be set before initialisation, and the value fits
+    // its type and declared range; `_deg` keys become the variable in rad.
+    for (name, entry) in system.fmus.iter_mut() {
         let u = &units[index[name.as_str()]];
-        for (pname, value) in &entry.parameters {
-            check_parameter(u, pname, value)?;
-        }
+        entry.parameters = resolve_parameters(u, &entry.parameters)?;
     }
 
     // Connections: output → input, same type, each input fed once.
@@ -86,13 +253,13 @@ pub fn prepare(system: SystemFile, system_dir: &Path) -> Result<Prepared, Master
         let (tu, tv) = lookup(&what, &var_ref(&c.to)?)?;
         if fv.causality != Causality::Output {
             return Err(config_error(format!(
-                "{what}: '{}' has causality {:?}; a connection starts at an output",
+                "{what}: '{}' has causality {}; a connection starts at an output",
                 c.from, fv.causality
             )));
         }
         if tv.causality != Causality::Input {
             return Err(config_error(format!(
-                "{what}: '{}' has causality {:?}; a connection ends at an input",
+                "{what}: '{}' has causality {}; a connection ends at an input",
                 c.to, tv.causality
             )));
         }
@@ -115,7 +282,7 @@ pub fn prepare(system: SystemFile, system_dir: &Path) -> Result<Prepared, Master
         }
         if let Some(p) = system.fmus[&units[tu].name].parameters.get(&tv.name) {
             return Err(config_error(format!(
-                "{what}: input '{}' is connected and also set to {p:?}",
+                "{what}: input '{}' is connected and also set to {p}",
                 c.to
             )));
         }

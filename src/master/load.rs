@@ -4,10 +4,11 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::schema::Fmi2ModelDescription;
 use fmi::fmi2::schema::ScalarVariableElement;
 use fmi::traits::FmiImport;
 
-use super::types::{config_error, MasterError, VarInfo, VarType};
+use super::types::{config_error, DisplayUnit, MasterError, VarInfo, VarType};
 
 /// One loaded FMU (not yet instantiated).
 pub struct Unit {
@@ -36,6 +37,18 @@ impl Unit {
                 path.display()
             )));
         }
+        // The `fmi` crate's schema keeps only `declaredType` and `start` of a variable's type
+        // element: its unit and range are read from the description itself.
+        let xml_path = import.archive_path().join("modelDescription.xml");
+        let declared = std::fs::read_to_string(&xml_path)
+            .map_err(|e| e.to_string())
+            .and_then(|xml| declared_attributes(&xml))
+            .map_err(|e| {
+                config_error(format!(
+                    "fmus.{name}: cannot read the modelDescription.xml of {}: {e}",
+                    path.display()
+                ))
+            })?;
         let mut vars = Vec::new();
         let mut by_name = HashMap::new();
         for sv in &md.model_variables.variables {
@@ -46,6 +59,8 @@ impl Unit {
                 ScalarVariableElement::String => VarType::String,
                 ScalarVariableElement::Enumeration => VarType::Enumeration,
             };
+            let own = declared.get(&sv.name).cloned().unwrap_or_default();
+            let a = own.or_type(md);
             by_name.insert(sv.name.clone(), vars.len());
             vars.push(VarInfo {
                 name: sv.name.clone(),
@@ -53,6 +68,10 @@ impl Unit {
                 ty,
                 causality: sv.causality.clone(),
                 variability: sv.variability,
+                min: a.min,
+                max: a.max,
+                display_unit: a.display_unit(md),
+                unit: a.unit,
             });
         }
         Ok(Unit {
@@ -87,5 +106,146 @@ impl Unit {
             .as_ref()
             .and_then(|c| c.can_interpolate_inputs)
             .unwrap_or(false)
+    }
+}
+
+/// The unit and range attributes of a variable's type element (`<Real>`, `<Integer>`).
+#[derive(Debug, Clone, Default, PartialEq)]
+struct Declared {
+    declared_type: Option<String>,
+    unit: Option<String>,
+    display_unit: Option<String>,
+    min: Option<f64>,
+    max: Option<f64>,
+}
+
+impl Declared {
+    /// The attributes the variable leaves out, from its `declaredType`.
+    fn or_type(self, md: &Fmi2ModelDescription) -> Declared {
+        use fmi::fmi2::schema::SimpleTypeElement;
+        let simple = self.declared_type.as_ref().and_then(|t| {
+            md.type_definitions
+                .as_ref()?
+                .types
+                .iter()
+                .find(|s| &s.name == t)
+        });
+        let (unit, display_unit, min, max) = match simple.map(|s| &s.elem) {
+            Some(SimpleTypeElement::Real(r)) => {
+                (r.unit.clone(), r.display_unit.clone(), r.min, r.max)
+            }
+            Some(SimpleTypeElement::Integer(i)) => (None, None, i.min, i.max),
+            _ => (None, None, None, None),
+        };
+        Declared {
+            unit: self.unit.or(unit),
+            display_unit: self.display_unit.or(display_unit),
+            min: self.min.or(min),
+            max: self.max.or(max),
+            declared_type: self.declared_type,
+        }
+    }
+
+    /// The display unit with its conversion, if the unit definitions give it.
+    fn display_unit(&self, md: &Fmi2ModelDescription) -> Option<DisplayUnit> {
+        let (unit, shown) = (self.unit.as_ref()?, self.display_unit.as_ref()?);
+        let u = md
+            .unit_definitions
+            .as_ref()?
+            .units
+            .iter()
+            .find(|u| &u.name == unit)?;
+        let d = u.display_unit.iter().find(|d| &d.name == shown)?;
+        if d.inverse == Some(true) {
+            return None;
+        }
+        Some(DisplayUnit {
+            name: d.name.clone(),
+            factor: d.factor.unwrap_or(1.0),
+            offset: d.offset.unwrap_or(0.0),
+        })
+    }
+}
+
+/// The `<Real>`/`<Integer>` attributes of every `ScalarVariable`, by variable name.
+fn declared_attributes(xml: &str) -> Result<HashMap<String, Declared>, String> {
+    use quick_xml::events::Event;
+    let mut r = quick_xml::Reader::from_str(xml);
+    let mut out = HashMap::new();
+    let mut current: Option<String> = None;
+    loop {
+        let e = match r.read_event().map_err(|e| e.to_string())? {
+            Event::Start(e) | Event::Empty(e) => e,
+            Event::End(e) if e.name().as_ref() == b"ScalarVariable" => {
+                current = None;
+                continue;
+            }
+            Event::Eof => return Ok(out),
+            _ => continue,
+        };
+        let mut attrs = HashMap::new();
+        for a in e.attributes() {
+            let a = a.map_err(|e| e.to_string())?;
+            let v = a.unescape_value().map_err(|e| e.to_string())?;
+            attrs.insert(a.key.as_ref().to_vec(), v.into_owned());
+        }
+        let number = |key: &[u8]| -> Result<Option<f64>, String> {
+            attrs
+                .get(key)
+                .map(|v| {
+                    v.trim().parse::<f64>().map_err(|_| {
+                        format!("{}=\"{v}\" is not a number", String::from_utf8_lossy(key))
+                    })
+                })
+                .transpose()
+        };
+        match e.name().as_ref() {
+            b"ScalarVariable" => current = attrs.get(b"name".as_slice()).cloned(),
+            b"Real" | b"Integer" => {
+                if let Some(name) = &current {
+                    let d = Declared {
+                        declared_type: attrs.get(b"declaredType".as_slice()).cloned(),
+                        unit: attrs.get(b"unit".as_slice()).cloned(),
+                        display_unit: attrs.get(b"displayUnit".as_slice()).cloned(),
+                        min: number(b"min")?,
+                        max: number(b"max")?,
+                    };
+                    out.insert(name.clone(), d);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The variable's own attributes, and those it leaves to its declared type.
+    #[test]
+    fn units_and_ranges_are_read_from_the_variable_and_its_type() {
+        let xml = r#"<fmiModelDescription><ModelVariables>
+            <ScalarVariable name="gamma0" valueReference="32" causality="parameter">
+              <Real declaredType="Angle" start="0.0" unit="rad" displayUnit="deg" min="-1.5" max="1.5"/>
+            </ScalarVariable>
+            <ScalarVariable name="n" valueReference="1"><Integer min="0" max="3"/></ScalarVariable>
+            <ScalarVariable name="s" valueReference="2"><String start="a"/></ScalarVariable>
+          </ModelVariables></fmiModelDescription>"#;
+        let d = declared_attributes(xml).unwrap();
+        assert_eq!(
+            d["gamma0"],
+            Declared {
+                declared_type: Some("Angle".into()),
+                unit: Some("rad".into()),
+                display_unit: Some("deg".into()),
+                min: Some(-1.5),
+                max: Some(1.5),
+            }
+        );
+        assert_eq!((d["n"].min, d["n"].max), (Some(0.0), Some(3.0)));
+        assert!(!d.contains_key("s"));
+        let e = declared_attributes(&xml.replace("max=\"3\"", "max=\"three\"")).unwrap_err();
+        assert_eq!(e, "max=\"three\" is not a number");
     }
 }

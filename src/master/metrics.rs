@@ -181,6 +181,26 @@ impl MetricSet {
         &self.names
     }
 
+    /// The unit of each metric (in name order): s for `terminated` and `first_true`, else the
+    /// declared unit of its variable (none for a Boolean or a dimensionless variable).
+    pub(crate) fn units(&self) -> Vec<Option<String>> {
+        let of = |v: &VarInfo| {
+            (v.ty != VarType::Boolean && !v.unit_text().is_empty())
+                .then(|| v.unit_text().to_string())
+        };
+        self.metrics
+            .iter()
+            .map(|m| match m {
+                Metric::Terminated(_) | Metric::FirstTrue(..) => Some("s".to_string()),
+                Metric::Final(_, v)
+                | Metric::Max(_, v)
+                | Metric::MaxUntil(_, _, v)
+                | Metric::Min(_, v)
+                | Metric::AtFall(_, _, _, v) => of(v),
+            })
+            .collect()
+    }
+
     /// The number of value slots [`MetricSet::read_values`] fills.
     pub(crate) fn n_values(&self) -> usize {
         self.reads.n_values
@@ -263,9 +283,9 @@ impl MetricSet {
                     }
                 }
                 Metric::Terminated(u) => {
-                    if let Some((who, tl)) = &out.terminated_by {
-                        if who == &units[*u].name {
-                            *slot = Some(*tl);
+                    if let Some(end) = &out.terminated_by {
+                        if end.fmu == units[*u].name {
+                            *slot = Some(end.time_s);
                         }
                     }
                 }

@@ -8,10 +8,21 @@
 //! does not join an output to an input of the same type, or an input fed twice is refused with
 //! a message naming it.
 //!
+//! Every parameter and start value the system file (or an override) sets must lie in the
+//! variable's declared `[min, max]`; `NAME_deg` sets an angle `NAME` declared in rad from
+//! degrees ([`crate::system`]). All of it is checked before any FMU is instantiated.
+//!
 //! FMU log messages are captured per thread ([`log_capture`]) and attached to the error of a
-//! failing call. A Discard with `fmi2Terminated` ends the run at that step (ground impact); any
-//! other Discard, Error or Fatal ends it with an error that names the FMU and the call
-//! ([`run`]). Rows written until then are kept ([`output`]).
+//! failing call. A Discard with `fmi2Terminated` ends the run at that step; any other Discard,
+//! Error or Fatal ends it with an error that names the FMU and the call ([`run`]). Rows
+//! written until then are kept ([`output`]).
+//!
+//! Every run has an [`Outcome`]:
+//! - `error`: an error ended the run (or kept it from starting);
+//! - `escaped`: an FMU ended the run and its Boolean output `escaped` is true;
+//! - `impact`: an FMU ended the run otherwise (its own reason, e.g. its Boolean `impact`, and
+//!   its last log line are kept in [`RunOutcome::terminated_by`]);
+//! - `time_limit`: the experiment's stop time was reached.
 //!
 //! - [`types`]: variable types and descriptions, [`MasterError`];
 //! - [`load`]: one FMU's model description;
@@ -32,18 +43,19 @@ pub mod log_capture;
 mod metrics;
 pub mod output;
 pub mod run;
+pub mod text;
 pub mod types;
 
-pub use check::{check_parameter, prepare};
+pub use check::{check_parameter, prepare, resolve_parameter, resolve_parameters};
 pub use load::Unit;
 pub use log_capture::install_log_capture;
-pub use run::RunOutcome;
-pub use types::{MasterError, VarInfo, VarType};
+pub use run::{Outcome, RunOutcome, Termination};
+pub use text::plain;
+pub use types::{DisplayUnit, MasterError, VarInfo, VarType};
 
 use links::LinkGroup;
 use metrics::MetricSet;
 use output::OutputColumns;
-use types::config_error;
 
 /// Parameter values that replace or add to the system file's, per FMU instance.
 pub type Overrides = BTreeMap<String, BTreeMap<String, ParamValue>>;
@@ -66,14 +78,34 @@ pub struct Prepared {
     columns: OutputColumns,
 }
 
+impl Prepared {
+    /// The metric names with their units (see the system file's `[metrics]`), in name order.
+    pub fn metric_units(&self) -> Vec<(String, Option<String>)> {
+        self.metrics
+            .names()
+            .iter()
+            .cloned()
+            .zip(self.metrics.units())
+            .collect()
+    }
+}
+
+/// Loads and checks a system file; an error begins with the file's path.
+pub fn prepare_file(path: &Path) -> Result<Prepared, MasterError> {
+    let system = SystemFile::load(path).map_err(|e| MasterError {
+        call: e.path.display().to_string(),
+        message: e.reason,
+        log: vec![],
+    })?;
+    let dir = path.parent().unwrap_or(Path::new("."));
+    prepare(system, dir).map_err(|e| e.in_file(path))
+}
+
 /// Loads, checks and runs a system file.
 pub fn run_file(
     path: &Path,
     csv: Option<&mut dyn std::io::Write>,
     progress: impl FnMut(f64),
 ) -> Result<RunOutcome, MasterError> {
-    let system = SystemFile::load(path).map_err(|e| config_error(e.to_string()))?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let prepared = prepare(system, dir)?;
-    Ok(prepared.run(csv, progress))
+    Ok(prepare_file(path)?.run(csv, progress))
 }

@@ -7,28 +7,126 @@ use std::io::Write;
 
 use aem_fmu::import::Slave;
 use aem_fmu::Status;
+use fmi::fmi2::schema::Causality;
 use fmi::traits::FmiImport;
 
 use crate::system::ParamValue;
 
+use super::check::resolve_parameters;
 use super::links::LinkGroup;
 use super::log_capture::{install_log_capture, take_log};
 use super::output::{csv_error, CsvWriter};
+use super::text::plain;
 use super::types::{config_error, MasterError, VarType};
-use super::{check_parameter, Overrides, Prepared};
+use super::{Overrides, Prepared, Unit};
+
+/// How a run ended (see the module doc of [`crate::master`] for the rule).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// An FMU ended the run (fmi2Discard with fmi2Terminated) and did not say it escaped.
+    Impact,
+    /// An FMU ended the run and its Boolean output `escaped` is true.
+    Escaped,
+    /// The stop time was reached before any FMU ended the run.
+    TimeLimit,
+    /// An error ended the run (or kept it from starting).
+    Error,
+}
+
+impl Outcome {
+    /// "impact", "escaped", "time_limit" or "error", as in summary.json.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Impact => "impact",
+            Outcome::Escaped => "escaped",
+            Outcome::TimeLimit => "time_limit",
+            Outcome::Error => "error",
+        }
+    }
+}
+
+impl std::fmt::Display for Outcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The FMU that ended a run, when, and what it said.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Termination {
+    /// The FMU instance.
+    pub fmu: String,
+    /// Its `fmi2LastSuccessfulTime`.
+    pub time_s: f64,
+    /// Its Boolean outputs `impact` and `escaped` at the end, where it has them.
+    pub impact: Option<bool>,
+    pub escaped: Option<bool>,
+    /// The last line it logged in the step that ended the run.
+    pub message: Option<String>,
+}
 
 /// What a run produced.
 #[derive(Debug, Clone)]
 pub struct RunOutcome {
+    /// How the run ended.
+    pub outcome: Outcome,
     /// Metric values (None: not reached / not defined).
     pub metrics: BTreeMap<String, Option<f64>>,
     /// Communication time reached.
     pub final_time: f64,
-    /// The FMU that ended the run and its last successful time, if one did.
-    pub terminated_by: Option<(String, f64)>,
+    /// The stop time of the experiment.
+    pub stop_time: f64,
+    /// The FMU that ended the run, if one did.
+    pub terminated_by: Option<Termination>,
     pub steps: u64,
     /// The error that ended the run early, if any (rows written before it are kept).
     pub error: Option<MasterError>,
+}
+
+impl RunOutcome {
+    /// The outcome by the rule: an error, else `escaped` or `impact` if an FMU ended the run,
+    /// else `time_limit`.
+    fn classify(&self) -> Outcome {
+        match (&self.error, &self.terminated_by) {
+            (Some(_), _) => Outcome::Error,
+            (None, Some(t)) if t.escaped == Some(true) => Outcome::Escaped,
+            (None, Some(_)) => Outcome::Impact,
+            (None, None) => Outcome::TimeLimit,
+        }
+    }
+
+    /// Why the run did not end in an impact, in one line (None for an impact).
+    pub fn reason(&self) -> Option<String> {
+        let said = |t: &Termination| {
+            t.message
+                .as_ref()
+                .map_or(String::new(), |m| format!(" ({m})"))
+        };
+        match (self.outcome, &self.terminated_by) {
+            (Outcome::Impact, _) => None,
+            (Outcome::Escaped, Some(t)) => Some(format!(
+                "outcome escaped: {} ended the run at t = {} s because the chip escaped{}",
+                t.fmu,
+                plain(t.time_s, 9),
+                said(t)
+            )),
+            (Outcome::TimeLimit, _) => Some(format!(
+                "outcome time_limit: the stop time {} s was reached before any FMU ended the run (no impact); raise experiment.stop_time",
+                plain(self.stop_time, 9)
+            )),
+            (_, _) => Some(format!(
+                "outcome error at t = {} s: {}",
+                plain(self.final_time, 9),
+                self.error
+                    .as_ref()
+                    .map_or("unknown".to_string(), |e| e.to_string())
+                    .lines()
+                    .next()
+                    .unwrap_or_default()
+            )),
+        }
+    }
 }
 
 /// One instantiated FMU.
@@ -52,6 +150,33 @@ pub(crate) fn fmi_call<T>(unit: &str, call: &str, r: Result<T, Status>) -> Resul
     })
 }
 
+/// The Boolean output `name` of an FMU, if it has one.
+fn boolean_output(u: &Unit, live: &mut Live, name: &str) -> Result<Option<bool>, MasterError> {
+    let Some(v) = u
+        .var(name)
+        .filter(|v| v.ty == VarType::Boolean && v.causality == Causality::Output)
+    else {
+        return Ok(None);
+    };
+    let mut b = [0];
+    fmi_call(
+        &u.name,
+        &format!("fmi2GetBoolean({name})"),
+        live.inst.get_boolean(&[v.vr], &mut b),
+    )?;
+    Ok(Some(b[0] != 0))
+}
+
+/// A captured log line without its "[Level] target: " prefix.
+fn strip_log_prefix(line: &str) -> String {
+    line.strip_prefix('[')
+        .and_then(|l| l.split_once("] "))
+        .map(|(_, rest)| rest)
+        .and_then(|rest| rest.split_once(": "))
+        .map_or(line, |(_, message)| message)
+        .to_string()
+}
+
 impl Prepared {
     /// Runs the system. `csv` receives the header and one row every output interval (and at
     /// the end); `progress` is called with the fraction done.
@@ -59,19 +184,24 @@ impl Prepared {
         self.run_with(&Overrides::new(), csv, progress)
     }
 
-    /// Checks overrides against the FMUs (names, causality, types).
+    /// Checks overrides against the FMUs (names, causality, types, declared ranges).
     pub fn check_overrides(&self, overrides: &Overrides) -> Result<(), MasterError> {
+        self.resolve_overrides(overrides).map(|_| ())
+    }
+
+    /// The overrides checked, with `_deg` keys turned into their variables in rad
+    /// ([`resolve_parameters`]).
+    pub fn resolve_overrides(&self, overrides: &Overrides) -> Result<Overrides, MasterError> {
+        let mut out = Overrides::new();
         for (inst, params) in overrides {
             let u = self
                 .units
                 .iter()
                 .find(|u| &u.name == inst)
                 .ok_or_else(|| config_error(format!("no FMU instance named '{inst}'")))?;
-            for (p, v) in params {
-                check_parameter(u, p, v)?;
-            }
+            out.insert(inst.clone(), resolve_parameters(u, params)?);
         }
-        Ok(())
+        Ok(out)
     }
 
     /// Like [`Prepared::run`], with parameter overrides (checked first).
@@ -91,16 +221,21 @@ impl Prepared {
                 .map(|n| (n.clone(), None))
                 .collect(),
             final_time: self.system.experiment.start_time,
+            stop_time: self.system.experiment.stop_time,
             terminated_by: None,
             steps: 0,
             error: None,
+            outcome: Outcome::Error,
         };
-        if let Err(e) = self.check_overrides(overrides) {
-            outcome.error = Some(e);
-            return outcome;
-        }
+        let overrides = match self.resolve_overrides(overrides) {
+            Ok(o) => o,
+            Err(e) => {
+                outcome.error = Some(e);
+                return outcome;
+            }
+        };
         let mut csv = csv.map(crate::table::writer);
-        if let Err(e) = self.run_inner(overrides, csv.as_mut(), &mut outcome, &mut progress) {
+        if let Err(e) = self.run_inner(&overrides, csv.as_mut(), &mut outcome, &mut progress) {
             outcome.error = Some(e);
         }
         if let Some(w) = csv.as_mut() {
@@ -108,6 +243,7 @@ impl Prepared {
                 outcome.error.get_or_insert(csv_error(e.into()));
             }
         }
+        outcome.outcome = outcome.classify();
         outcome
     }
 
@@ -359,13 +495,20 @@ impl Prepared {
                                 log: take_log(),
                             });
                         }
+                        let message = take_log().pop().map(|l| strip_log_prefix(&l));
                         let tl = fmi_call(
                             &u.name,
                             "fmi2GetRealStatus(fmi2LastSuccessfulTime)",
                             live.inst.last_successful_time(),
                         )?;
                         if out.terminated_by.is_none() {
-                            out.terminated_by = Some((u.name.clone(), tl));
+                            out.terminated_by = Some(Termination {
+                                fmu: u.name.clone(),
+                                time_s: tl,
+                                impact: boolean_output(u, live, "impact")?,
+                                escaped: boolean_output(u, live, "escaped")?,
+                                message,
+                            });
                         }
                     }
                     Err(e) => {
@@ -403,5 +546,68 @@ impl Prepared {
         }
         take_log();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ended(escaped: Option<bool>, error: Option<MasterError>) -> RunOutcome {
+        RunOutcome {
+            outcome: Outcome::Error,
+            metrics: BTreeMap::new(),
+            final_time: 7200.0,
+            stop_time: 300000.0,
+            terminated_by: Some(Termination {
+                fmu: "entry".into(),
+                time_s: 5000.5,
+                impact: Some(escaped != Some(true)),
+                escaped,
+                message: Some("escaped: climbing past 1500 km".into()),
+            }),
+            steps: 2,
+            error,
+        }
+    }
+
+    /// The rule: an error wins; an FMU that ended the run with `escaped` true escaped, else it
+    /// was an impact (also without an `escaped` output); nobody ending it is the time limit.
+    #[test]
+    fn the_outcome_follows_the_rule() {
+        assert_eq!(ended(Some(true), None).classify(), Outcome::Escaped);
+        assert_eq!(ended(Some(false), None).classify(), Outcome::Impact);
+        assert_eq!(ended(None, None).classify(), Outcome::Impact);
+        let e = MasterError {
+            call: "entry: fmi2DoStep(t = 0, h = 1)".into(),
+            message: "returned Error".into(),
+            log: vec!["[Error] entry: boom".into()],
+        };
+        assert_eq!(
+            ended(Some(true), Some(e.clone())).classify(),
+            Outcome::Error
+        );
+        let mut none = ended(None, None);
+        none.terminated_by = None;
+        assert_eq!(none.classify(), Outcome::TimeLimit);
+
+        let mut out = ended(Some(true), None);
+        out.outcome = out.classify();
+        assert_eq!(
+            out.reason().unwrap(),
+            "outcome escaped: entry ended the run at t = 5000.5 s because the chip escaped (escaped: climbing past 1500 km)"
+        );
+        let mut out = ended(None, Some(e));
+        out.outcome = out.classify();
+        assert_eq!(
+            out.reason().unwrap(),
+            "outcome error at t = 7200 s: entry: fmi2DoStep(t = 0, h = 1): returned Error"
+        );
+        assert_eq!(serde_json::json!(Outcome::TimeLimit), "time_limit");
+        assert_eq!(serde_json::json!(Outcome::Escaped), "escaped");
+        assert_eq!(
+            strip_log_prefix("[Warn] fmi: entry: it ended"),
+            "entry: it ended"
+        );
     }
 }

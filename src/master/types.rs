@@ -50,6 +50,45 @@ pub struct VarInfo {
     pub ty: VarType,
     pub causality: Causality,
     pub variability: Option<Variability>,
+    /// The declared `min` and `max` (Real and Integer; from the variable, else its
+    /// `declaredType`).
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// The declared `unit` (Real; from the variable, else its `declaredType`).
+    pub unit: Option<String>,
+    /// The declared `displayUnit` with its conversion from `unit`, where the unit
+    /// definitions give one.
+    pub display_unit: Option<DisplayUnit>,
+}
+
+/// A display unit: `display = factor · value + offset` (FMI 2.0, `UnitDefinitions`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DisplayUnit {
+    pub name: String,
+    pub factor: f64,
+    pub offset: f64,
+}
+
+impl DisplayUnit {
+    /// `x` (in the variable's unit) in this display unit.
+    pub fn show(&self, x: f64) -> f64 {
+        self.factor * x + self.offset
+    }
+}
+
+impl VarInfo {
+    /// Whether the variable is declared in radians.
+    pub fn is_rad(&self) -> bool {
+        self.unit.as_deref() == Some("rad")
+    }
+
+    /// The declared unit for a message: "" when none or dimensionless ("1").
+    pub fn unit_text(&self) -> &str {
+        match self.unit.as_deref() {
+            None | Some("1") => "",
+            Some(u) => u,
+        }
+    }
 }
 
 /// An error of the master: the call that failed, why, and the FMU's log.
@@ -74,10 +113,25 @@ fn log_lines(log: &[String]) -> String {
     s
 }
 
+/// The `call` of an error in the system file (or the overrides), until
+/// [`MasterError::in_file`] names the file.
+pub(crate) const SYSTEM_FILE: &str = "system file";
+
+impl MasterError {
+    /// The error with the system file's path in place of "system file" (an error of a call
+    /// keeps its call).
+    pub fn in_file(mut self, path: &std::path::Path) -> MasterError {
+        if self.call == SYSTEM_FILE {
+            self.call = path.display().to_string();
+        }
+        self
+    }
+}
+
 /// An error in the system file (or the overrides): `call` is "system file".
 pub(crate) fn config_error(message: impl Into<String>) -> MasterError {
     MasterError {
-        call: "system file".into(),
+        call: SYSTEM_FILE.into(),
         message: message.into(),
         log: vec![],
     }
