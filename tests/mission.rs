@@ -15,17 +15,47 @@ fn mission_writes_summary_csv_and_plots() {
     }
     let out = std::env::temp_dir().join(format!("aem-mission-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
+    // Progress is on (no --quiet); stderr is a pipe, so it comes as plain lines.
     let o = Command::new(env!("CARGO_BIN_EXE_aem"))
-        .args(["mission", "--quiet", "--out"])
+        .args(["mission", "--out"])
         .arg(&out)
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&o.stderr)
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stdout}\n{stderr}");
+    assert!(!stderr.contains('\r'), "no carriage returns: {stderr:?}");
+    let progress: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("mission: "))
+        .collect();
+    let (done, counts) = progress.split_last().expect("progress lines");
+    assert!(done.starts_with("mission: done in "), "{stderr}");
+    for l in counts {
+        assert!(
+            l.contains("/300000 s simulated (") && l.contains(" s simulated/s"),
+            "a plain count line: {l}"
+        );
+    }
+    // The headline: the outcome first, every value starting in the same column.
+    let table: Vec<&str> = stdout
+        .lines()
+        .skip_while(|l| !l.starts_with("outcome "))
+        .take(9)
+        .collect();
+    assert_eq!(
+        table[0].split_whitespace().collect::<Vec<_>>(),
+        ["outcome", "impact"]
     );
+    let col = |l: &str| {
+        let end = l.find("  ").unwrap_or_else(|| panic!("padded: {l}"));
+        end + l[end..].len() - l[end..].trim_start().len()
+    };
+    let c0 = col(table[0]);
+    assert_eq!(c0, "peak chip temperature, entry pulse".len() + 2);
+    for l in &table {
+        assert_eq!(col(l), c0, "aligned: {l}\n{stdout}");
+    }
     for label in [
         "time to surface",
         "useful time at 47-51 km",
@@ -63,6 +93,20 @@ fn mission_writes_summary_csv_and_plots() {
     assert!(tb > 25.0 && tb < 35.0, "{tb}");
     assert_eq!(get("bits_transmitted"), 0.0);
     assert!(s["bits_transmitted"].is_number() && s["error"].is_null());
+    assert_eq!(s["outcome"], "impact");
+    assert_eq!(s["terminated_by"]["fmu"], "entry");
+    assert_eq!(s["terminated_by"]["time_s"], s["time_to_ground_s"]);
+    // Plain notation with units: 4 significant digits, no exponent.
+    let t_entry_text = format!(
+        "{} K",
+        aem::master::plain(get("peak_entry_chip_temperature_K"), 4)
+    );
+    assert!(
+        stdout.contains(&format!(
+            "peak chip temperature, entry pulse  {t_entry_text}\n"
+        )),
+        "{stdout}"
+    );
     for png in [
         "altitude_vs_time.png",
         "speed_mach_vs_altitude.png",
@@ -73,8 +117,14 @@ fn mission_writes_summary_csv_and_plots() {
     ] {
         let bytes = std::fs::read(out.join(png)).unwrap_or_else(|_| panic!("{png} written"));
         assert_eq!(&bytes[1..4], b"PNG");
+        let path = out.join(png).display().to_string();
+        assert!(stdout.contains(&path), "{path} printed: {stdout}");
     }
     // The CSV holds every variable; the thermal energy balance closes over the whole entry.
+    for f in ["summary.json", "mission.csv"] {
+        let path = out.join(f).display().to_string();
+        assert!(stdout.contains(&path), "{path} printed: {stdout}");
+    }
     let cols = aem::mission::read_columns(
         &out.join("mission.csv"),
         &[
