@@ -69,6 +69,17 @@ fn value_columns(text: &str, first: &str) -> Vec<usize> {
         .collect()
 }
 
+/// The last line of stderr is the time-limit error of `system` with its stop time in s.
+fn assert_time_limit_error(stderr: &str, system: &Path, stop_s: &str) {
+    assert_eq!(
+        stderr.lines().last().unwrap(),
+        format!(
+            "error: {}: outcome time_limit: the stop time {stop_s} s was reached before any FMU ended the run (no impact); raise experiment.stop_time",
+            system.display()
+        )
+    );
+}
+
 #[test]
 fn cosim_of_an_impact_writes_the_outcome_and_exits_0() {
     require_fmus();
@@ -121,13 +132,7 @@ fn cosim_of_a_time_limit_exits_1_unless_allow_incomplete() {
     );
     let (code, stdout, stderr) = aem(&[&"cosim", &system, &"--out", &out]);
     assert_eq!(code, 1, "{stdout}\n{stderr}");
-    assert_eq!(
-        stderr.lines().last().unwrap(),
-        format!(
-            "error: {}: outcome time_limit: the stop time 36000 s was reached before any FMU ended the run (no impact); raise experiment.stop_time",
-            system.display()
-        )
-    );
+    assert_time_limit_error(&stderr, &system, "36000");
     // Every file was written first.
     assert_eq!(summary(&out)["outcome"], "time_limit");
     assert!(summary(&out)["terminated_by"].is_null());
@@ -229,13 +234,7 @@ fn mission_of_a_time_limit_says_so_and_exits_1_unless_allow_incomplete() {
         "{stderr}"
     );
     assert!(!stderr.contains("done"), "{stderr}");
-    assert_eq!(
-        stderr.lines().last().unwrap(),
-        format!(
-            "error: {}: outcome time_limit: the stop time 2000 s was reached before any FMU ended the run (no impact); raise experiment.stop_time",
-            system.display()
-        )
-    );
+    assert_time_limit_error(&stderr, &system, "2000");
     assert_eq!(summary(&out)["outcome"], "time_limit");
     assert!(stdout.contains("\noutcome                             time_limit\n"));
     assert!(stdout.contains("\ntime to surface                     n/a\n"));
