@@ -51,15 +51,19 @@ pub enum MissionError {
     #[error("{file}: {reason}")]
     File { file: String, reason: String },
     /// The run ended with an error; the results so far are in `out`.
-    #[error("the mission stopped early at t = {} s (results so far are kept in {}):\n{error}", plain(*time_s, 9), out.display())]
+    #[error("{}: the mission stopped early at t = {} s (results so far are kept in {}):\n{error}", system.display(), plain(*time_s, 9), out.display())]
     Stopped {
+        system: PathBuf,
         out: PathBuf,
         time_s: f64,
         error: crate::master::MasterError,
     },
     /// The run failed before its first step (e.g. an FMU refused its parameters).
-    #[error("the mission could not start:\n{error}")]
-    NotStarted { error: crate::master::MasterError },
+    #[error("{}: the mission could not start:\n{error}", system.display())]
+    NotStarted {
+        system: PathBuf,
+        error: crate::master::MasterError,
+    },
 }
 
 fn file_error(path: &Path, e: impl std::fmt::Display) -> MissionError {
@@ -187,12 +191,16 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
     if let Some(e) = &outcome.error {
         return Err(if started {
             MissionError::Stopped {
+                system: system_path.to_path_buf(),
                 out: out.to_path_buf(),
                 time_s: outcome.final_time,
                 error: e.clone(),
             }
         } else {
-            MissionError::NotStarted { error: e.clone() }
+            MissionError::NotStarted {
+                system: system_path.to_path_buf(),
+                error: e.clone(),
+            }
         });
     }
     let plots = plot_mission(&csv_path, out)?;

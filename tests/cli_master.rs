@@ -250,3 +250,42 @@ fn mission_of_a_time_limit_says_so_and_exits_1_unless_allow_incomplete() {
     assert_eq!(code, 0, "{stderr}");
     assert!(!stderr.contains("mission: "), "--quiet: {stderr}");
 }
+
+#[test]
+fn a_mission_that_cannot_start_prints_no_table_and_no_done() {
+    require_fmus();
+    let dir = tmp("not-started");
+    let system = example_with(
+        "venus_mission.toml",
+        "gamma0 = 0.0",
+        "gamma0 = 0.0\natmosphere_file = \"/nonexistent.csv\"",
+        &dir,
+    );
+    let out = dir.join("out");
+    let (code, stdout, stderr) = aem(&[&"mission", &"--system", &system, &"--out", &out]);
+    assert_eq!(code, 1);
+    assert!(
+        stderr.contains("mission: stopped at 0/300000 s simulated: outcome error\n"),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains(&format!(
+            "error: {}: the mission could not start:\nentry: ",
+            system.display()
+        )),
+        "{stderr}"
+    );
+    assert!(
+        stderr.contains("/nonexistent.csv: No such file"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("done"), "{stderr}");
+    assert!(
+        !stdout.contains("n/a") && !stdout.contains("outcome"),
+        "{stdout}"
+    );
+    // What was written is printed, and summary.json says why.
+    let s = summary(&out);
+    assert_eq!(s["outcome"], "error");
+    assert!(stdout.contains(&out.join("summary.json").display().to_string()));
+}

@@ -482,7 +482,7 @@ impl Prepared {
                 match live.inst.do_step(t, h, true) {
                     Ok(_) => {}
                     Err(Status::Discard) => {
-                        let call = format!("fmi2DoStep(t = {t}, h = {h})");
+                        let call = format!("fmi2DoStep(t = {t} s, h = {h} s)");
                         let terminated = fmi_call(
                             &u.name,
                             "fmi2GetBooleanStatus(fmi2Terminated)",
@@ -513,7 +513,7 @@ impl Prepared {
                     }
                     Err(e) => {
                         return Err(MasterError {
-                            call: format!("{}: fmi2DoStep(t = {t}, h = {h})", u.name),
+                            call: format!("{}: fmi2DoStep(t = {t} s, h = {h} s)", u.name),
                             message: format!("returned {e}"),
                             log: take_log(),
                         })
