@@ -56,13 +56,13 @@ pub enum MissionError {
         system: PathBuf,
         out: PathBuf,
         time_s: f64,
-        error: crate::master::MasterError,
+        error: Box<crate::master::MasterError>,
     },
     /// The run failed before its first step (e.g. an FMU refused its parameters).
     #[error("{}: the mission could not start:\n{error}", system.display())]
     NotStarted {
         system: PathBuf,
-        error: crate::master::MasterError,
+        error: Box<crate::master::MasterError>,
     },
 }
 
@@ -194,12 +194,12 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
                 system: system_path.to_path_buf(),
                 out: out.to_path_buf(),
                 time_s: outcome.final_time,
-                error: e.clone(),
+                error: Box::new(e.clone()),
             }
         } else {
             MissionError::NotStarted {
                 system: system_path.to_path_buf(),
-                error: e.clone(),
+                error: Box::new(e.clone()),
             }
         });
     }
