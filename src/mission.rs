@@ -116,7 +116,11 @@ pub fn headline_table(outcome: Outcome, metrics: &BTreeMap<String, Option<f64>>)
     let mut s = format!("{:<width$}{outcome}\n", "outcome");
     for (name, label, unit) in HEADLINE {
         let v = metrics.get(*name).copied().flatten();
-        s += &format!("{label:<width$}{}\n", format_metric(unit, v));
+        let value = match (*name, v) {
+            ("useful_time_s", Some(0.0)) => "0 s (the band was never reached)".to_string(),
+            _ => format_metric(unit, v),
+        };
+        s += &format!("{label:<width$}{value}\n");
     }
     s
 }

@@ -238,6 +238,10 @@ fn mission_of_a_time_limit_says_so_and_exits_1_unless_allow_incomplete() {
     assert_eq!(summary(&out)["outcome"], "time_limit");
     assert!(stdout.contains("\noutcome                             time_limit\n"));
     assert!(stdout.contains("\ntime to surface                     n/a\n"));
+    assert!(
+        stdout.contains("\nuseful time at 47-51 km             0 s (the band was never reached)\n"),
+        "{stdout}"
+    );
     let (code, _, stderr) = aem(&[
         &"mission",
         &"--quiet",
