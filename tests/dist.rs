@@ -288,7 +288,8 @@ fn fmu_dir_beats_aem_fmu_dir_beats_the_distribution() {
         let r = run(aem(env, flag)
             .arg("cosim")
             .arg(&system)
-            .args(["--out", out]));
+            // The power FMU alone runs to its stop time (outcome time_limit).
+            .args(["--out", out, "--allow-incomplete"]));
         if r.ok {
             let s: serde_json::Value = serde_json::from_str(
                 &std::fs::read_to_string(work.join(out).join("summary.json")).unwrap(),
