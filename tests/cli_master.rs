@@ -121,7 +121,7 @@ fn cosim_of_an_impact_writes_the_outcome_and_exits_0() {
 }
 
 #[test]
-fn cosim_of_a_time_limit_exits_1_unless_allow_incomplete() {
+fn cosim_of_a_time_limit_exits_3_unless_allow_incomplete() {
     require_fmus();
     let out = tmp("time-limit");
     let system = example_with(
@@ -131,7 +131,7 @@ fn cosim_of_a_time_limit_exits_1_unless_allow_incomplete() {
         &out,
     );
     let (code, stdout, stderr) = aem(&[&"cosim", &system, &"--out", &out]);
-    assert_eq!(code, 1, "{stdout}\n{stderr}");
+    assert_eq!(code, 3, "{stdout}\n{stderr}");
     assert_time_limit_error(&stderr, &system, "36000");
     // Every file was written first.
     assert_eq!(summary(&out)["outcome"], "time_limit");
@@ -217,7 +217,7 @@ fn mission_refuses_gamma0_in_degrees_as_radians_before_the_run() {
 }
 
 #[test]
-fn mission_of_a_time_limit_says_so_and_exits_1_unless_allow_incomplete() {
+fn mission_of_a_time_limit_says_so_and_exits_3_unless_allow_incomplete() {
     require_fmus();
     let dir = tmp("mission-time-limit");
     let system = example_with(
@@ -228,7 +228,7 @@ fn mission_of_a_time_limit_says_so_and_exits_1_unless_allow_incomplete() {
     );
     let out = dir.join("out");
     let (code, stdout, stderr) = aem(&[&"mission", &"--system", &system, &"--out", &out]);
-    assert_eq!(code, 1, "{stdout}\n{stderr}");
+    assert_eq!(code, 3, "{stdout}\n{stderr}");
     assert!(
         stderr.contains("mission: stopped at 2000/2000 s simulated: outcome time_limit\n"),
         "{stderr}"

@@ -10,8 +10,9 @@ use aem::master::{plain, Outcome, RunOutcome};
 use super::Error;
 
 /// Co-simulate any system file of FMI 2.0 CS FMUs: writes DIR/results.csv (every variable)
-/// and DIR/summary.json (the outcome and the system's metrics). Exits non-zero unless an FMU
-/// ended the run with an impact (outcome `impact`).
+/// and DIR/summary.json (the outcome and the system's metrics). Exits with 3 when the run
+/// ends without an impact (outcome `escaped` or `time_limit`; 0 with --allow-incomplete) and
+/// with 1 on an error.
 #[derive(clap::Args)]
 pub struct Args {
     /// System file (TOML, or JSON with a .json extension).
@@ -30,6 +31,10 @@ pub fn run(a: &Args) -> Result<ExitCode, Error> {
     Ok(exit_for(&outcome, a.allow_incomplete, &a.system))
 }
 
+/// The exit code of a run that ended without an impact (`escaped`, `time_limit`), as
+/// `aem simulate`'s; an error exits with 1.
+pub const EXIT_INCOMPLETE: u8 = 3;
+
 /// The exit code of a run that produced `outcome`: success for an impact (and, with
 /// `--allow-incomplete`, for `escaped` and `time_limit`), with the reason on stderr otherwise,
 /// after the system file's path.
@@ -42,6 +47,10 @@ pub fn exit_for(outcome: &RunOutcome, allow_incomplete: bool, system: &Path) -> 
         Outcome::Escaped | Outcome::TimeLimit if allow_incomplete => {
             eprintln!("warning: {file}: {why} (--allow-incomplete: exit 0)");
             ExitCode::SUCCESS
+        }
+        Outcome::Escaped | Outcome::TimeLimit => {
+            eprintln!("error: {file}: {why}");
+            ExitCode::from(EXIT_INCOMPLETE)
         }
         _ => {
             eprintln!("error: {file}: {why}");

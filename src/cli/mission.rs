@@ -7,8 +7,9 @@ use super::{cosim::exit_for, system_or, Error};
 
 /// Run the default coupled Venus mission (entry + thermal + power FMUs), building the FMUs
 /// first if needed: prints the outcome and the headline numbers, writes summary.json,
-/// mission.csv and plots, and prints their paths. Exits non-zero unless the chip reached the
-/// ground (outcome `impact`).
+/// mission.csv and plots, and prints their paths. Exits with 3 when the chip did not reach the
+/// ground (outcome `escaped` or `time_limit`; 0 with --allow-incomplete) and with 1 on an
+/// error.
 #[derive(clap::Args)]
 pub struct Args {
     /// Output folder.
