@@ -145,42 +145,32 @@ fn check_range(u: &Unit, v: &VarInfo, key: &str, x: f64, in_deg: bool) -> Result
             format!("{s} {unit}")
         }
     };
-    let range = |f: &dyn Fn(f64) -> f64, unit: &str| -> String {
-        let p = |b: Option<f64>| b.map(|b| plain(f(b), d));
-        let s = match (p(v.min), p(v.max)) {
-            (Some(a), Some(b)) => format!("outside [{a}, {b}]"),
-            (Some(a), None) => format!("below the minimum {a}"),
-            (None, Some(b)) => format!("above the maximum {b}"),
+    // The bounds through `f` in `unit`: "[a, b] unit", or the one bound of a one-sided range.
+    let shown = |f: &dyn Fn(f64) -> f64, unit: &str| -> String {
+        let p = |b: f64| plain(f(b), d);
+        let s = match (v.min, v.max) {
+            (Some(a), Some(b)) => format!("[{}, {}]", p(a), p(b)),
+            (Some(a), None) => p(a),
+            (None, Some(b)) => p(b),
             (None, None) => unreachable!("a range violated has a bound"),
         };
         with_unit(s, unit)
     };
-    // The range in the key's unit, then in the other one (rad, or the display unit).
-    let mut text = range(&|b| to_key_unit(b), unit);
-    let other = if in_deg {
-        Some((
-            "rad".to_string(),
-            Box::new(|b: f64| b) as Box<dyn Fn(f64) -> f64>,
-        ))
-    } else {
-        v.display_unit
-            .as_ref()
-            .filter(|du| Some(du.name.as_str()) != v.unit.as_deref())
-            .map(|du| {
-                let du = du.clone();
-                (
-                    du.name.clone(),
-                    Box::new(move |b| du.show(b)) as Box<dyn Fn(f64) -> f64>,
-                )
-            })
+    let phrase = match (v.min, v.max) {
+        (Some(_), Some(_)) => "outside",
+        (Some(_), None) => "below the minimum",
+        _ => "above the maximum",
     };
-    if let Some((name, f)) = other {
-        let r = range(&*f, &name);
-        let r = r
-            .trim_start_matches("outside ")
-            .trim_start_matches("below the minimum ")
-            .trim_start_matches("above the maximum ");
-        text = format!("{text} ({r})");
+    // The range in the key's unit, then in the other one (rad, or the display unit).
+    let mut text = format!("{phrase} {}", shown(&to_key_unit, unit));
+    if in_deg {
+        text += &format!(" ({})", shown(&|b| b, "rad"));
+    } else if let Some(du) = v
+        .display_unit
+        .as_ref()
+        .filter(|du| Some(du.name.as_str()) != v.unit.as_deref())
+    {
+        text += &format!(" ({})", shown(&|b| du.show(b), &du.name));
     }
     let mut message = format!(
         "{}.{key} = {} is {text}",
