@@ -307,7 +307,7 @@ fn overrides_outside_their_range_end_the_run_before_any_step() {
     assert_eq!(out.steps, 0);
     assert_eq!(
         out.error.unwrap().to_string(),
-        "system file: a.k = 2000000 1/s is outside [0, 1000000] 1/s"
+        "override: a.k = 2000000 1/s is outside [0, 1000000] 1/s"
     );
 }
 

@@ -29,7 +29,8 @@
 //! - [`check`]: the system check ([`prepare`]);
 //! - `links`, `metrics`: connections and metrics resolved to value references;
 //! - [`run`]: the stepping loop;
-//! - [`output`]: the CSV of every variable.
+//! - [`output`]: the CSV of every variable;
+//! - [`text`]: numbers in messages and tables.
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -192,14 +192,23 @@ impl Prepared {
     /// The overrides checked, with `_deg` keys turned into their variables in rad
     /// ([`resolve_parameters`]).
     pub fn resolve_overrides(&self, overrides: &Overrides) -> Result<Overrides, MasterError> {
+        // The errors of an override are the override's, not the system file's.
+        let of_override = |e: MasterError| MasterError {
+            call: "override".into(),
+            ..e
+        };
         let mut out = Overrides::new();
         for (inst, params) in overrides {
             let u = self
                 .units
                 .iter()
                 .find(|u| &u.name == inst)
-                .ok_or_else(|| config_error(format!("no FMU instance named '{inst}'")))?;
-            out.insert(inst.clone(), resolve_parameters(u, params)?);
+                .ok_or_else(|| config_error(format!("no FMU instance named '{inst}'")))
+                .map_err(of_override)?;
+            out.insert(
+                inst.clone(),
+                resolve_parameters(u, params).map_err(of_override)?,
+            );
         }
         Ok(out)
     }
