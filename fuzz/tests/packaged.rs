@@ -1,0 +1,37 @@
+//! A short fixed budget per packaged FMU (target/fmu, written by `cargo xtask fmu`), with
+//! fixed seeds: any finding fails, with its seed and call trace.
+
+mod common;
+
+fn fixed_budget(name: &str) {
+    let opts = common::options(common::packaged(name), 1, 40, &[]);
+    let s = aem_fuzz::fuzz(&opts).unwrap();
+    assert_eq!(s.cases, 40);
+    assert!(
+        s.findings.is_empty(),
+        "{name}: {} findings in {} cases:\n{}",
+        s.findings.len(),
+        s.cases,
+        s.findings.iter().map(|f| f.to_string()).collect::<String>()
+    );
+}
+
+#[test]
+fn chipsat_thermal_fixed_budget() {
+    fixed_budget("ChipSatThermal");
+}
+
+#[test]
+fn chipsat_power_fixed_budget() {
+    fixed_budget("ChipSatPower");
+}
+
+#[test]
+fn chipsat_entry_fixed_budget() {
+    fixed_budget("ChipSatEntry");
+}
+
+#[test]
+fn aem_dahlquist_fixed_budget() {
+    fixed_budget("AemDahlquist");
+}
