@@ -491,6 +491,15 @@ pub fn leak_cycle(fmu_path: &Path, n: u64, keep_states: bool) -> Result<(), Stri
     use fmi_sys::fmi2 as sys;
     let unpacked = fmu::Unpacked::extract(fmu_path)?;
     let f = fmu::Loaded::load(&unpacked)?;
+    // A second handle, never closed: the FMU stays mapped after `f` is dropped, so that what it
+    // keeps in its statics for the process's lifetime (its model description, say) stays
+    // reachable, and valgrind can name the FMU's frames.
+    let so = unpacked
+        .dir
+        .join("binaries/linux64")
+        .join(format!("{}.so", f.md.model_identifier));
+    // SAFETY: the library `f` already loaded; loading it again only takes a reference.
+    std::mem::forget(unsafe { libloading::Library::new(&so) }.map_err(|e| e.to_string())?);
     let lib = &f.lib;
     let check = |what: &str, s: u32| {
         if s == 0 {
