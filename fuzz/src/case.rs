@@ -166,6 +166,9 @@ impl<'a> Case<'a> {
                 format!("{text} took {:.3} s", took.as_secs_f64()),
             ));
         }
+        // fmi2Warning: "things are not quite right, but the computation can continue":
+        // acceptable wherever fmi2OK is.
+        let expected = if expected & OK != 0 { expected | WARNING } else { expected };
         if status > 5 || expected & (1 << status) == 0 {
             return Err(violation(
                 "status the state machine allows",
@@ -350,6 +353,8 @@ impl<'a> Case<'a> {
             (13, 1), // set debug logging
             (14, 1), // get status
             (15, 1), // directional derivative
+            (16, 2), // input derivatives
+            (17, 1), // output derivatives
         ];
         let func = |a: u8| match a {
             0 => Func::SetupExperiment,
@@ -366,6 +371,8 @@ impl<'a> Case<'a> {
             11 => Func::Serialize,
             13 => Func::SetDebugLogging,
             14 => Func::GetStatus,
+            16 => Func::SetInputDerivatives,
+            17 => Func::GetOutputDerivatives,
             _ => Func::DirectionalDerivative,
         };
         let legal_everywhere = !self.rng.chance(0.12);
@@ -423,6 +430,8 @@ impl<'a> Case<'a> {
             12 => self.restore_probe(),
             13 => self.set_debug_logging(),
             14 => self.get_status(),
+            16 => self.input_derivatives(),
+            17 => self.output_derivatives(),
             _ => self.directional_derivative(),
         }
     }
@@ -1291,6 +1300,14 @@ impl<'a> Case<'a> {
                 if self.states != mirror::INSTANTIATED {
                     return Ok(());
                 }
+                // Set up differently from the instance the state came from: the state must
+                // carry its own setup.
+                if self.rng.chance(0.5) {
+                    self.setup_experiment()?;
+                    if self.states != mirror::INSTANTIATED {
+                        return Ok(());
+                    }
+                }
                 i
             }
             _ => i,
@@ -1363,6 +1380,122 @@ impl<'a> Case<'a> {
             unsafe { lib.fmi2GetStatus(c, sys::fmi2StatusKind_fmi2DoStepStatus, &mut out) }
         })?;
         self.advance(Func::GetStatus, s, |from| from);
+        Ok(())
+    }
+
+    /// `fmi2SetRealInputDerivatives` of 1 or 2 variables (mostly Real inputs), order 0..=2,
+    /// values ordinary or not finite.
+    fn input_derivatives(&mut self) -> R<()> {
+        let md = &self.fmu.md;
+        let inputs: Vec<&Variable> = md
+            .variables
+            .iter()
+            .filter(|v| v.ty == Type::Real && v.causality == crate::md::Causality::Input)
+            .collect();
+        let reals: Vec<&Variable> = md.variables.iter().filter(|v| v.ty == Type::Real).collect();
+        let mut vars = Vec::new();
+        for _ in 0..1 + self.rng.below(2) {
+            let pool = if !inputs.is_empty() && self.rng.chance(0.85) {
+                &inputs
+            } else {
+                &reals
+            };
+            if !pool.is_empty() {
+                vars.push((*self.rng.pick(pool)).clone());
+            }
+        }
+        if vars.is_empty() {
+            return Ok(());
+        }
+        let orders: Vec<i32> = vars
+            .iter()
+            .map(|_| *self.rng.pick(&[1, 1, 1, 0, 2]))
+            .collect();
+        let values: Vec<f64> = vars
+            .iter()
+            .map(|_| {
+                *self
+                    .rng
+                    .pick(&[0.0, 1.0, -250.5, 1e300, f64::NAN, f64::INFINITY])
+            })
+            .collect();
+        let capable = md.can_interpolate_inputs;
+        let each: Vec<Statuses> = vars
+            .iter()
+            .zip(&orders)
+            .zip(&values)
+            .map(|((v, &o), &x)| {
+                let is_input = v.causality == crate::md::Causality::Input;
+                match (capable && is_input, o, x.is_finite()) {
+                    (false, _, _) | (_, 0, _) | (_, _, false) => ERR,
+                    (true, 1, true) => OK,
+                    // Second derivatives: the standard leaves their support to the FMU.
+                    _ => OK | ERR,
+                }
+            })
+            .collect();
+        let legal = if each.contains(&ERR) {
+            ERR
+        } else {
+            each.iter().fold(OK, |a, b| a | b)
+        };
+        let (lib, c) = (self.lib(), self.c);
+        let expected = self.expect(Func::SetInputDerivatives, |_| legal);
+        let vrs: Vec<u32> = vars.iter().map(|v| v.vr).collect();
+        let text = format!(
+            "fmi2SetRealInputDerivatives([{}], orders {orders:?}, [{}]) [canInterpolateInputs={capable}]",
+            names(&vars.iter().collect::<Vec<_>>()),
+            values.iter().map(|x| real_text(*x)).collect::<Vec<_>>().join(", ")
+        );
+        let s = self.call(text, expected, || {
+            // SAFETY: the three arrays have `vrs.len()` elements.
+            unsafe {
+                lib.fmi2SetRealInputDerivatives(
+                    c,
+                    vrs.as_ptr(),
+                    vrs.len(),
+                    orders.as_ptr(),
+                    values.as_ptr(),
+                )
+            }
+        })?;
+        self.advance(Func::SetInputDerivatives, s, |from| from);
+        Ok(())
+    }
+
+    /// `fmi2GetRealOutputDerivatives` of one Real output, order 0..=2: fmi2OK exactly for an
+    /// order in 1..=maxOutputDerivativeOrder, with a finite value.
+    fn output_derivatives(&mut self) -> R<()> {
+        let outs = self.checked_outputs();
+        let Some(v) = outs.first().map(|_| *self.rng.pick(&outs)) else {
+            return Ok(());
+        };
+        let order: i32 = *self.rng.pick(&[1, 1, 0, 2]);
+        let max = self.fmu.md.max_output_derivative_order as i32;
+        let legal = if (1..=max).contains(&order) && v.causality == crate::md::Causality::Output {
+            OK
+        } else {
+            ERR
+        };
+        let (lib, c) = (self.lib(), self.c);
+        let expected = self.expect(Func::GetOutputDerivatives, |_| legal);
+        let mut out = f64::from_bits(0x7ff8_dead_beef_0002);
+        let text = format!("fmi2GetRealOutputDerivatives([vr {} {}], [order {order}]) [maxOutputDerivativeOrder={max}]", v.vr, v.name);
+        let s = self.call(text, expected, || {
+            // SAFETY: one value reference, one order, one output.
+            unsafe { lib.fmi2GetRealOutputDerivatives(c, &v.vr, 1, &order, &mut out) }
+        })?;
+        self.advance(Func::GetOutputDerivatives, s, |from| from);
+        if s == 0 && !out.is_finite() {
+            return Err(violation(
+                "OK implies finite outputs",
+                format!(
+                    "d^{order}{}/dt^{order} = {} from fmi2GetRealOutputDerivatives -> OK",
+                    v.name,
+                    real_text(out)
+                ),
+            ));
+        }
         Ok(())
     }
 

@@ -105,6 +105,8 @@ const REQUIRED: &[&str] = &[
     "fmi2SerializeFMUstate",
     "fmi2DeSerializeFMUstate",
     "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
 ];
 
 impl Loaded {
@@ -171,6 +173,8 @@ fn binding_has(lib: &sys::Fmi2Binding, name: &str) -> bool {
         "fmi2SerializeFMUstate" => lib.fmi2SerializeFMUstate.is_ok(),
         "fmi2DeSerializeFMUstate" => lib.fmi2DeSerializeFMUstate.is_ok(),
         "fmi2GetDirectionalDerivative" => lib.fmi2GetDirectionalDerivative.is_ok(),
+        "fmi2SetRealInputDerivatives" => lib.fmi2SetRealInputDerivatives.is_ok(),
+        "fmi2GetRealOutputDerivatives" => lib.fmi2GetRealOutputDerivatives.is_ok(),
         _ => false,
     }
 }

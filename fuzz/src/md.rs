@@ -85,6 +85,8 @@ pub struct ModelDescription {
     pub guid: String,
     pub can_get_set_state: bool,
     pub can_serialize_state: bool,
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
     pub log_categories: Vec<String>,
     pub variables: Vec<Variable>,
 }
@@ -121,6 +123,8 @@ impl ModelDescription {
             guid: String::new(),
             can_get_set_state: false,
             can_serialize_state: false,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
             log_categories: Vec::new(),
             variables: Vec::new(),
         };
@@ -154,6 +158,11 @@ impl ModelDescription {
                     md.model_identifier = a.get("modelIdentifier").cloned().unwrap_or_default();
                     md.can_get_set_state = flag("canGetAndSetFMUstate");
                     md.can_serialize_state = flag("canSerializeFMUstate");
+                    md.can_interpolate_inputs = flag("canInterpolateInputs");
+                    md.max_output_derivative_order = a
+                        .get("maxOutputDerivativeOrder")
+                        .and_then(|s| s.parse().ok())
+                        .unwrap_or(0);
                 }
                 b"Category" => md.log_categories.extend(a.get("name").cloned()),
                 b"SimpleType" if !empty => simple_type = a.get("name").cloned(),

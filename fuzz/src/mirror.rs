@@ -45,6 +45,8 @@ pub enum Func {
     DirectionalDerivative,
     DoStep,
     GetStatus,
+    SetInputDerivatives,
+    GetOutputDerivatives,
 }
 
 impl Func {
@@ -63,7 +65,10 @@ impl Func {
             Get | DirectionalDerivative => {
                 INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR
             }
-            Set => INSTANTIATED | INIT | STEP_COMPLETE,
+            Set | SetInputDerivatives => INSTANTIATED | INIT | STEP_COMPLETE,
+            GetOutputDerivatives => {
+                STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR
+            }
             DoStep => STEP_COMPLETE,
             GetStatus => STEP_COMPLETE | STEP_IN_PROGRESS | STEP_FAILED | TERMINATED,
         }

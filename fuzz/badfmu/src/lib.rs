@@ -843,3 +843,33 @@ pub unsafe extern "C" fn fmi2GetStatus(c: *mut c_void, _kind: c_int, value: *mut
         DISCARD
     })
 }
+
+/// # Safety
+/// `c` is a live instance.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: *mut c_void,
+    _: *const c_uint,
+    _: usize,
+    _: *const c_int,
+    _: *const f64,
+) -> Status {
+    with!(c, |i| i.fail(
+        "fmi2SetRealInputDerivatives: canInterpolateInputs is false"
+    ))
+}
+
+/// # Safety
+/// `c` is a live instance.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: *mut c_void,
+    _: *const c_uint,
+    _: usize,
+    _: *const c_int,
+    _: *mut f64,
+) -> Status {
+    with!(c, |i| i.fail(
+        "fmi2GetRealOutputDerivatives: maxOutputDerivativeOrder is 0"
+    ))
+}
