@@ -168,7 +168,11 @@ impl<'a> Case<'a> {
         }
         // fmi2Warning: "things are not quite right, but the computation can continue":
         // acceptable wherever fmi2OK is.
-        let expected = if expected & OK != 0 { expected | WARNING } else { expected };
+        let expected = if expected & OK != 0 {
+            expected | WARNING
+        } else {
+            expected
+        };
         if status > 5 || expected & (1 << status) == 0 {
             return Err(violation(
                 "status the state machine allows",

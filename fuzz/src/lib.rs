@@ -78,6 +78,8 @@ impl std::fmt::Display for Finding {
 #[derive(Debug, Clone)]
 pub struct CaseResult {
     pub calls: u64,
+    /// The longest call (seconds, as the parent timed it) and its text.
+    pub slowest: (f64, String),
     pub trace: Vec<String>,
     pub finding: Option<Finding>,
 }
@@ -90,6 +92,8 @@ pub struct Summary {
     pub calls: u64,
     pub seconds: f64,
     pub findings: Vec<Finding>,
+    /// The longest call of the run: seconds, its case's seed, its text.
+    pub slowest: (f64, u64, String),
 }
 
 impl Summary {
@@ -138,6 +142,9 @@ pub fn fuzz(opts: &Options) -> Result<Summary, String> {
         let r = run_one(opts, &unpacked.dir, &md.model_identifier, seed)?;
         summary.cases += 1;
         summary.calls += r.calls;
+        if r.slowest.0 > summary.slowest.0 {
+            summary.slowest = (r.slowest.0, seed, r.slowest.1.clone());
+        }
         if let Some(f) = r.finding {
             let mut written = String::new();
             if let Some(out) = &opts.out {
@@ -243,6 +250,7 @@ pub fn run_one(
     let mut trace: Vec<String> = Vec::new();
     let mut calls = 0u64;
     let mut open: Option<(Instant, String)> = None;
+    let mut slowest = (0.0, String::new());
     let mut reported: Option<(String, String)> = None;
     let mut done = false;
     let mut killed: Option<(String, String)> = None;
@@ -271,7 +279,12 @@ pub fn run_one(
                         if let Some(line) = trace.last_mut() {
                             line.push_str(&format!(" -> {status}{took}"));
                         }
-                        open = None;
+                        if let Some((t, text)) = open.take() {
+                            let took = t.elapsed().as_secs_f64();
+                            if took > slowest.0 {
+                                slowest = (took, text);
+                            }
+                        }
                     }
                     "L " => trace.push(format!("      log: {}", truncate(&rest, 300))),
                     "F " => {
@@ -338,6 +351,7 @@ pub fn run_one(
     }
     Ok(CaseResult {
         calls,
+        slowest,
         finding: finding.map(|(invariant, detail)| Finding {
             model: model.to_string(),
             seed,

@@ -113,13 +113,16 @@ fn main() {
     match fuzz(&opts) {
         Ok(s) => {
             println!(
-                "{}: {} cases, {} calls in {:.1} s ({:.0} calls/s), {} findings",
+                "{}: {} cases, {} calls in {:.1} s ({:.0} calls/s), {} findings; slowest call {:.3} s (seed {}: {})",
                 s.model,
                 s.cases,
                 s.calls,
                 s.seconds,
                 s.calls_per_second(),
-                s.findings.len()
+                s.findings.len(),
+                s.slowest.0,
+                s.slowest.1,
+                s.slowest.2
             );
             if !s.findings.is_empty() {
                 std::process::exit(1);
