@@ -1075,7 +1075,14 @@ impl<'a> Case<'a> {
     fn set_state(&mut self, i: usize) -> R<u32> {
         let (lib, c) = (self.lib(), self.c);
         let st = self.saved[i].ptr;
-        let expected = self.expect(Func::SetFmuState, |_| OK);
+        // A state taken when the instance may have been in Error may be refused (§2.1.3 lets a
+        // master restore a state taken "in non-erroneous state").
+        let legal = if self.saved[i].states & mirror::ERROR != 0 {
+            OK | ERR
+        } else {
+            OK
+        };
+        let expected = self.expect(Func::SetFmuState, |_| legal);
         let s = self.call(
             format!("fmi2SetFMUstate(s{})", self.saved[i].id),
             expected,
@@ -1143,7 +1150,9 @@ impl<'a> Case<'a> {
         let (bytes, what, intact) = self.corrupt(bytes);
         let from = &self.saved[i];
         let (states, time) = (from.states, from.time);
-        if let Some(j) = self.deserialize(&bytes, &what, intact)? {
+        // Intact bytes of a state taken outside Error must be accepted.
+        let strict = intact && states & mirror::ERROR == 0;
+        if let Some(j) = self.deserialize(&bytes, &what, strict)? {
             if !intact {
                 // A corrupted state the FMU accepted may claim any state of the machine.
                 self.saved[j].states = mirror::ALIVE & !mirror::ERROR;
@@ -1226,9 +1235,10 @@ impl<'a> Case<'a> {
         }
     }
 
-    fn deserialize(&mut self, bytes: &[u8], what: &str, intact: bool) -> R<Option<usize>> {
+    /// `strict`: the bytes must be accepted.
+    fn deserialize(&mut self, bytes: &[u8], what: &str, strict: bool) -> R<Option<usize>> {
         let (lib, c) = (self.lib(), self.c);
-        let expected = self.expect(Func::Deserialize, |_| if intact { OK } else { OK | ERR });
+        let expected = self.expect(Func::Deserialize, |_| if strict { OK } else { OK | ERR });
         let mut st: sys::fmi2FMUstate = std::ptr::null_mut();
         let s = self.call(
             format!(
@@ -1291,7 +1301,8 @@ impl<'a> Case<'a> {
                 let Some(bytes) = self.serialize(i)? else {
                     return Ok(());
                 };
-                let Some(j) = self.deserialize(&bytes, "intact", true)? else {
+                let strict = self.saved[i].states & mirror::ERROR == 0;
+                let Some(j) = self.deserialize(&bytes, "intact", strict)? else {
                     return Ok(());
                 };
                 self.saved[j].states = self.saved[i].states;

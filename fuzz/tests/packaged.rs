@@ -3,9 +3,8 @@
 //!
 //! On the FMUs of `main` before the export layer's hardening (branch `harden-layer`, issue #14)
 //! every one of these fails (non-UTF-8 strings accepted, FMU states refused in the Error state,
-//! infinite calculated parameters after fmi2OK, refused sets that change values). With the
-//! hardening, ChipSatEntry and AemDahlquist pass; the two ignored below still find what their
-//! reason says.
+//! infinite calculated parameters after fmi2OK, refused sets that change values); with it
+//! (a9f8a7b) all four pass. `AEM_FUZZ_FMU_DIR=DIR` takes the FMUs from DIR instead.
 
 mod common;
 
@@ -23,13 +22,11 @@ fn fixed_budget(name: &str) {
 }
 
 #[test]
-#[ignore = "finding (seed 22, also on harden-layer a9f8a7b): fmi2SetFMUstate refuses a state the FMU itself took in Initialization Mode after accepting fmi2SetReal(plate_length = -0.0, declared min 0.0): 'parameter plate_length must be > 0, got -0' (restore validates more strictly than set)"]
 fn chipsat_thermal_fixed_budget() {
     fixed_budget("ChipSatThermal");
 }
 
 #[test]
-#[ignore = "finding (seed 25, also on harden-layer a9f8a7b): fmi2SetFMUstate refuses a state the FMU itself took in Initialization Mode after accepting fmi2SetReal(rtol = 0, declared min 0.0): 'parameter rtol must be in (0, 0.1), got 0' (restore validates more strictly than set)"]
 fn chipsat_power_fixed_budget() {
     fixed_budget("ChipSatPower");
 }

@@ -28,9 +28,13 @@ pub fn target_dir() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target"))
 }
 
-/// `target/fmu/NAME.fmu`, which `cargo xtask fmu` (run-tests.sh) writes.
+/// `target/fmu/NAME.fmu`, which `cargo xtask fmu` (run-tests.sh) writes, or
+/// `$AEM_FUZZ_FMU_DIR/NAME.fmu` (FMUs built elsewhere, e.g. from another branch).
 pub fn packaged(name: &str) -> PathBuf {
-    let p = target_dir().join("fmu").join(format!("{name}.fmu"));
+    let dir = std::env::var_os("AEM_FUZZ_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| target_dir().join("fmu"));
+    let p = dir.join(format!("{name}.fmu"));
     assert!(
         p.exists(),
         "{} is missing: run `cargo xtask fmu` first",
