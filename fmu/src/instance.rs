@@ -9,10 +9,8 @@ use crate::state::{check, mask, State};
 use crate::status::Status;
 use crate::store::Values;
 use crate::variable::{Causality, VarType, Variability, Variable};
-use std::any::Any;
 use std::collections::HashMap;
 use std::os::raw::c_char;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 pub(crate) const MAGIC: u64 = 0x4145_4d5f_464d_5532; // "AEM_FMU2"
@@ -95,16 +93,6 @@ fn invalid_setting(values: &Values) -> Option<String> {
             VarType::Boolean | VarType::String => None,
         }
     })
-}
-
-fn panic_message(p: &(dyn Any + Send)) -> String {
-    if let Some(s) = p.downcast_ref::<&str>() {
-        (*s).to_owned()
-    } else if let Some(s) = p.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic payload".into()
-    }
 }
 
 /// The GUID of model type `M`, computed once per process (it hashes the whole description).
@@ -299,10 +287,10 @@ impl<M: Model> Instance<M> {
     /// Run `f` and turn a panic into `fmi2Error` + a log line; the instance
     /// goes to the error state (it must be reset or freed).
     pub fn guard(&mut self, fname: &str, f: impl FnOnce(&mut Self) -> Status) -> Status {
-        match catch_unwind(AssertUnwindSafe(|| f(self))) {
+        match crate::quiet_panic::catching(|| f(self)) {
             Ok(s) => s,
-            Err(p) => {
-                let msg = format!("{fname}: panic in the model: {}", panic_message(&*p));
+            Err(why) => {
+                let msg = format!("{fname}: panic in the model: {why}");
                 self.log.error(&msg);
                 self.state = State::Error;
                 Status::Error

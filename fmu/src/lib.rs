@@ -23,6 +23,7 @@ pub mod log;
 mod model;
 pub mod names;
 pub mod package;
+mod quiet_panic;
 pub mod saved;
 mod snapshot;
 pub mod state;

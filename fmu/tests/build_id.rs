@@ -152,6 +152,16 @@ fn every_crate_an_fmu_is_built_from_is_hashed() {
                     .any(|c| c == "cdylib")
             })
         })
+        // The FMUs the layer exports (fuzz/badfmu, a deliberately bad test FMU of the fuzzer,
+        // is a cdylib of its own, without the layer, and never packaged by xtask).
+        .filter(|p| {
+            p["dependencies"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|d| d["name"] == "aem-fmu")
+                || p["name"] == "aem-fmu"
+        })
         .map(dir)
         .collect();
     assert!(todo.len() >= 4, "the FMU crates: {todo:?}");

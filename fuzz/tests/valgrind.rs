@@ -66,7 +66,6 @@ fn dahlquist_no_leak() {
 }
 
 #[test]
-#[ignore = "finding on main (issue #14 item 5): fmi2FreeInstance does not free the FMU states the master left, 280 B direct + 0.4-8 kB indirect lost per state in every FMU; 0 bytes lost with harden-layer a9f8a7b: un-ignore once it is merged"]
 fn states_left_to_free_instance_do_not_leak() {
     for name in [
         "ChipSatThermal",
