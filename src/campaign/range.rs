@@ -58,7 +58,7 @@ fn unit_suffix(r: &DeclaredRange) -> String {
 fn with_units(r: &DeclaredRange, x: f64) -> String {
     let mut s = format!("{}{}", short_number(x), unit_suffix(r));
     if let Some(d) = &r.display {
-        s += &format!(" ({} {})", short_number(d.convert(x)), d.name);
+        s += &format!(" ({} {})", short_number(d.show(x)), d.name);
     }
     s
 }
@@ -115,7 +115,7 @@ impl ParamRef {
             if let Some((which, b)) = bound {
                 let mut bound_text = format!("{b}{}", unit_suffix(r));
                 if let Some(d) = &r.display {
-                    bound_text += &format!(" ({} {})", short_number(d.convert(b)), d.name);
+                    bound_text += &format!(" ({} {})", short_number(d.show(b)), d.name);
                 }
                 let note = format!(
                     "{} = {v}{} is within {CLAMP_TOLERANCE:e} (relative) of its declared {which}: \
