@@ -5,6 +5,7 @@
 
 pub mod campaign;
 pub mod coupling;
+pub mod labels;
 pub mod locate;
 pub mod master;
 pub mod mission;

@@ -11,7 +11,6 @@ use std::path::{Path, PathBuf};
 use serde_json::json;
 
 use crate::master::{prepare, RunOutcome};
-use crate::plot::{figure, Panel, Series};
 use crate::system::SystemFile;
 use crate::table::{Table, TableError};
 
@@ -169,7 +168,7 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
             error: e.clone(),
         });
     }
-    let plots = plot_mission(&csv_path, out)?;
+    let plots = crate::plot::plot_mission(&csv_path, out)?;
     for p in plots {
         crate::outln!("plot: {}", p.display());
     }
@@ -183,158 +182,4 @@ pub fn read_columns(path: &Path, names: &[&str]) -> Result<Vec<Vec<f64>>, TableE
         .iter()
         .map(|n| table.column(n).map(<[f64]>::to_vec))
         .collect()
-}
-
-fn zip(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
-    x.iter().copied().zip(y.iter().copied()).collect()
-}
-
-/// The mission plots: the paper's Figures 8–16 and what the paper lacks.
-pub fn plot_mission(csv: &Path, out: &Path) -> Result<Vec<PathBuf>, MissionError> {
-    let c = read_columns(
-        csv,
-        &[
-            "time",
-            "entry.altitude",
-            "entry.velocity",
-            "entry.mach",
-            "entry.drag_coefficient",
-            "entry.knudsen",
-            "entry.acceleration_load",
-            "entry.flight_path_angle",
-            "thermal.heat_flux",
-            "thermal.chip_temperature",
-            "thermal.surface_temperature",
-            "entry.temperature",
-            "power.voltage",
-            "power.stored_energy",
-        ],
-    )?;
-    let [t, h, v, mach, cd, kn, load, gamma, q, tchip, tsurf, tgas, volt, energy] =
-        <[Vec<f64>; 14]>::try_from(c).unwrap();
-    let hours: Vec<f64> = t.iter().map(|x| x / 3600.0).collect();
-    let km: Vec<f64> = h.iter().map(|x| x / 1e3).collect();
-    let mut written = Vec::new();
-    let mut save = |name: &str, panels: Vec<Panel>| -> Result<(), MissionError> {
-        let p = out.join(name);
-        figure(&p, &panels)?;
-        written.push(p);
-        Ok(())
-    };
-    save(
-        "altitude_vs_time.png",
-        vec![Panel::new(
-            "Altitude vs time (paper Fig. 9)",
-            "time [h]",
-            "altitude [km]",
-            vec![Series::new("", zip(&hours, &km))],
-        )],
-    )?;
-    save(
-        "speed_mach_vs_altitude.png",
-        vec![
-            Panel::new(
-                "Speed vs altitude (paper Fig. 10)",
-                "altitude [km]",
-                "speed [m/s]",
-                vec![Series::new("", zip(&km, &v))],
-            )
-            .log_y(),
-            Panel::new(
-                "Mach number vs altitude (paper Fig. 12)",
-                "altitude [km]",
-                "Mach",
-                vec![Series::new("", zip(&km, &mach))],
-            )
-            .log_y(),
-        ],
-    )?;
-    save(
-        "cd_knudsen_vs_altitude.png",
-        vec![
-            Panel::new(
-                "Drag coefficient vs altitude (paper Fig. 5)",
-                "altitude [km]",
-                "C_D",
-                vec![Series::new("", zip(&km, &cd))],
-            ),
-            Panel::new(
-                "Knudsen number vs altitude (paper Fig. 3)",
-                "altitude [km]",
-                "Kn",
-                vec![Series::new("", zip(&km, &kn))],
-            )
-            .log_y(),
-        ],
-    )?;
-    let gamma_deg: Vec<f64> = gamma.iter().map(|g| g.to_degrees()).collect();
-    save(
-        "acceleration_vs_altitude.png",
-        vec![
-            Panel::new(
-                "Acceleration load vs altitude (paper Fig. 14, g0 = 8.87 m/s2)",
-                "altitude [km]",
-                "load [g0]",
-                vec![Series::new("", zip(&km, &load))],
-            ),
-            Panel::new(
-                "Flight-path angle vs altitude (paper Fig. 13)",
-                "altitude [km]",
-                "gamma [deg]",
-                vec![Series::new("", zip(&km, &gamma_deg))],
-            ),
-        ],
-    )?;
-    let early: Vec<usize> = (0..t.len()).filter(|&i| t[i] <= 1500.0).collect();
-    let pick = |x: &[f64]| early.iter().map(|&i| x[i]).collect::<Vec<f64>>();
-    let q_cm2: Vec<f64> = pick(&q).iter().map(|x| x / 1e4).collect();
-    save(
-        "heat_flux_temperatures_vs_time.png",
-        vec![
-            Panel::new(
-                "Absorbed heat flux, entry pulse",
-                "time [s]",
-                "heat flux [W/cm2]",
-                vec![Series::new("", zip(&pick(&t), &q_cm2))],
-            ),
-            Panel::new(
-                "Temperatures, entry pulse",
-                "time [s]",
-                "temperature [K]",
-                vec![
-                    Series::new("chip", zip(&pick(&t), &pick(&tchip))),
-                    Series::new("surface", zip(&pick(&t), &pick(&tsurf))),
-                    Series::new("ambient gas", zip(&pick(&t), &pick(&tgas))),
-                ],
-            ),
-            Panel::new(
-                "Temperatures, whole descent",
-                "time [h]",
-                "temperature [K]",
-                vec![
-                    Series::new("chip", zip(&hours, &tchip)),
-                    Series::new("ambient gas", zip(&hours, &tgas)),
-                ],
-            ),
-        ],
-    )?;
-    let energy_mj: Vec<f64> = energy.iter().map(|e| e * 1e3).collect();
-    save(
-        "voltage_energy_vs_time.png",
-        vec![
-            Panel::new(
-                "Supercapacitor voltage",
-                "time [h]",
-                "voltage [V]",
-                vec![Series::new("", zip(&hours, &volt))],
-            ),
-            Panel::new(
-                "Stored energy",
-                "time [h]",
-                "energy [mJ]",
-                vec![Series::new("", zip(&hours, &energy_mj))],
-            ),
-        ],
-    )?;
-    Ok(written)
 }

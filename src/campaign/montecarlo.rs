@@ -96,33 +96,6 @@ pub fn campaign_stats(
     }
 }
 
-/// Histogram of values as a bar-like step curve.
-fn histogram(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
-    if values.is_empty() {
-        return vec![];
-    }
-    let lo = values.iter().cloned().fold(f64::INFINITY, f64::min);
-    let hi = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let w = if hi > lo {
-        (hi - lo) / bins as f64
-    } else {
-        1.0
-    };
-    let mut counts = vec![0usize; bins];
-    for v in values {
-        let i = (((v - lo) / w) as usize).min(bins - 1);
-        counts[i] += 1;
-    }
-    let mut pts = vec![(lo, 0.0)];
-    for (i, c) in counts.iter().enumerate() {
-        let (a, b) = (lo + i as f64 * w, lo + (i + 1) as f64 * w);
-        pts.push((a, *c as f64));
-        pts.push((b, *c as f64));
-    }
-    pts.push((lo + bins as f64 * w, 0.0));
-    pts
-}
-
 /// `aem montecarlo`: N members with drawn parameters; writes members.csv, stats.csv,
 /// stats.json and a histogram PNG.
 pub fn montecarlo(args: &MonteCarloArgs) -> Result<CampaignStats, CampaignError> {
@@ -177,19 +150,7 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<CampaignStats, CampaignError>
         .filter(|r| r.error.is_none())
         .filter_map(|r| r.metrics.get(&args.metric).copied().flatten())
         .collect();
-    let panel = crate::plot::Panel::new(
-        &format!(
-            "{} over {} members (seed {})",
-            args.metric, args.members, args.seed
-        ),
-        &args.metric,
-        "members",
-        vec![crate::plot::Series::new("", histogram(&vals, 20))],
-    );
-    crate::plot::figure(
-        &args.out.join(format!("histogram_{}.png", args.metric)),
-        &[panel],
-    )?;
+    crate::plot::plot_histogram(&args.out, &args.metric, &vals, args.members, args.seed)?;
     Ok(st)
 }
 

@@ -1,7 +1,5 @@
 //! `aem sweep`: a grid over FMU parameters.
 
-use std::collections::BTreeMap;
-
 use super::{check_campaign, load_system, resolve_param, run_and_write};
 use super::{CampaignError, RunRecord};
 
@@ -113,43 +111,7 @@ pub fn sweep(args: &SweepArgs) -> Result<Vec<RunRecord>, CampaignError> {
         (args.jobs, args.progress),
         &args.out.join("sweep.csv"),
     )?;
-    // Plot the metric against the first parameter (one curve per value of the others).
-    let mut curves: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
-    for r in &records {
-        if let Some(Some(m)) = r.metrics.get(&args.metric) {
-            let key = params
-                .iter()
-                .zip(&r.values)
-                .skip(1)
-                .map(|(p, v)| format!("{}={v}", p.column))
-                .collect::<Vec<_>>()
-                .join(" ");
-            curves.entry(key).or_default().push((r.values[0], *m));
-        }
-    }
-    let mut series: Vec<crate::plot::Series> = Vec::new();
-    for (k, mut pts) in curves {
-        pts.sort_by(|a, b| a.0.partial_cmp(&b.0).unwrap());
-        series.push(crate::plot::Series::new(k, pts));
-    }
-    let x0 = &axes[0];
-    let log_x = x0.iter().all(|v| *v > 0.0)
-        && x0.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
-            / x0.iter().cloned().fold(f64::INFINITY, f64::min)
-            > 20.0;
-    let mut panel = crate::plot::Panel::new(
-        &format!("{} vs {}", args.metric, params[0].column),
-        &params[0].column,
-        &args.metric,
-        series,
-    );
-    if log_x {
-        panel = panel.log_x();
-    }
-    crate::plot::figure(
-        &args.out.join(format!("sweep_{}.png", args.metric)),
-        &[panel],
-    )?;
+    crate::plot::plot_sweep(&args.out, &args.metric, &specs, &records)?;
     let failed = records.iter().filter(|r| r.error.is_some()).count();
     if failed > 0 {
         eprintln!(

@@ -62,6 +62,9 @@ fn simulate(path: &Path, out: &Path, json: Option<&PathBuf>) -> Result<(), Error
         stats.root_evals
     );
     aem::outln!("trajectory: {}", csv_path.display());
+    for p in aem::plot::plot_trajectory(&csv_path).map_err(|e| e.to_string())? {
+        aem::outln!("plot: {}", p.display());
+    }
     if let Some(j) = json {
         let text = serde_json::to_string_pretty(
             &serde_json::json!({ "metrics": metrics, "solver": stats }),

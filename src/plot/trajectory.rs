@@ -1,0 +1,276 @@
+//! The trajectory figures of `aem simulate` (from trajectory.csv) and `aem mission` (from the
+//! entry FMU's columns of mission.csv): altitude, speed and Mach, C_D and Kn, acceleration
+//! load and flight-path angle, against time and against altitude.
+
+use std::path::{Path, PathBuf};
+
+use super::{figure, zip, Panel, PlotError, Series};
+use crate::labels::axis_label;
+use crate::table::Table;
+
+/// The columns the trajectory figures draw, SI.
+pub struct Trajectory {
+    pub time_s: Vec<f64>,
+    pub altitude_m: Vec<f64>,
+    pub velocity_m_s: Vec<f64>,
+    pub mach: Vec<f64>,
+    pub drag_coefficient: Vec<f64>,
+    pub knudsen: Vec<f64>,
+    pub acceleration_load: Vec<f64>,
+    pub flight_path_angle_rad: Vec<f64>,
+}
+
+pub(super) fn table_error(path: &Path, e: impl std::fmt::Display) -> PlotError {
+    PlotError {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    }
+}
+
+/// Reads named columns of a CSV (trajectory.csv or mission.csv).
+pub(super) fn columns<const N: usize>(
+    csv: &Path,
+    names: [&str; N],
+) -> Result<[Vec<f64>; N], PlotError> {
+    let table = Table::read(csv).map_err(|e| table_error(csv, e))?;
+    let mut out: [Vec<f64>; N] = std::array::from_fn(|_| Vec::new());
+    for (o, n) in out.iter_mut().zip(names) {
+        *o = table.column(n).map_err(|e| table_error(csv, e))?.to_vec();
+    }
+    Ok(out)
+}
+
+impl Trajectory {
+    /// The columns of trajectory.csv ([`crate::output::TRAJECTORY_COLUMNS`]).
+    pub fn from_trajectory_csv(csv: &Path) -> Result<Trajectory, PlotError> {
+        Trajectory::read(
+            csv,
+            [
+                "time_s",
+                "altitude_m",
+                "velocity_m_s",
+                "mach",
+                "drag_coefficient",
+                "knudsen",
+                "acceleration_load",
+                "flight_path_angle_rad",
+            ],
+        )
+    }
+
+    /// The entry FMU's columns of mission.csv (instance `entry`).
+    pub fn from_mission_csv(csv: &Path) -> Result<Trajectory, PlotError> {
+        Trajectory::read(
+            csv,
+            [
+                "time",
+                "entry.altitude",
+                "entry.velocity",
+                "entry.mach",
+                "entry.drag_coefficient",
+                "entry.knudsen",
+                "entry.acceleration_load",
+                "entry.flight_path_angle",
+            ],
+        )
+    }
+
+    fn read(csv: &Path, names: [&str; 8]) -> Result<Trajectory, PlotError> {
+        let [time_s, altitude_m, velocity_m_s, mach, drag_coefficient, knudsen, acceleration_load, flight_path_angle_rad] =
+            columns(csv, names)?;
+        Ok(Trajectory {
+            time_s,
+            altitude_m,
+            velocity_m_s,
+            mach,
+            drag_coefficient,
+            knudsen,
+            acceleration_load,
+            flight_path_angle_rad,
+        })
+    }
+
+    /// The end of the entry pulse [s]: 1.5 × the time the load, after its peak, has come down
+    /// to within 5 % of the way from 1 g₀ (falling at terminal speed) to the peak, rounded up to
+    /// 100 s (the whole run if that is shorter).
+    pub fn entry_window_s(&self) -> f64 {
+        let n = &self.acceleration_load;
+        let end = self.time_s.last().copied().unwrap_or(0.0);
+        let Some((i_peak, peak)) = n
+            .iter()
+            .copied()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(&b.1))
+        else {
+            return end;
+        };
+        let settled = 1.0 + 0.05 * (peak - 1.0);
+        let t_settled = (i_peak..n.len())
+            .find(|&i| n[i] <= settled)
+            .map_or(end, |i| self.time_s[i]);
+        ((1.5 * t_settled / 100.0).ceil() * 100.0).clamp(100.0, end.max(100.0))
+    }
+}
+
+/// Values of `y` for rows with t ≤ `until` (the rows are in time order).
+pub(super) fn until(t: &[f64], y: &[f64], limit: f64) -> Vec<(f64, f64)> {
+    t.iter()
+        .zip(y)
+        .take_while(|(t, _)| **t <= limit)
+        .map(|(t, y)| (*t, *y))
+        .collect()
+}
+
+fn scaled(x: &[f64], f: f64) -> Vec<f64> {
+    x.iter().map(|v| v / f).collect()
+}
+
+/// One series of a quantity (its colour fixed by the quantity).
+fn one(q: &str, points: Vec<(f64, f64)>) -> Vec<Series> {
+    vec![Series::new("", points).quantity(q)]
+}
+
+/// Writes the trajectory figures into `out`; `against_time` adds speed and Mach, C_D and Kn,
+/// load and γ against time (a log time axis, so that the entry pulse of minutes and the descent
+/// of hours both show). Returns the files written (PNG and SVG of each figure).
+pub fn trajectory_figures(
+    tr: &Trajectory,
+    out: &Path,
+    against_time: bool,
+) -> Result<Vec<PathBuf>, PlotError> {
+    let mut written = Vec::new();
+    let mut save = |name: &str, panels: Vec<Panel>| -> Result<(), PlotError> {
+        written.extend(figure(&out.join(name), &panels)?);
+        Ok(())
+    };
+    let t = &tr.time_s;
+    let hours = scaled(t, 3600.0);
+    let km = scaled(&tr.altitude_m, 1e3);
+    let gamma_deg: Vec<f64> = tr
+        .flight_path_angle_rad
+        .iter()
+        .map(|g| g.to_degrees())
+        .collect();
+    let window = tr.entry_window_s();
+    let h_label = axis_label("altitude");
+    save(
+        "altitude_vs_time.png",
+        vec![
+            Panel::new(
+                "Altitude against time (paper Fig. 9)",
+                "time [h]",
+                &h_label,
+                one("altitude", zip(&hours, &km)),
+            ),
+            Panel::new(
+                &format!("Altitude during the entry pulse (first {window:.0} s)"),
+                "time [s]",
+                &h_label,
+                one("altitude", until(t, &km, window)),
+            ),
+        ],
+    )?;
+    // (file, [(quantity, column, title, log y)]).
+    type Quantity<'a> = (&'a str, &'a [f64], &'a str, bool);
+    let pairs: [(&str, [Quantity; 2]); 3] = [
+        (
+            "speed_mach",
+            [
+                ("speed", &tr.velocity_m_s, "Speed (paper Fig. 10)", true),
+                ("mach", &tr.mach, "Mach number (paper Fig. 12)", true),
+            ],
+        ),
+        (
+            "cd_knudsen",
+            [
+                (
+                    "drag_coefficient",
+                    &tr.drag_coefficient,
+                    "Drag coefficient (paper Fig. 5)",
+                    false,
+                ),
+                (
+                    "knudsen",
+                    &tr.knudsen,
+                    "Knudsen number (paper Fig. 3)",
+                    true,
+                ),
+            ],
+        ),
+        (
+            "acceleration",
+            [
+                (
+                    "acceleration_load",
+                    &tr.acceleration_load,
+                    "Acceleration load (paper Fig. 14)",
+                    false,
+                ),
+                (
+                    "flight_path_angle",
+                    &gamma_deg,
+                    "Flight-path angle (paper Fig. 13)",
+                    false,
+                ),
+            ],
+        ),
+    ];
+    for (file, quantities) in pairs {
+        let panel = |(q, y, title, log): &Quantity, x: &[f64], x_label: &str, against: &str| {
+            let key = if *q == "speed" { "velocity" } else { q };
+            let p = Panel::new(
+                &match title.split_once(" (") {
+                    Some((what, fig)) if !against.starts_with(' ') => {
+                        format!("{what} against {against} ({fig}")
+                    }
+                    Some((what, _)) => format!("{what}{against}"),
+                    None => format!("{title}{against}"),
+                },
+                x_label,
+                &axis_label(key),
+                one(q, zip(x, y)),
+            );
+            if *log {
+                p.log_y()
+            } else {
+                p
+            }
+        };
+        save(
+            &format!("{file}_vs_altitude.png"),
+            quantities
+                .iter()
+                .map(|q| panel(q, &km, &h_label, "altitude"))
+                .collect(),
+        )?;
+        if against_time {
+            // Each quantity over the whole descent [h], then over the entry pulse at its own
+            // scale [s].
+            let pulse_t: Vec<f64> = until(t, t, window).into_iter().map(|p| p.0).collect();
+            // (A leading space: the title's end, without the paper's figure.)
+            let pulse = format!(" during the entry pulse (first {window:.0} s)");
+            save(
+                &format!("{file}_vs_time.png"),
+                quantities
+                    .iter()
+                    .flat_map(|q| {
+                        let y_pulse = &q.1[..pulse_t.len()];
+                        [
+                            panel(q, &hours, "time [h]", "time"),
+                            panel(&(q.0, y_pulse, q.2, q.3), &pulse_t, "time [s]", &pulse),
+                        ]
+                    })
+                    .collect(),
+            )?;
+        }
+    }
+    Ok(written)
+}
+
+/// `aem simulate`'s figures from its trajectory.csv, written next to it: altitude against
+/// time; speed and Mach, C_D and Kn, acceleration load and γ against altitude and against
+/// time. Returns the files written (PNG and SVG of each figure).
+pub fn plot_trajectory(csv: &Path) -> Result<Vec<PathBuf>, PlotError> {
+    let tr = Trajectory::from_trajectory_csv(csv)?;
+    trajectory_figures(&tr, csv.parent().unwrap_or(Path::new(".")), true)
+}
