@@ -144,7 +144,7 @@ static TABLE: &[(&[&str], Label)] = &[
     ),
     (
         &["material_density", "chip_density"],
-        s("material density", "ρ_m", "kg/m³", 1.0),
+        s("material density", "ρₘ", "kg/m³", 1.0),
     ),
     (
         &["angle_of_attack", "angle_of_attack_rad"],
@@ -152,19 +152,16 @@ static TABLE: &[(&[&str], Label)] = &[
     ),
     (
         &["eta_n"],
-        s("normal accommodation coefficient", "η_n", "", 1.0),
+        s("normal accommodation coefficient", "ηₙ", "", 1.0),
     ),
     (
         &["eta_t"],
-        s("tangential accommodation coefficient", "η_t", "", 1.0),
+        s("tangential accommodation coefficient", "ηₜ", "", 1.0),
     ),
-    (
-        &["cd_continuum"],
-        s("continuum drag coefficient", "C_D,c", "", 1.0),
-    ),
+    (&["cd_continuum"], l("continuum drag coefficient", "", 1.0)),
     (
         &["shield_thickness", "aerogel_thickness"],
-        s("aerogel shield thickness", "d", "mm", 1e-3),
+        l("aerogel shield thickness", "mm", 1e-3),
     ),
     (
         &["shield_density", "aerogel_density"],
@@ -172,21 +169,18 @@ static TABLE: &[(&[&str], Label)] = &[
     ),
     (&["mass"], s("mass", "m", "g", 1e-3)),
     (&["reference_area"], s("reference area", "A", "cm²", 1e-4)),
-    (&["cd"], s("drag coefficient", "C_D", "", 1.0)),
-    (&["cl"], s("lift coefficient", "C_L", "", 1.0)),
+    (&["cd"], l("drag coefficient", "", 1.0)),
+    (&["cl"], l("lift coefficient", "", 1.0)),
     (&["h0"], s("initial altitude", "h₀", "km", 1e3)),
     (&["v0"], s("initial speed", "v₀", "m/s", 1.0)),
     (&["gamma0"], s("initial flight-path angle", "γ₀", "°", DEG)),
     (&["band_low"], l("lower edge of the band", "km", 1e3)),
     (&["band_high"], l("upper edge of the band", "km", 1e3)),
-    (
-        &["density_scale"],
-        s("density scale factor", "f_ρ", "", 1.0),
-    ),
+    (&["density_scale"], l("density scale factor", "", 1.0)),
     (&["emissivity"], s("emissivity ε", "ε", "", 1.0)),
     (
         &["energy_accommodation"],
-        s("energy accommodation coefficient", "α_E", "", 1.0),
+        l("energy accommodation coefficient", "", 1.0),
     ),
     (&["nose_radius"], l("nose radius", "cm", 1e-2)),
     (
@@ -199,7 +193,7 @@ static TABLE: &[(&[&str], Label)] = &[
     ),
     (
         &["areal_capacitance"],
-        s("areal capacitance", "C_A", "µF/cm²", 1e-2),
+        l("areal capacitance", "µF/cm²", 1e-2),
     ),
     (&["area"], s("electrode area", "A", "cm²", 1e-4)),
     (&["initial_voltage"], s("initial voltage", "V₀", "V", 1.0)),
@@ -208,10 +202,10 @@ static TABLE: &[(&[&str], Label)] = &[
     (&["esr"], l("equivalent series resistance", "Ω", 1.0)),
     (&["mcu_sleep_power"], l("MCU sleep power", "µW", 1e-6)),
     (&["mcu_active_power"], l("MCU active power", "mW", 1e-3)),
-    (&["radio_power"], s("radio power", "P_r", "mW", 1e-3)),
+    (&["radio_power"], l("radio power", "mW", 1e-3)),
     (&["radio_duty_cycle"], l("radio duty cycle", "", 1.0)),
     (&["payload_power"], l("payload power", "mW", 1e-3)),
-    (&["harvest_power"], s("harvested power", "P_h", "µW", 1e-6)),
+    (&["harvest_power"], l("harvested power", "µW", 1e-6)),
     (&["data_rate"], l("data rate", "kbit/s", 1e3)),
     // CSV columns (trajectory.csv of aem simulate, mission.csv of aem mission).
     (&["time", "time_s"], s("time", "t", "s", 1.0)),
@@ -235,8 +229,8 @@ static TABLE: &[(&[&str], Label)] = &[
             1.0,
         ),
     ),
-    (&["drag_coefficient"], s("drag coefficient", "C_D", "", 1.0)),
-    (&["lift_coefficient"], s("lift coefficient", "C_L", "", 1.0)),
+    (&["drag_coefficient"], l("drag coefficient", "", 1.0)),
+    (&["lift_coefficient"], l("lift coefficient", "", 1.0)),
     (
         &["ballistic_coefficient", "ballistic_coefficient_kg_m2"],
         s("ballistic coefficient", "β", "kg/m²", 1.0),
@@ -270,11 +264,11 @@ static TABLE: &[(&[&str], Label)] = &[
     ),
     (
         &["chip_temperature", "chip_temperature_K"],
-        s("chip temperature", "T_chip", "K", 1.0),
+        l("chip temperature", "K", 1.0),
     ),
     (
         &["surface_temperature", "surface_temperature_K"],
-        s("surface temperature", "T_s", "K", 1.0),
+        s("surface temperature", "Tₛ", "K", 1.0),
     ),
     (
         &["voltage", "voltage_V"],
@@ -403,7 +397,10 @@ mod tests {
         );
         assert_eq!(format_value("thickness", 25e-6), "t = 25 µm");
         assert_eq!(format_value("thickness", 2.5e-3), "t = 2500 µm");
-        assert_eq!(format_value("shield_thickness", 1e-3), "d = 1 mm");
+        assert_eq!(
+            format_value("shield_thickness", 1e-3),
+            "aerogel shield thickness = 1 mm"
+        );
         assert_eq!(format_value("emissivity", 0.8), "ε = 0.8");
         assert_eq!(format_value("x_y", 0.123456), "x_y = 0.123");
         assert_eq!(round(1.0e-9, 3), "1e-9");

@@ -10,7 +10,7 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
-use super::ticks::{axis_for, Axis};
+use super::ticks::{axis_for, data_range, Axis};
 use super::{font, Panel, Series, Style};
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -107,16 +107,26 @@ pub(super) fn prepare(panels: &[Panel]) -> Vec<Prepared> {
                     x.is_finite() && y.is_finite() && (!p.log_x || x > 0.0) && (!p.log_y || y > 0.0)
                 });
             }
-            let xs = panel
-                .series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|q| q.0));
-            let x = axis_for(xs, p.log_x, false);
-            let ys = panel
-                .series
-                .iter()
-                .flat_map(|s| s.points.iter().map(|q| q.1));
-            let y = axis_for(ys, p.log_y, p.integer_y);
+            // Markers are not cut in half at the edges: 3 % of room around them.
+            let marked = panel.series.iter().any(|s| s.style.has_markers());
+            let axis = |v: Vec<f64>, log: bool, integer: bool| {
+                let (lo, hi) = data_range(v.iter().copied(), log);
+                let ends = match (marked, log) {
+                    (false, _) => [lo, hi],
+                    (true, true) => [lo / (hi / lo).powf(0.03), hi * (hi / lo).powf(0.03)],
+                    (true, false) => [lo - 0.03 * (hi - lo), hi + 0.03 * (hi - lo)],
+                };
+                axis_for(v.into_iter().chain(ends), log, integer)
+            };
+            let points = |f: fn(&(f64, f64)) -> f64| -> Vec<f64> {
+                panel
+                    .series
+                    .iter()
+                    .flat_map(|s| s.points.iter().map(f))
+                    .collect()
+            };
+            let x = axis(points(|q| q.0), p.log_x, false);
+            let y = axis(points(|q| q.1), p.log_y, p.integer_y);
             let y_tol = 3e-3 * (y.hi - y.lo);
             let in_axis = |s: &Series| -> Vec<(f64, f64)> {
                 s.points.iter().map(|&(a, b)| (a, y.to_axis(b))).collect()
@@ -129,11 +139,16 @@ pub(super) fn prepare(panels: &[Panel]) -> Vec<Prepared> {
                 // and the legend says so when it is on it everywhere.
                 let on = series
                     .iter()
-                    .filter(|d| matches!(d.series.style, Style::Line))
+                    .filter(|d| matches!(d.series.style, Style::Line | Style::LineMarkers))
                     .map(|d| (overlap(&in_axis(&d.series), &in_axis(&s), y_tol), d))
                     .max_by(|a, b| a.0.total_cmp(&b.0));
-                if let Some((f, first)) = on.filter(|(f, _)| *f >= 0.5 && s.style == Style::Line) {
-                    s.style = Style::Dashed;
+                let dashed = match s.style {
+                    Style::Line => Some(Style::Dashed),
+                    Style::LineMarkers => Some(Style::DashedMarkers),
+                    _ => None,
+                };
+                if let (Some((f, first)), Some(dashed)) = (on.filter(|(f, _)| *f >= 0.5), dashed) {
+                    s.style = dashed;
                     if f == 1.0 && !s.label.is_empty() {
                         s.label = format!("{} (same as {})", s.label, first.series.label);
                     }
@@ -405,7 +420,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Prepared) -
                     .draw_series(LineSeries::new(line, c.stroke_width(2)))
                     .map_err(err)?;
             }
-            Style::Dashed => {
+            Style::Dashed | Style::DashedMarkers => {
                 let line = thin(&pts, px_per_x, px_per_y);
                 chart
                     .draw_series(DashedLineSeries::new(line, 9, 6, c.stroke_width(2)))
@@ -414,7 +429,7 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Prepared) -
             Style::Markers | Style::Reference => {}
         }
         match d.series.style {
-            Style::Markers | Style::LineMarkers => {
+            Style::Markers | Style::LineMarkers | Style::DashedMarkers => {
                 chart
                     .draw_series(pts.iter().map(|&q| Circle::new(q, 4, c.filled())))
                     .map_err(err)?;
@@ -487,13 +502,13 @@ fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Prepared) -
             Style::Line | Style::LineMarkers => base
                 .draw(&PathElement::new(vec![a, b], c.stroke_width(2)))
                 .map_err(err)?,
-            Style::Dashed => base
+            Style::Dashed | Style::DashedMarkers => base
                 .draw(&DashedPathElement::new(vec![a, b], 7, 4, c.stroke_width(2)))
                 .map_err(err)?,
             _ => {}
         }
         match d.series.style {
-            Style::Markers | Style::LineMarkers => base
+            Style::Markers | Style::LineMarkers | Style::DashedMarkers => base
                 .draw(&Circle::new((x0 + 24, y), 4, c.filled()))
                 .map_err(err)?,
             Style::Reference => base

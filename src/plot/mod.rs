@@ -47,8 +47,17 @@ pub enum Style {
     Markers,
     /// A line through circles (sweep results).
     LineMarkers,
+    /// A dashed line through circles (a sweep curve on an earlier one).
+    DashedMarkers,
     /// Open squares, no line (reference values, e.g. the paper's).
     Reference,
+}
+
+impl Style {
+    /// Whether the points are drawn as markers.
+    pub fn has_markers(self) -> bool {
+        !matches!(self, Style::Line | Style::Dashed)
+    }
 }
 
 /// One curve.
