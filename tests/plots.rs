@@ -100,6 +100,12 @@ fn with_size(all: &[Text], px: u32) -> Vec<&Text> {
         .collect()
 }
 
+/// The texts of an SVG drawn at a font size.
+fn strings(svg: &Path, px: u32) -> Vec<String> {
+    let all = texts(&std::fs::read_to_string(svg).unwrap());
+    with_size(&all, px).iter().map(|t| t.text.clone()).collect()
+}
+
 /// Significant digits of a tick label's mantissa ("0.00125" → 3, "2×10⁻⁴" → 1, "10⁵" → 1).
 fn significant_digits(label: &str) -> usize {
     let power_only = !label.contains('×') && !label.is_ascii();
@@ -276,12 +282,8 @@ fn simulate_writes_the_trajectory_figures() {
         assert_eq!(s.parent().unwrap(), out, "next to trajectory.csv");
         check_svg(s);
     }
-    let svg = std::fs::read_to_string(out.join("speed_mach_vs_time.svg")).unwrap();
-    let all = texts(&svg);
-    let axes: Vec<&str> = with_size(&all, font::AXIS)
-        .iter()
-        .map(|t| t.text.as_str())
-        .collect();
+    let svg = out.join("speed_mach_vs_time.svg");
+    let axes = strings(&svg, font::AXIS);
     assert_eq!(
         axes,
         [
@@ -296,12 +298,9 @@ fn simulate_writes_the_trajectory_figures() {
         ]
     );
     // Speed on a log axis: powers of ten, 10⁻¹ to 10⁴ m/s over the descent.
-    let ticks: Vec<&str> = with_size(&all, font::TICK)
-        .iter()
-        .map(|t| t.text.as_str())
-        .collect();
+    let ticks = strings(&svg, font::TICK);
     for decade in ["10⁻¹", "10⁰", "10¹", "10²", "10³", "10⁴"] {
-        assert!(ticks.contains(&decade), "{decade} in {ticks:?}");
+        assert!(ticks.iter().any(|t| t == decade), "{decade} in {ticks:?}");
     }
 }
 
@@ -338,12 +337,8 @@ fn mission_figures_have_units_and_a_legend_for_the_coinciding_temperatures() {
         ]
     );
     // The brown-out at 31 s of a 69 h descent gets panels in seconds, with its time.
-    let svg = std::fs::read_to_string(out.join("voltage_energy_vs_time.svg")).unwrap();
-    let all = texts(&svg);
-    let titles: Vec<&str> = with_size(&all, font::TITLE)
-        .iter()
-        .map(|t| t.text.as_str())
-        .collect();
+    let svg = out.join("voltage_energy_vs_time.svg");
+    let titles = strings(&svg, font::TITLE);
     assert_eq!(
         titles,
         [
@@ -353,10 +348,7 @@ fn mission_figures_have_units_and_a_legend_for_the_coinciding_temperatures() {
             "Stored energy, first 70 s",
         ]
     );
-    let notes: Vec<&str> = with_size(&all, font::NOTE)
-        .iter()
-        .map(|t| t.text.as_str())
-        .collect();
+    let notes = strings(&svg, font::NOTE);
     assert_eq!(notes, ["brown-out at 31.4 s", "brown-out at 31.4 s"]);
 }
 
@@ -384,10 +376,7 @@ fn sweep_figures_name_their_axes_and_overlay_table_8() {
         ["α = 45.8°", "α = 90° (same as α = 45.8°)", "paper, Table 8"]
     );
     let all = texts(&std::fs::read_to_string(&svg).unwrap());
-    let axes: Vec<&str> = with_size(&all, font::AXIS)
-        .iter()
-        .map(|t| t.text.as_str())
-        .collect();
+    let axes = strings(&svg, font::AXIS);
     assert_eq!(
         axes,
         [
@@ -395,7 +384,7 @@ fn sweep_figures_name_their_axes_and_overlay_table_8() {
             "chip thickness [µm]"
         ]
     );
-    let title = &with_size(&all, font::TITLE)[0].text;
+    let title = &strings(&svg, font::TITLE)[0];
     assert_eq!(
         title,
         "Useful time in the 47–51 km band against chip thickness"
@@ -429,11 +418,7 @@ fn sweep_figures_name_their_axes_and_overlay_table_8() {
         .arg(&out));
     let svg = out.join("sweep_peak_entry_chip_temperature_K.svg");
     assert!(check_svg(&svg).is_empty(), "one curve, no legend");
-    let all = texts(&std::fs::read_to_string(&svg).unwrap());
-    let axes: Vec<&str> = with_size(&all, font::AXIS)
-        .iter()
-        .map(|t| t.text.as_str())
-        .collect();
+    let axes = strings(&svg, font::AXIS);
     assert_eq!(
         axes,
         [
@@ -464,10 +449,7 @@ fn montecarlo_histogram_counts_members() {
     assert!(out.join("histogram_useful_time_s.png").is_file());
     check_svg(&svg);
     let all = texts(&std::fs::read_to_string(&svg).unwrap());
-    let axes: Vec<&str> = with_size(&all, font::AXIS)
-        .iter()
-        .map(|t| t.text.as_str())
-        .collect();
+    let axes = strings(&svg, font::AXIS);
     assert_eq!(
         axes,
         ["number of members", "useful time in the 47–51 km band [h]"]

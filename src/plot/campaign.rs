@@ -71,7 +71,11 @@ pub fn plot_sweep(
             } else {
                 label
             };
-            Series::new(label, pts).style(Style::LineMarkers)
+            // One quantity at several parameter values: the palette in order (blue, red,
+            // green, …), each curve its own colour.
+            Series::new(label, pts)
+                .quantity("")
+                .style(Style::LineMarkers)
         })
         .collect();
     if paper {
