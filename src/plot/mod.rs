@@ -1,7 +1,7 @@
 //! Figures for papers: each figure is written twice, as PNG (plotters' bitmap backend, with an
 //! embedded DejaVu Sans font, so no system font or Python is needed) and as SVG.
 //!
-//! A [`Figure`] is panels stacked vertically. The writer ([`figure`]) takes care of what a
+//! A figure is [`Panel`]s stacked vertically. The writer ([`figure`]) takes care of what a
 //! reader of a paper expects:
 //! - tick labels formatted for their range ([`ticks`]): `10000`, `35.2`, `10⁻⁵`;
 //! - axis areas sized to their widest tick label, so nothing is clipped;

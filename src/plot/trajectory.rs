@@ -170,14 +170,14 @@ pub fn trajectory_figures(
             ),
         ],
     )?;
-    // (file, [(quantity, column, title, log y)]).
-    type Quantity<'a> = (&'a str, &'a [f64], &'a str, bool);
+    // (file, [(quantity, column, name, the paper's figure, log y)]).
+    type Quantity<'a> = (&'a str, &'a [f64], &'a str, &'a str, bool);
     let pairs: [(&str, [Quantity; 2]); 3] = [
         (
             "speed_mach",
             [
-                ("speed", &tr.velocity_m_s, "Speed (paper Fig. 10)", true),
-                ("mach", &tr.mach, "Mach number (paper Fig. 12)", true),
+                ("speed", &tr.velocity_m_s, "Speed", "Fig. 10", true),
+                ("mach", &tr.mach, "Mach number", "Fig. 12", true),
             ],
         ),
         (
@@ -186,15 +186,11 @@ pub fn trajectory_figures(
                 (
                     "drag_coefficient",
                     &tr.drag_coefficient,
-                    "Drag coefficient (paper Fig. 5)",
+                    "Drag coefficient",
+                    "Fig. 5",
                     false,
                 ),
-                (
-                    "knudsen",
-                    &tr.knudsen,
-                    "Knudsen number (paper Fig. 3)",
-                    true,
-                ),
+                ("knudsen", &tr.knudsen, "Knudsen number", "Fig. 3", true),
             ],
         ),
         (
@@ -203,33 +199,25 @@ pub fn trajectory_figures(
                 (
                     "acceleration_load",
                     &tr.acceleration_load,
-                    "Acceleration load (paper Fig. 14)",
+                    "Acceleration load",
+                    "Fig. 14",
                     false,
                 ),
                 (
                     "flight_path_angle",
                     &gamma_deg,
-                    "Flight-path angle (paper Fig. 13)",
+                    "Flight-path angle",
+                    "Fig. 13",
                     false,
                 ),
             ],
         ),
     ];
+    let pulse_t: Vec<f64> = until(t, t, window).into_iter().map(|p| p.0).collect();
     for (file, quantities) in pairs {
-        let panel = |(q, y, title, log): &Quantity, x: &[f64], x_label: &str, against: &str| {
+        let panel = |(q, y, _, _, log): &Quantity, x: &[f64], x_label: &str, title: String| {
             let key = if *q == "speed" { "velocity" } else { q };
-            let p = Panel::new(
-                &match title.split_once(" (") {
-                    Some((what, fig)) if !against.starts_with(' ') => {
-                        format!("{what} against {against} ({fig}")
-                    }
-                    Some((what, _)) => format!("{what}{against}"),
-                    None => format!("{title}{against}"),
-                },
-                x_label,
-                &axis_label(key),
-                one(q, zip(x, y)),
-            );
+            let p = Panel::new(&title, x_label, &axis_label(key), one(q, zip(x, y)));
             if *log {
                 p.log_y()
             } else {
@@ -240,24 +228,26 @@ pub fn trajectory_figures(
             &format!("{file}_vs_altitude.png"),
             quantities
                 .iter()
-                .map(|q| panel(q, &km, &h_label, "altitude"))
+                .map(|q| {
+                    let title = format!("{} against altitude (paper {})", q.2, q.3);
+                    panel(q, &km, &h_label, title)
+                })
                 .collect(),
         )?;
         if against_time {
             // Each quantity over the whole descent [h], then over the entry pulse at its own
             // scale [s].
-            let pulse_t: Vec<f64> = until(t, t, window).into_iter().map(|p| p.0).collect();
-            // (A leading space: the title's end, without the paper's figure.)
-            let pulse = format!(" during the entry pulse (first {window:.0} s)");
             save(
                 &format!("{file}_vs_time.png"),
                 quantities
                     .iter()
                     .flat_map(|q| {
-                        let y_pulse = &q.1[..pulse_t.len()];
+                        let whole = format!("{} against time (paper {})", q.2, q.3);
+                        let pulse = format!("{} during the entry pulse (first {window:.0} s)", q.2);
+                        let pulse_q = (q.0, &q.1[..pulse_t.len()], q.2, q.3, q.4);
                         [
-                            panel(q, &hours, "time [h]", "time"),
-                            panel(&(q.0, y_pulse, q.2, q.3), &pulse_t, "time [s]", &pulse),
+                            panel(q, &hours, "time [h]", whole),
+                            panel(&pulse_q, &pulse_t, "time [s]", pulse),
                         ]
                     })
                     .collect(),
