@@ -333,7 +333,7 @@ fn mission_figures_have_units_and_a_legend_for_the_coinciding_temperatures() {
             "surface (same as chip)",
             "ambient gas",
             "chip",
-            "ambient gas"
+            "ambient gas (dashed over chip where they meet)"
         ]
     );
     // The brown-out at 31 s of a 69 h descent gets panels in seconds, with its time.

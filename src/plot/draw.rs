@@ -136,7 +136,7 @@ pub(super) fn prepare(panels: &[Panel]) -> Vec<Prepared> {
             for s in &panel.series {
                 let mut s = s.clone();
                 // A line on an earlier line over half the plot or more: dashed over it,
-                // and the legend says so when it is on it everywhere.
+                // and the legend says so.
                 let on = series
                     .iter()
                     .filter(|d| matches!(d.series.style, Style::Line | Style::LineMarkers))
@@ -149,8 +149,13 @@ pub(super) fn prepare(panels: &[Panel]) -> Vec<Prepared> {
                 };
                 if let (Some((f, first)), Some(dashed)) = (on.filter(|(f, _)| *f >= 0.5), dashed) {
                     s.style = dashed;
-                    if f == 1.0 && !s.label.is_empty() {
-                        s.label = format!("{} (same as {})", s.label, first.series.label);
+                    if !s.label.is_empty() && !first.series.label.is_empty() {
+                        let other = &first.series.label;
+                        s.label = if f == 1.0 {
+                            format!("{} (same as {other})", s.label)
+                        } else {
+                            format!("{} (dashed over {other} where they meet)", s.label)
+                        };
                     }
                 }
                 let colour = if s.style == Style::Reference {
@@ -232,8 +237,16 @@ pub(super) fn render<DB: DrawingBackend>(backend: DB, panels: &[Prepared]) -> Fa
     let root = backend.into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let areas = root.split_evenly((panels.len().max(1), 1));
+    // The widest y tick label of all panels sets every panel's y label area, so that the plots
+    // stacked in a figure line up.
+    let y_ticks_width = panels
+        .iter()
+        .flat_map(|p| p.y.major.iter())
+        .map(|t| text_size(&root, &t.label, font::TICK).0)
+        .max()
+        .unwrap_or(0);
     for (p, area) in panels.iter().zip(areas.iter()) {
-        draw_panel(area, p)?;
+        draw_panel(area, p, y_ticks_width)?;
     }
     root.present().map_err(err)
 }
@@ -320,21 +333,17 @@ fn thin(points: &[(f64, f64)], px_per_x: f64, px_per_y: f64) -> Vec<(f64, f64)> 
     out
 }
 
-fn draw_panel<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, p: &Prepared) -> Fallible<()> {
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    p: &Prepared,
+    y_ticks_width: i32,
+) -> Fallible<()> {
     let (width, height) = area.dim_in_pixel();
     let (width, height) = (width as i32, height as i32);
     let margin = 10;
-    let widest = |ticks: &Axis| {
-        ticks
-            .major
-            .iter()
-            .map(|t| text_size(area, &t.label, font::TICK).0)
-            .max()
-            .unwrap_or(0)
-    };
     let (_, axis_h) = text_size(area, "Ag", font::AXIS);
     let (_, tick_h) = text_size(area, "0", font::TICK);
-    let y_area = widest(&p.y) + axis_h + 24;
+    let y_area = y_ticks_width + axis_h + 24;
     let x_area = tick_h + axis_h + 22;
     // The last x tick label is centred on the right edge: leave room for its half.
     let last_x =

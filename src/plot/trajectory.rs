@@ -131,8 +131,9 @@ fn one(q: &str, points: Vec<(f64, f64)>) -> Vec<Series> {
 }
 
 /// Writes the trajectory figures into `out`; `against_time` adds speed and Mach, C_D and Kn,
-/// load and γ against time (a log time axis, so that the entry pulse of minutes and the descent
-/// of hours both show). Returns the files written (PNG and SVG of each figure).
+/// load and γ against time. A run of more than 2 h is shown in hours and, when the entry pulse
+/// is under a quarter of it, each time panel gets a second one of the pulse in seconds.
+/// Returns the files written (PNG and SVG of each figure).
 pub fn trajectory_figures(
     tr: &Trajectory,
     out: &Path,
@@ -144,7 +145,12 @@ pub fn trajectory_figures(
         Ok(())
     };
     let t = &tr.time_s;
-    let hours = scaled(t, 3600.0);
+    let end_s = t.last().copied().unwrap_or(0.0);
+    let (whole_t, whole_label) = if end_s > 7200.0 {
+        (scaled(t, 3600.0), "time [h]")
+    } else {
+        (t.clone(), "time [s]")
+    };
     let km = scaled(&tr.altitude_m, 1e3);
     let gamma_deg: Vec<f64> = tr
         .flight_path_angle_rad
@@ -152,24 +158,23 @@ pub fn trajectory_figures(
         .map(|g| g.to_degrees())
         .collect();
     let window = tr.entry_window_s();
+    let with_pulse = window < 0.25 * end_s;
     let h_label = axis_label("altitude");
-    save(
-        "altitude_vs_time.png",
-        vec![
-            Panel::new(
-                "Altitude against time (paper Fig. 9)",
-                "time [h]",
-                &h_label,
-                one("altitude", zip(&hours, &km)),
-            ),
-            Panel::new(
-                &format!("Altitude during the entry pulse (first {window:.0} s)"),
-                "time [s]",
-                &h_label,
-                one("altitude", until(t, &km, window)),
-            ),
-        ],
-    )?;
+    let mut altitude = vec![Panel::new(
+        "Altitude against time (paper Fig. 9)",
+        whole_label,
+        &h_label,
+        one("altitude", zip(&whole_t, &km)),
+    )];
+    if with_pulse {
+        altitude.push(Panel::new(
+            &format!("Altitude during the entry pulse (first {window:.0} s)"),
+            "time [s]",
+            &h_label,
+            one("altitude", until(t, &km, window)),
+        ));
+    }
+    save("altitude_vs_time.png", altitude)?;
     // (file, [(quantity, column, name, the paper's figure, log y)]).
     type Quantity<'a> = (&'a str, &'a [f64], &'a str, &'a str, bool);
     let pairs: [(&str, [Quantity; 2]); 3] = [
@@ -235,7 +240,7 @@ pub fn trajectory_figures(
                 .collect(),
         )?;
         if against_time {
-            // Each quantity over the whole descent [h], then over the entry pulse at its own
+            // Each quantity over the whole descent, then over the entry pulse at its own
             // scale [s].
             save(
                 &format!("{file}_vs_time.png"),
@@ -245,10 +250,11 @@ pub fn trajectory_figures(
                         let whole = format!("{} against time (paper {})", q.2, q.3);
                         let pulse = format!("{} during the entry pulse (first {window:.0} s)", q.2);
                         let pulse_q = (q.0, &q.1[..pulse_t.len()], q.2, q.3, q.4);
-                        [
-                            panel(q, &hours, "time [h]", whole),
-                            panel(&pulse_q, &pulse_t, "time [s]", pulse),
-                        ]
+                        let mut panels = vec![panel(q, &whole_t, whole_label, whole)];
+                        if with_pulse {
+                            panels.push(panel(&pulse_q, &pulse_t, "time [s]", pulse));
+                        }
+                        panels
                     })
                     .collect(),
             )?;
