@@ -211,4 +211,49 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn the_legend_goes_beside_the_plot_when_no_corner_is_free() {
+        let dir = std::env::temp_dir().join(format!("aem-plot-legend-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        // A zigzag from bottom to top a hundred times: data in every corner.
+        let pts: Vec<(f64, f64)> = (0..=200).map(|i| (i as f64, (i % 2) as f64)).collect();
+        let flat: Vec<(f64, f64)> = (0..=200).map(|i| (i as f64, 0.5)).collect();
+        let panel = |title: &str, series| Panel::new(title, "x [m]", "y [m]", series);
+        let written = figure(
+            &dir.join("legend.png"),
+            &[
+                panel(
+                    "full",
+                    vec![
+                        Series::new("zigzag", pts),
+                        Series::new("level", flat.clone()),
+                    ],
+                ),
+                panel("free", vec![Series::new("level", flat)]),
+            ],
+        )
+        .unwrap();
+        let svg = std::fs::read_to_string(&written[1]).unwrap();
+        let x_of = |label: &str| -> Vec<i32> {
+            svg.match_indices(&format!(">\n{label}\n</text>"))
+                .map(|(i, _)| {
+                    let tag = &svg[svg[..i].rfind("<text").unwrap()..i];
+                    let x = &tag[tag.find(" x=\"").unwrap() + 4..];
+                    x[..x.find('"').unwrap()].parse().unwrap()
+                })
+                .collect()
+        };
+        // Beside the plot (the strip at the right) when the data fill it; inside, in the top
+        // right corner, when that corner is free.
+        let zigzag = x_of("zigzag");
+        assert_eq!(zigzag.len(), 1);
+        assert!(zigzag[0] > 850, "{zigzag:?}");
+        let level = x_of("level");
+        assert_eq!(level.len(), 2);
+        assert!(
+            level[0] > 850 && level[1] > 800 && level[1] < 950,
+            "{level:?}"
+        );
+    }
 }
