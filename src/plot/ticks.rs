@@ -234,6 +234,9 @@ pub fn log(lo: f64, hi: f64) -> Axis {
                     power_of_ten(n)
                 },
             });
+        } else {
+            // An unlabelled decade keeps its grid line.
+            minor.push(n as f64);
         }
         if n == n1 {
             break;
@@ -354,6 +357,13 @@ mod tests {
             ["1000", "2000", "3000", "4000", "5000", "6000", "7000", "8000"]
         );
         assert!(a.lo <= 1100f64.log10() && a.hi >= 7300f64.log10());
+        // Many decades: every other one labelled, the others a grid line.
+        let a = log(1e-7, 1e5);
+        assert_eq!(
+            labels(&a),
+            ["10⁻⁷", "10⁻⁵", "10⁻³", "10⁻¹", "10¹", "10³", "10⁵"]
+        );
+        assert_eq!(a.minor, [-6.0, -4.0, -2.0, 0.0, 2.0, 4.0]);
         for l in labels(&log(1e-30, 1e30)) {
             assert!(parse_label(&l).is_some(), "{l}");
         }
