@@ -111,39 +111,12 @@ pub fn campaign_stats(
     }
 }
 
-/// Histogram of values as a bar-like step curve.
-fn histogram(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
-    if values.is_empty() {
-        return vec![];
-    }
-    let lo = values.iter().cloned().fold(f64::INFINITY, f64::min);
-    let hi = values.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let w = if hi > lo {
-        (hi - lo) / bins as f64
-    } else {
-        1.0
-    };
-    let mut counts = vec![0usize; bins];
-    for v in values {
-        let i = (((v - lo) / w) as usize).min(bins - 1);
-        counts[i] += 1;
-    }
-    let mut pts = vec![(lo, 0.0)];
-    for (i, c) in counts.iter().enumerate() {
-        let (a, b) = (lo + i as f64 * w, lo + (i + 1) as f64 * w);
-        pts.push((a, *c as f64));
-        pts.push((b, *c as f64));
-    }
-    pts.push((lo + bins as f64 * w, 0.0));
-    pts
-}
-
 /// What `aem montecarlo` did: the statistics (with the failed members) and the files written.
 #[derive(Debug, Clone)]
 pub struct MonteCarloOutput {
     pub stats: CampaignStats,
     pub params: Vec<ParamRef>,
-    /// members.csv, stats.csv, stats.json, the histogram PNG.
+    /// members.csv, stats.csv, stats.json, the histogram's PNG and SVG.
     pub written: Vec<std::path::PathBuf>,
 }
 
@@ -210,18 +183,13 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<MonteCarloOutput, CampaignErr
         .filter(|r| r.error.is_none())
         .filter_map(|r| r.metrics.get(&args.metric).copied().flatten())
         .collect();
-    let panel = crate::plot::Panel::new(
-        &format!(
-            "{} over {} members (seed {})",
-            args.metric, args.members, args.seed
-        ),
+    written.extend(crate::plot::plot_histogram(
+        &args.out,
         &args.metric,
-        "members",
-        vec![crate::plot::Series::new("", histogram(&vals, 20))],
-    );
-    let png = args.out.join(format!("histogram_{}.png", args.metric));
-    crate::plot::figure(&png, &[panel])?;
-    written.push(png);
+        &vals,
+        args.members,
+        args.seed,
+    )?);
     Ok(MonteCarloOutput {
         stats: st,
         params,
