@@ -283,7 +283,7 @@ fn write_reference(path: &Path) {
         let t = n as f64 * 60.0;
         match sim.advance_to(t).unwrap() {
             Advance::Reached => row(&mut f, t, &sim),
-            Advance::Impact(ti) => {
+            Advance::Impact(ti) | Advance::Escaped(ti) => {
                 row(&mut f, ti, &sim);
                 break;
             }

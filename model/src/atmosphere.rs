@@ -289,6 +289,21 @@ impl Atmosphere {
         *self.alt_m.last().expect("a table has at least two rows")
     }
 
+    /// The density scale height of the extrapolation above the top, H = Δh / Δ ln ρ of the
+    /// topmost interval [m] (+∞ if the density does not fall there).
+    pub fn top_scale_height_m(&self) -> f64 {
+        let d = self
+            .nodes
+            .last()
+            .expect("a table has at least two rows")
+            .d_ln_rho;
+        if d < 0.0 {
+            -1.0 / d
+        } else {
+            f64::INFINITY
+        }
+    }
+
     /// Altitudes of the table nodes [m].
     pub fn node_altitudes_m(&self) -> &[f64] {
         &self.alt_m

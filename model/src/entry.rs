@@ -19,6 +19,28 @@
 //! Trial points below the surface (inside the step that finds the ground root) evaluate the
 //! atmosphere at 0 m; the trajectory itself ends at the ground root.
 //!
+//! # How a run ends ([`Outcome`])
+//! - `impact`: the ground root (h = 0, descending).
+//! - `escaped`: the chip leaves the planet for good, detected physically when it climbs
+//!   through the top of the atmosphere table (an upward root of h − top, above which it coasts
+//!   on a Kepler orbit: the extrapolated drag is negligible): it escaped if its specific orbital
+//!   energy E = v²/2 − g0 R0²/(R0 + h) is ≥ 0 (unbound), or if the apoapsis of that orbit lies
+//!   above the escape ceiling, [`ESCAPE_CEILING_RADII`] planet radii above the surface (there the
+//!   Sun's tide, which this model does not have, already matters: the Hill spheres of Venus,
+//!   Earth and Mars are 150–320 planet radii). A chip that is above the top already and climbs
+//!   past the ceiling (an upward root of h − ceiling) escaped too. The run stops at that root.
+//! - `time_limit`: [`simulate`]'s `t_max_s` ended the run first.
+//! - An error is the `Err` of the run.
+//!
+//! # Above the table
+//! Above the top of the atmosphere table the density continues exponentially with the top
+//! interval's scale height H ([`Atmosphere::top_scale_height_m`]). A start above the top is
+//! a warning ([`Metrics::warnings`]) naming the table, how far above the top and H; more than
+//! [`EXTRAPOLATION_LIMIT_SCALE_HEIGHTS`] scale heights above it is an error
+//! ([`ModelError::Extrapolation`]): the entry would be flown in made-up air. A climb above the
+//! top (a skip-out that stays bound) is a warning with the orbit's apoapsis: up there the chip
+//! coasts, the air (real or extrapolated) is e^(−Δh/H) of the top's, so it is not an error.
+//!
 //! The density scale factor multiplies the tabulated density, and with it the pressure (at the
 //! tabulated temperature) and the number density, so the mean free path is divided by it.
 
@@ -308,6 +330,140 @@ impl EntryConfig {
     }
 }
 
+/// Planet radii above the surface beyond which a climbing chip has escaped (see the module
+/// documentation).
+pub const ESCAPE_CEILING_RADII: f64 = 100.0;
+
+/// Scale heights above the table's top beyond which a start is an error, not a warning.
+pub const EXTRAPOLATION_LIMIT_SCALE_HEIGHTS: f64 = 3.0;
+
+/// How a run ended; serialized as "impact", "escaped" or "time_limit" (an error is the `Err`
+/// of the run).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The vehicle reached the ground.
+    Impact,
+    /// The vehicle left the planet (see the module documentation).
+    Escaped,
+    /// The time limit ended the run first.
+    TimeLimit,
+}
+
+impl Outcome {
+    /// "impact", "escaped" or "time_limit", as serialized.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Impact => "impact",
+            Outcome::Escaped => "escaped",
+            Outcome::TimeLimit => "time_limit",
+        }
+    }
+}
+
+impl fmt::Display for Outcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Where and why the vehicle escaped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct Escape {
+    pub time_s: f64,
+    pub altitude_m: f64,
+    pub speed_m_s: f64,
+    /// v²/2 − g0 R0²/(R0 + h) [J/kg].
+    pub specific_energy_J_kg: f64,
+    /// Altitude of the apoapsis of the Kepler orbit [m]; `None` when unbound (energy ≥ 0).
+    pub apoapsis_altitude_m: Option<f64>,
+    /// The escape ceiling [m above the surface].
+    pub ceiling_altitude_m: f64,
+}
+
+impl Escape {
+    /// Why this is an escape, in words with units.
+    pub fn reason(&self) -> String {
+        let at = format!(
+            "at t = {} s, h = {} km, v = {} m/s",
+            sig(self.time_s, 6),
+            sig(self.altitude_m / 1e3, 6),
+            sig(self.speed_m_s, 6)
+        );
+        match self.apoapsis_altitude_m {
+            None => format!(
+                "climbing above the atmosphere with specific orbital energy {} J/kg > 0 (unbound) {at}",
+                sig(self.specific_energy_J_kg, 4)
+            ),
+            Some(apo) if apo > self.ceiling_altitude_m => format!(
+                "climbing above the atmosphere towards an apoapsis of {} km, beyond the escape ceiling of {} km ({ESCAPE_CEILING_RADII} planet radii) {at}",
+                sig(apo / 1e3, 4),
+                sig(self.ceiling_altitude_m / 1e3, 4)
+            ),
+            Some(_) => format!(
+                "climbed past the escape ceiling of {} km ({ESCAPE_CEILING_RADII} planet radii) {at}",
+                sig(self.ceiling_altitude_m / 1e3, 4)
+            ),
+        }
+    }
+}
+
+/// `x` rounded to `digits` significant digits in plain notation, without trailing zeros
+/// (1000, 240.2, 3225070).
+fn sig(x: f64, digits: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let mag = x.abs().log10().floor() as i32;
+    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+    let x = if mag >= digits as i32 {
+        let unit = 10f64.powi(mag + 1 - digits as i32);
+        (x / unit).round() * unit
+    } else {
+        x
+    };
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// A run above the top of its atmosphere table: the facts of the warning (or error).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Extrapolation {
+    /// The table (file path, or the built-in table's file name).
+    pub table: String,
+    pub top_m: f64,
+    /// How far above the top [m]: the start's height, or the apoapsis's of a climb.
+    pub above_top_m: f64,
+    /// The density scale height of the extrapolation [m].
+    pub scale_height_m: f64,
+    /// A climb during the run (else the start).
+    pub climbing: bool,
+}
+
+impl fmt::Display for Extrapolation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (what, apoapsis) = if self.climbing {
+            ("climbs to", ", the apoapsis of its orbit")
+        } else {
+            ("starts", "")
+        };
+        write!(
+            f,
+            "the chip {what} {} km above the top of atmosphere table '{}' ({} km{apoapsis}): density, pressure and mean free path there are extrapolated exponentially with the top interval's scale height {} km ({} scale heights)",
+            sig(self.above_top_m / 1e3, 4),
+            self.table,
+            sig(self.top_m / 1e3, 6),
+            sig(self.scale_height_m / 1e3, 4),
+            sig(self.above_top_m / self.scale_height_m, 3)
+        )
+    }
+}
+
 /// Errors of the entry model.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ModelError {
@@ -319,6 +475,9 @@ pub enum ModelError {
     Solver(CvodeError),
     /// A snapshot does not fit this model.
     BadSnapshot(String),
+    /// The start is more than [`EXTRAPOLATION_LIMIT_SCALE_HEIGHTS`] scale heights above the
+    /// top of the atmosphere table.
+    Extrapolation(Extrapolation),
 }
 
 impl fmt::Display for ModelError {
@@ -330,6 +489,11 @@ impl fmt::Display for ModelError {
             ModelError::Atmosphere(e) => write!(f, "atmosphere: {e}"),
             ModelError::Solver(e) => write!(f, "integrator: {e}"),
             ModelError::BadSnapshot(m) => write!(f, "state snapshot: {m}"),
+            ModelError::Extrapolation(x) => write!(
+                f,
+                "{x}, more than the limit of {EXTRAPOLATION_LIMIT_SCALE_HEIGHTS} scale heights ({} km): extend the table upwards or start lower",
+                sig(EXTRAPOLATION_LIMIT_SCALE_HEIGHTS * x.scale_height_m / 1e3, 4)
+            ),
         }
     }
 }
@@ -425,6 +589,10 @@ enum RootKind {
     Mach1,
     Altitude(usize),
     Speed(usize),
+    /// The top of the atmosphere table (escape check when climbing through it).
+    Top,
+    /// The escape ceiling.
+    Ceiling,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -449,6 +617,7 @@ struct EntryRhs {
     roots: Vec<RootKind>,
     event_altitudes: Vec<f64>,
     event_speeds: Vec<f64>,
+    ceiling: f64,
     // Depend on the density scale:
     density_scale: f64,
     ln_lam_kn10: f64,
@@ -597,6 +766,8 @@ impl OdeSystem for EntryRhs {
                 RootKind::Mach1 => v / l.sound_speed_m_s() - 1.0,
                 RootKind::Altitude(i) => h - self.event_altitudes[i],
                 RootKind::Speed(i) => v - self.event_speeds[i],
+                RootKind::Top => h - self.atm.top_m(),
+                RootKind::Ceiling => h - self.ceiling,
             };
         }
         RhsResult::Ok
@@ -642,6 +813,18 @@ pub struct Metrics {
     pub speed_crossings: Vec<Option<SpeedCrossing>>,
     pub final_time_s: f64,
     pub final_altitude_m: f64,
+    /// How the run ended; `None` while it runs.
+    #[serde(default)]
+    pub outcome: Option<Outcome>,
+    /// Where and why the vehicle escaped (outcome `escaped`).
+    #[serde(default)]
+    pub escape: Option<Escape>,
+    /// Time of the first entry into the altitude band; `None`: the band was never reached.
+    #[serde(default)]
+    pub band_entry_time_s: Option<f64>,
+    /// Warnings of the run (the atmosphere table extrapolated above its top), each once.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// Tracks the peak acceleration load over the integrator's step ends, refined by a parabola
@@ -711,6 +894,10 @@ pub struct EntrySnapshot {
     pub band_entry_time_s: f64,
     pub band_time_accumulated_s: f64,
     pub impact: bool,
+    #[serde(default)]
+    pub escaped: bool,
+    #[serde(default)]
+    pub climbed_above_top: bool,
     peak: PeakTracker,
     pub metrics: Metrics,
 }
@@ -722,6 +909,8 @@ pub enum Advance {
     Reached,
     /// The vehicle hit the ground at this time, before (or at) the requested time.
     Impact(f64),
+    /// The vehicle escaped at this time ([`Metrics::escape`] says why).
+    Escaped(f64),
 }
 
 /// How far CVODE is told to aim in one-step mode (only used for its first-step estimate).
@@ -738,6 +927,9 @@ pub struct EntrySim {
     band_entry_time: f64,
     band_time_acc: f64,
     impact: bool,
+    escaped: bool,
+    /// A climb above the table's top was warned about.
+    climbed_above_top: bool,
     peak: PeakTracker,
     metrics: Metrics,
     pending_root: Option<f64>,
@@ -750,6 +942,21 @@ impl EntrySim {
     pub fn new(cfg: &EntryConfig) -> Result<EntrySim, ModelError> {
         cfg.validate()?;
         cfg.atmosphere.at(cfg.h0_m)?;
+        let mut warnings = Vec::new();
+        let top = cfg.atmosphere.top_m();
+        if cfg.h0_m > top {
+            let x = Extrapolation {
+                table: cfg.atmosphere.name().to_string(),
+                top_m: top,
+                above_top_m: cfg.h0_m - top,
+                scale_height_m: cfg.atmosphere.top_scale_height_m(),
+                climbing: false,
+            };
+            if x.above_top_m > EXTRAPOLATION_LIMIT_SCALE_HEIGHTS * x.scale_height_m {
+                return Err(ModelError::Extrapolation(x));
+            }
+            warnings.push(x.to_string());
+        }
         let vehicle = &cfg.vehicle;
         let aero = match vehicle {
             Vehicle::FlatPlate {
@@ -771,6 +978,8 @@ impl EntrySim {
             RootKind::Kn10,
             RootKind::Kn01,
             RootKind::Mach1,
+            RootKind::Top,
+            RootKind::Ceiling,
         ];
         roots.extend((0..cfg.event_altitudes_m.len()).map(RootKind::Altitude));
         roots.extend((0..cfg.event_speeds_m_s.len()).map(RootKind::Speed));
@@ -789,6 +998,7 @@ impl EntrySim {
             roots,
             event_altitudes: cfg.event_altitudes_m.clone(),
             event_speeds: cfg.event_speeds_m_s.clone(),
+            ceiling: ESCAPE_CEILING_RADII * cfg.planet.radius_m,
             density_scale: 1.0,
             ln_lam_kn10: 0.0,
             ln_lam_kn01: 0.0,
@@ -808,6 +1018,7 @@ impl EntrySim {
         let n_roots = rhs.roots.len();
         let cv = Cvode::new(rhs, cfg.t0_s, &y0, &opts)?;
         let in_band = cfg.h0_m >= cfg.band_low_m && cfg.h0_m <= cfg.band_high_m;
+        let band_entry_time_s = in_band.then_some(cfg.t0_s);
         let mut sim = EntrySim {
             cv,
             t0: cfg.t0_s,
@@ -817,6 +1028,8 @@ impl EntrySim {
             band_entry_time: cfg.t0_s,
             band_time_acc: 0.0,
             impact: false,
+            escaped: false,
+            climbed_above_top: false,
             peak: PeakTracker::new(),
             metrics: Metrics {
                 time_to_ground_s: None,
@@ -831,6 +1044,10 @@ impl EntrySim {
                 speed_crossings: vec![None; cfg.event_speeds_m_s.len()],
                 final_time_s: cfg.t0_s,
                 final_altitude_m: cfg.h0_m,
+                outcome: None,
+                escape: None,
+                band_entry_time_s,
+                warnings,
             },
             pending_root: None,
             pending_sample: None,
@@ -867,6 +1084,16 @@ impl EntrySim {
     /// True once the ground was hit.
     pub fn impacted(&self) -> bool {
         self.impact
+    }
+
+    /// True once the vehicle escaped ([`Metrics::escape`] says why).
+    pub fn escaped(&self) -> bool {
+        self.escaped
+    }
+
+    /// How the run ended: impact or escape; `None` while it runs.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.metrics.outcome
     }
 
     /// Time spent in the altitude band up to now [s].
@@ -906,6 +1133,9 @@ impl EntrySim {
         if self.impact {
             return Ok(Advance::Impact(self.t));
         }
+        if self.escaped {
+            return Ok(Advance::Escaped(self.t));
+        }
         // Not before the current time, NaN included.
         if t_target.partial_cmp(&self.t).is_none_or(Ordering::is_lt) {
             return Err(ModelError::InvalidParameter {
@@ -931,6 +1161,10 @@ impl EntrySim {
                     if self.impact {
                         self.update_metrics();
                         return Ok(Advance::Impact(tr));
+                    }
+                    if self.escaped {
+                        self.update_metrics();
+                        return Ok(Advance::Escaped(tr));
                     }
                     if single {
                         target = tr;
@@ -975,6 +1209,7 @@ impl EntrySim {
         let info: Vec<i32> = self.cv.root_info().to_vec();
         let y: [f64; 4] = self.cv.state().try_into().expect("4 states");
         let (h, v) = (y[0], y[1]);
+        let mut escape = None;
         let mut reinit = false;
         for (i, dir) in info.iter().enumerate() {
             if *dir == 0 {
@@ -987,6 +1222,7 @@ impl EntrySim {
                     if down {
                         self.impact = true;
                         self.metrics.time_to_ground_s = Some(tr - self.t0);
+                        self.metrics.outcome = Some(Outcome::Impact);
                     }
                 }
                 RootKind::BandHigh | RootKind::BandLow => {
@@ -994,6 +1230,7 @@ impl EntrySim {
                     if entering && !self.in_band {
                         self.in_band = true;
                         self.band_entry_time = tr;
+                        self.metrics.band_entry_time_s.get_or_insert(tr);
                     } else if !entering && self.in_band {
                         self.band_time_acc += tr - self.band_entry_time;
                         self.in_band = false;
@@ -1050,14 +1287,66 @@ impl EntrySim {
                         });
                     }
                 }
+                RootKind::Top | RootKind::Ceiling if !down => {
+                    escape = self.climb(tr, &y, kind == RootKind::Ceiling);
+                }
+                RootKind::Top | RootKind::Ceiling => {}
             }
         }
         self.t = tr;
         self.y = y;
-        if reinit && !self.impact {
+        if let Some(e) = escape {
+            if !self.impact {
+                self.escaped = true;
+                self.metrics.escape = Some(e);
+                self.metrics.outcome = Some(Outcome::Escaped);
+            }
+        }
+        if reinit && !self.impact && !self.escaped {
             self.restart_integrator(false)?;
         }
         Ok(())
+    }
+
+    /// A climb through the table's top (or the ceiling) at (tr, y): the escape, if it is one
+    /// (see the module documentation); otherwise the warning of a climb above the top, once.
+    fn climb(&mut self, tr: f64, y: &[f64; 4], ceiling_crossed: bool) -> Option<Escape> {
+        let rhs = self.cv.system();
+        let (h, v, gamma) = (y[0], y[1], y[2]);
+        let mu = rhs.g0 * rhs.r0 * rhs.r0;
+        let r = rhs.r0 + h;
+        let energy = 0.5 * v * v - mu / r;
+        let apoapsis_altitude_m = (energy < 0.0).then(|| {
+            // a = −μ/(2E), e² = 1 + 2 E (r v cos γ)² / μ², r_a = a (1 + e).
+            let a = -mu / (2.0 * energy);
+            let l = r * v * gamma.cos();
+            let e = (1.0 + 2.0 * energy * l * l / (mu * mu)).max(0.0).sqrt();
+            a * (1.0 + e) - rhs.r0
+        });
+        let escaped = ceiling_crossed || apoapsis_altitude_m.is_none_or(|apo| apo > rhs.ceiling);
+        if escaped {
+            return Some(Escape {
+                time_s: tr,
+                altitude_m: h,
+                speed_m_s: v,
+                specific_energy_J_kg: energy,
+                apoapsis_altitude_m,
+                ceiling_altitude_m: rhs.ceiling,
+            });
+        }
+        if !self.climbed_above_top {
+            self.climbed_above_top = true;
+            let top = rhs.atm.top_m();
+            let x = Extrapolation {
+                table: rhs.atm.name().to_string(),
+                top_m: top,
+                above_top_m: apoapsis_altitude_m.unwrap_or(h) - top,
+                scale_height_m: rhs.atm.top_scale_height_m(),
+                climbing: true,
+            };
+            self.metrics.warnings.push(x.to_string());
+        }
+        None
     }
 
     /// Restarts CVODE at the communication point (t, y), discarding any look-ahead. With
@@ -1100,7 +1389,7 @@ impl EntrySim {
                 reason: format!("must be > 0, got {scale}"),
             });
         }
-        if scale == self.density_scale() || self.impact {
+        if scale == self.density_scale() || self.impact || self.escaped {
             return Ok(());
         }
         let (h, v) = (self.y[0], self.y[1]);
@@ -1222,6 +1511,8 @@ impl EntrySim {
             band_entry_time_s: self.band_entry_time,
             band_time_accumulated_s: self.band_time_acc,
             impact: self.impact,
+            escaped: self.escaped,
+            climbed_above_top: self.climbed_above_top,
             peak: self.peak,
             metrics: self.metrics.clone(),
         })
@@ -1256,13 +1547,16 @@ impl EntrySim {
         self.band_entry_time = s.band_entry_time_s;
         self.band_time_acc = s.band_time_accumulated_s;
         self.impact = s.impact;
+        self.escaped = s.escaped;
+        self.climbed_above_top = s.climbed_above_top;
         self.peak = s.peak;
         self.metrics = s.metrics.clone();
         self.restart_integrator(true)
     }
 }
 
-/// Runs a whole entry until impact or `t_max_s`, calling `sink` at the start, at every internal
+/// Runs a whole entry until impact, escape or `t_max_s` ([`Metrics::outcome`] says which),
+/// calling `sink` at the start, at every internal
 /// step and event of the integrator (`output_step_s` = None), or on a fixed grid
 /// t0 + n·Δt (`Some(Δt)`), and at the end.
 pub fn simulate(
@@ -1297,9 +1591,11 @@ pub fn simulate(
             }
         };
         sink(&sim.outputs());
-        if matches!(outcome, Advance::Impact(_)) || sim.time_s() >= t_max_s {
+        if matches!(outcome, Advance::Impact(_) | Advance::Escaped(_)) || sim.time_s() >= t_max_s {
             break;
         }
     }
-    Ok((sim.metrics().clone(), sim.stats()))
+    let mut metrics = sim.metrics().clone();
+    metrics.outcome.get_or_insert(Outcome::TimeLimit);
+    Ok((metrics, sim.stats()))
 }

@@ -18,8 +18,8 @@ pub mod planet;
 pub use aero::{Regime, TransitionalModel};
 pub use atmosphere::{AtmState, Atmosphere, AtmosphereError, BuiltinAtmosphere};
 pub use entry::{
-    simulate, Advance, EntryConfig, EntryOutputs, EntrySim, EntrySnapshot, Metrics, ModelError,
-    Vehicle,
+    simulate, Advance, EntryConfig, EntryOutputs, EntrySim, EntrySnapshot, Escape, Extrapolation,
+    Metrics, ModelError, Outcome, Vehicle, ESCAPE_CEILING_RADII, EXTRAPOLATION_LIMIT_SCALE_HEIGHTS,
 };
 pub use parameters::EntryParameters;
 pub use planet::Planet;
