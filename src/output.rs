@@ -2,7 +2,7 @@
 
 use std::io::Write;
 
-use aem_model::{EntryOutputs, Metrics};
+use aem_model::{EntryOutputs, Metrics, Outcome};
 
 /// Column names of the trajectory CSV (SI units in the suffixes).
 pub const TRAJECTORY_COLUMNS: &[&str] = &[
@@ -60,55 +60,108 @@ pub fn write_row<W: Write>(w: &mut csv::Writer<W>, o: &EntryOutputs) -> csv::Res
     w.write_record(row(o))
 }
 
-/// Human-readable metrics.
+/// `x` with 4 significant digits in plain notation.
+fn num(x: f64) -> String {
+    crate::progress::significant(x, 4)
+}
+
+/// `x` with 4 significant digits in plain notation, without trailing zeros (100, 1, 56.25).
+fn short(x: f64) -> String {
+    let s = num(x);
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// Rows (label, value) as an aligned table: the label column padded to the longest label.
+pub fn aligned(rows: &[(String, String)]) -> String {
+    let width = rows
+        .iter()
+        .map(|(l, _)| l.chars().count())
+        .max()
+        .unwrap_or(0);
+    rows.iter()
+        .map(|(l, v)| format!("{l:<width$}  {v}\n"))
+        .collect()
+}
+
+/// The outcome in one line: "impact", "escaped: <why>", "time_limit: ...".
+pub fn outcome_line(m: &Metrics) -> String {
+    let end = format!(
+        "t = {} s, h = {} km",
+        num(m.final_time_s),
+        num(m.final_altitude_m / 1e3)
+    );
+    match m.outcome {
+        Some(Outcome::Impact) => format!("impact at t = {} s", num(m.final_time_s)),
+        Some(Outcome::Escaped) => match &m.escape {
+            Some(e) => format!("escaped: {}", e.reason()),
+            None => format!("escaped at {end}"),
+        },
+        Some(Outcome::TimeLimit) => {
+            format!("time_limit: the time limit (solver.t_max_s) ended the run at {end}, above the ground")
+        }
+        None => format!("running at {end}"),
+    }
+}
+
+/// Human-readable metrics: the outcome first, then an aligned table of plain-notation
+/// numbers with their units.
 pub fn format_metrics(m: &Metrics) -> String {
-    let mut s = String::new();
-    let opt = |v: Option<f64>, scale: f64, unit: &str| match v {
-        Some(x) => format!("{:.4} {unit}", x / scale),
+    let mut rows: Vec<(String, String)> = Vec::new();
+    let mut row = |l: &str, v: String| rows.push((l.to_string(), v));
+    let km = |v: Option<f64>| match v {
+        Some(x) => format!("{} km", num(x / 1e3)),
         None => "not reached".to_string(),
     };
-    s += &format!(
-        "time to ground            {}\n",
-        opt(m.time_to_ground_s.map(|t| t / 3600.0), 1.0, "h")
+    row("outcome", outcome_line(m));
+    row(
+        "time to ground",
+        match m.time_to_ground_s {
+            Some(t) => format!("{} h ({} s)", num(t / 3600.0), num(t)),
+            None => "not reached".to_string(),
+        },
     );
-    s += &format!(
-        "useful time in band       {:.4} h ({:.1} s)\n",
-        m.useful_time_s / 3600.0,
-        m.useful_time_s
+    row(
+        "useful time in band",
+        match m.band_entry_time_s {
+            Some(_) => format!(
+                "{} h ({} s)",
+                num(m.useful_time_s / 3600.0),
+                num(m.useful_time_s)
+            ),
+            None => "0 s: the band was never reached".to_string(),
+        },
     );
-    s += &format!(
-        "peak acceleration load    {:.3} g0 at {:.2} km, t = {:.1} s\n",
-        m.peak_acceleration_load,
-        m.peak_acceleration_altitude_m / 1e3,
-        m.peak_acceleration_time_s
+    row(
+        "peak acceleration load",
+        format!(
+            "{} g0 at {} km, t = {} s",
+            num(m.peak_acceleration_load),
+            num(m.peak_acceleration_altitude_m / 1e3),
+            num(m.peak_acceleration_time_s)
+        ),
     );
-    s += &format!(
-        "Mach 1 altitude           {}\n",
-        opt(m.mach1_altitude_m, 1e3, "km")
-    );
-    s += &format!(
-        "Kn = 10 altitude          {}\n",
-        opt(m.kn10_altitude_m, 1e3, "km")
-    );
-    s += &format!(
-        "Kn = 0.1 altitude         {}\n",
-        opt(m.kn01_altitude_m, 1e3, "km")
-    );
+    row("Mach 1 altitude", km(m.mach1_altitude_m));
+    row("Kn = 10 altitude", km(m.kn10_altitude_m));
+    row("Kn = 0.1 altitude", km(m.kn01_altitude_m));
     for c in m.altitude_crossings.iter().flatten() {
-        s += &format!(
-            "at {:>8.2} km            t = {:.1} s, v = {:.3} m/s\n",
-            c.altitude_m / 1e3,
-            c.time_s,
-            c.speed_m_s
+        row(
+            &format!("at h = {} km", short(c.altitude_m / 1e3)),
+            format!("t = {} s, v = {} m/s", num(c.time_s), num(c.speed_m_s)),
         );
     }
     for c in m.speed_crossings.iter().flatten() {
-        s += &format!(
-            "v = {:<8} m/s          t = {:.1} s, h = {:.3} km\n",
-            c.speed_m_s,
-            c.time_s,
-            c.altitude_m / 1e3
+        row(
+            &format!("at v = {} m/s", short(c.speed_m_s)),
+            format!(
+                "t = {} s, h = {} km",
+                num(c.time_s),
+                num(c.altitude_m / 1e3)
+            ),
         );
     }
-    s
+    aligned(&rows)
 }

@@ -1,6 +1,9 @@
-//! Scenario files for `aem simulate`: TOML with named sections. Unknown or misspelt keys and
-//! wrong types are rejected by name; physically invalid values are rejected by
-//! [`aem_model::EntryConfig::validate`], which names the parameter.
+//! Scenario files for `aem simulate`: TOML with named sections. Unknown or misspelt keys
+//! (the message lists the valid keys of that table) and wrong types (the message names the
+//! expected type in words) are rejected at the key's own line and column; physically invalid
+//! values are rejected by [`aem_model::EntryConfig::validate`], which names the parameter,
+//! and reported at the key's line in the key's unit (`_deg` keys in degrees: "must be in
+//! (0, 90] deg, got 120 deg").
 //!
 //! ```toml
 //! [planet]
@@ -61,35 +64,118 @@ pub struct PlanetSection {
     pub g0_m_s2: Option<f64>,
 }
 
+/// The `[vehicle]` table: `shape` says which keys apply (a plain table rather than a tagged
+/// enum, so that a wrong type is reported at its key's line).
 #[derive(Debug, Deserialize)]
-#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
-pub enum VehicleSection {
-    FlatPlate {
-        side_length_m: f64,
-        thickness_m: f64,
-        material_density_kg_m3: f64,
-        #[serde(default = "default_aoa")]
-        angle_of_attack_deg: f64,
-        #[serde(default = "one")]
-        eta_n: f64,
-        #[serde(default = "one")]
-        eta_t: f64,
-        /// Areal mass of a heat shield on the face, kg/m² (aerogel density × thickness; 0 bare).
-        #[serde(default)]
-        shield_areal_mass_kg_m2: f64,
-    },
-    FixedCoefficients {
-        mass_kg: f64,
-        reference_area_m2: f64,
-        cd: f64,
-        #[serde(default)]
-        cl: f64,
-    },
+#[serde(deny_unknown_fields)]
+pub struct VehicleSection {
+    /// "flat_plate" or "fixed_coefficients".
+    pub shape: String,
+    pub side_length_m: Option<f64>,
+    pub thickness_m: Option<f64>,
+    pub material_density_kg_m3: Option<f64>,
+    pub angle_of_attack_deg: Option<f64>,
+    pub eta_n: Option<f64>,
+    pub eta_t: Option<f64>,
+    /// Areal mass of a heat shield on the face, kg/m² (aerogel density × thickness; 0 bare).
+    pub shield_areal_mass_kg_m2: Option<f64>,
+    pub mass_kg: Option<f64>,
+    pub reference_area_m2: Option<f64>,
+    pub cd: Option<f64>,
+    pub cl: Option<f64>,
 }
 
-fn default_aoa() -> f64 {
-    90.0
+/// The keys of each vehicle shape: (required, optional).
+const FLAT_PLATE_KEYS: (&[&str], &[&str]) = (
+    &["side_length_m", "thickness_m", "material_density_kg_m3"],
+    &[
+        "angle_of_attack_deg",
+        "eta_n",
+        "eta_t",
+        "shield_areal_mass_kg_m2",
+    ],
+);
+const FIXED_COEFFICIENTS_KEYS: (&[&str], &[&str]) =
+    (&["mass_kg", "reference_area_m2", "cd"], &["cl"]);
+
+impl VehicleSection {
+    /// The given keys, by name.
+    fn given(&self) -> [(&'static str, Option<f64>); 11] {
+        [
+            ("side_length_m", self.side_length_m),
+            ("thickness_m", self.thickness_m),
+            ("material_density_kg_m3", self.material_density_kg_m3),
+            ("angle_of_attack_deg", self.angle_of_attack_deg),
+            ("eta_n", self.eta_n),
+            ("eta_t", self.eta_t),
+            ("shield_areal_mass_kg_m2", self.shield_areal_mass_kg_m2),
+            ("mass_kg", self.mass_kg),
+            ("reference_area_m2", self.reference_area_m2),
+            ("cd", self.cd),
+            ("cl", self.cl),
+        ]
+    }
+
+    /// The model's vehicle; the error names the key (and whether it is missing or belongs to
+    /// another shape).
+    fn vehicle(&self) -> Result<Vehicle, (String, String)> {
+        let (required, optional) = match self.shape.as_str() {
+            "flat_plate" => FLAT_PLATE_KEYS,
+            "fixed_coefficients" => FIXED_COEFFICIENTS_KEYS,
+            other => {
+                return Err((
+                    "shape".into(),
+                    format!("is \"{other}\", expected \"flat_plate\" or \"fixed_coefficients\""),
+                ))
+            }
+        };
+        let given = self.given();
+        for (key, value) in &given {
+            if value.is_some() && !required.contains(key) && !optional.contains(key) {
+                return Err((
+                    key.to_string(),
+                    format!(
+                        "is not a key of shape = \"{}\" (its keys: {})",
+                        self.shape,
+                        required
+                            .iter()
+                            .chain(optional)
+                            .copied()
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            }
+        }
+        let value = |key: &str| given.iter().find(|(k, _)| *k == key).and_then(|(_, v)| *v);
+        let need = |key: &str| {
+            value(key).ok_or_else(|| {
+                (
+                    key.to_string(),
+                    format!("is missing (required for shape = \"{}\")", self.shape),
+                )
+            })
+        };
+        Ok(match self.shape.as_str() {
+            "flat_plate" => Vehicle::FlatPlate {
+                side_length_m: need("side_length_m")?,
+                thickness_m: need("thickness_m")?,
+                material_density_kg_m3: need("material_density_kg_m3")?,
+                angle_of_attack_rad: value("angle_of_attack_deg").unwrap_or(90.0).to_radians(),
+                eta_n: value("eta_n").unwrap_or(1.0),
+                eta_t: value("eta_t").unwrap_or(1.0),
+                shield_areal_mass_kg_m2: value("shield_areal_mass_kg_m2").unwrap_or(0.0),
+            },
+            _ => Vehicle::FixedCoefficients {
+                mass_kg: need("mass_kg")?,
+                reference_area_m2: need("reference_area_m2")?,
+                cd: need("cd")?,
+                cl: value("cl").unwrap_or(0.0),
+            },
+        })
+    }
 }
+
 fn one() -> f64 {
     1.0
 }
@@ -195,7 +281,8 @@ pub struct Loaded {
     pub config: EntryConfig,
 }
 
-/// Why a scenario cannot be loaded: each message starts with the file.
+/// Why a scenario cannot be loaded: each message starts with the file, and with the line and
+/// column of the key where there is one (`file:line:column: ...`).
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     #[error("{}: {source}", path.display())]
@@ -203,21 +290,29 @@ pub enum ScenarioError {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("{}: {source}", origin.display())]
+    /// TOML syntax, an unknown key, a wrong type or a missing key.
+    #[error("{}{}: {message}", origin.display(), at(*position))]
     Syntax {
         origin: PathBuf,
-        source: toml::de::Error,
+        /// (line, column), 1-based.
+        position: Option<(usize, usize)>,
+        message: String,
     },
+    /// A system file (with `[fmus]` / `[experiment]`) given as a scenario.
+    #[error("{0}: this is a system file: use `aem cosim {0}` or `aem mission --system {0}`", origin.display())]
+    SystemFile { origin: PathBuf },
     #[error("{}: {message}", origin.display())]
     Planet { origin: PathBuf, message: String },
-    #[error("{}: key 'planet.atmosphere': {source}", origin.display())]
+    #[error("{}{}: key 'planet.atmosphere': {source}", origin.display(), at(*position))]
     Atmosphere {
         origin: PathBuf,
-        source: AtmosphereError,
+        position: Option<(usize, usize)>,
+        source: Box<AtmosphereError>,
     },
-    #[error("{}: key '{key}' {reason}", origin.display())]
+    #[error("{}{}: key '{key}' {reason}", origin.display(), at(*position))]
     Invalid {
         origin: PathBuf,
+        position: Option<(usize, usize)>,
         key: String,
         reason: String,
     },
@@ -228,7 +323,32 @@ pub enum ScenarioError {
     },
 }
 
-/// Resolves an atmosphere name or CSV path.
+/// ":line:column" of a position, or nothing.
+fn at(position: Option<(usize, usize)>) -> String {
+    position
+        .map(|(line, column)| format!(":{line}:{column}"))
+        .unwrap_or_default()
+}
+
+/// The built-in atmospheres by name, as `planet.atmosphere` accepts them ("vira" is an alias
+/// of "vira_day").
+pub const BUILTIN_ATMOSPHERES: &[(&str, &str)] = &[
+    (
+        "vira_day",
+        "Venus: VIRA, day-side upper atmosphere (0-150 km)",
+    ),
+    (
+        "vira_night",
+        "Venus: VIRA, night-side upper atmosphere (0-150 km)",
+    ),
+    (
+        "ussa1976",
+        "Earth: U.S. Standard Atmosphere 1976 (0-1000 km)",
+    ),
+];
+
+/// Resolves an atmosphere name or CSV path. A name that is neither a built-in one nor an
+/// existing file is an error listing the built-in names.
 pub fn atmosphere_by_name(name: &str, base_dir: &Path) -> Result<Arc<Atmosphere>, AtmosphereError> {
     match name {
         "vira_day" | "vira" => Ok(BuiltinAtmosphere::VenusViraDay.load()),
@@ -237,6 +357,19 @@ pub fn atmosphere_by_name(name: &str, base_dir: &Path) -> Result<Arc<Atmosphere>
         path => {
             let p = PathBuf::from(path);
             let p = if p.is_absolute() { p } else { base_dir.join(p) };
+            if !p.exists() {
+                let names: Vec<String> = BUILTIN_ATMOSPHERES
+                    .iter()
+                    .map(|(n, _)| format!("\"{n}\""))
+                    .collect();
+                return Err(AtmosphereError::Io {
+                    file: p.display().to_string(),
+                    reason: format!(
+                        "no such file, and not a built-in atmosphere ({})",
+                        names.join(", ")
+                    ),
+                });
+            }
             Atmosphere::from_csv_file(&p).map(Arc::new)
         }
     }
@@ -273,12 +406,174 @@ fn planet_of(p: &PlanetSection) -> Result<Planet, String> {
     }
 }
 
+/// (line, column), 1-based, of byte `offset` of `text`.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    (line, column)
+}
+
+/// The table (`[name]` header) in force at byte `offset` (a header's own line included); ""
+/// at the top level.
+fn table_at(text: &str, offset: usize) -> String {
+    let offset = offset.min(text.len());
+    let end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
+    let mut table = String::new();
+    for line in text[..end].lines() {
+        let l = line.trim();
+        if l.starts_with('[') && !l.starts_with("[[") {
+            if let Some(end) = l.find(']') {
+                table = l[1..end].trim().to_string();
+            }
+        }
+    }
+    table
+}
+
+/// (line, column) of `key` written in table `table` (`table = ""`: the top level), if it is
+/// written there as `key = ...`.
+fn find_key(text: &str, table: &str, key: &str) -> Option<(usize, usize)> {
+    let mut current = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let l = line.trim_start();
+        if l.starts_with('[') {
+            if let Some(end) = l.find(']') {
+                current = l[1..end].trim().to_string();
+            }
+            continue;
+        }
+        if current == table {
+            if let Some((k, _)) = l.split_once('=') {
+                if k.trim().trim_matches('"') == key {
+                    return Some((i + 1, line.len() - l.len() + 1));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// A dotted scenario key's (line, column) in `text`.
+fn key_position(text: &str, dotted: &str) -> Option<(usize, usize)> {
+    match dotted.rsplit_once('.') {
+        Some((table, key)) => find_key(text, table, key),
+        None => find_key(text, "", dotted),
+    }
+}
+
+/// serde's type names in words.
+fn in_words(message: &str) -> String {
+    let mut m = message.to_string();
+    for (serde, words) in [
+        ("expected f64", "expected a number"),
+        ("expected a sequence", "expected an array of numbers"),
+        ("expected struct ", "expected a table "),
+        ("expected u32", "expected a whole number"),
+        ("expected u64", "expected a whole number"),
+        ("expected usize", "expected a whole number"),
+    ] {
+        m = m.replace(serde, words);
+    }
+    m
+}
+
+/// A TOML or serde error of `text` as a message at its key's line: the key named with its
+/// table, the expected type in words, the valid keys of the table for an unknown one.
+fn syntax_error(text: &str, origin: &Path, e: &toml::de::Error) -> ScenarioError {
+    let span = e.span();
+    let message = e.message().trim_end().to_string();
+    let table = span
+        .as_ref()
+        .map(|s| table_at(text, s.start))
+        .unwrap_or_default();
+    let qualified = |key: &str| {
+        if table.is_empty() {
+            key.to_string()
+        } else {
+            format!("{table}.{key}")
+        }
+    };
+    let backquoted = |m: &str| m.split('`').nth(1).map(str::to_string);
+    let message = if let Some(rest) = message.strip_prefix("unknown field ") {
+        let key = backquoted(rest).unwrap_or_default();
+        let valid: Vec<&str> = rest
+            .split_once("expected")
+            .map(|(_, v)| v.split('`').skip(1).step_by(2).collect())
+            .unwrap_or_default();
+        let table_name = if table.is_empty() {
+            "the top level".to_string()
+        } else {
+            format!("[{table}]")
+        };
+        format!(
+            "unknown key '{}'; the keys of {table_name} are: {}",
+            qualified(&key),
+            valid.join(", ")
+        )
+    } else if let Some(rest) = message.strip_prefix("missing field ") {
+        format!(
+            "missing key '{}'",
+            qualified(&backquoted(rest).unwrap_or_default())
+        )
+    } else {
+        // A wrong value: name the key of the line.
+        let key = span.as_ref().and_then(|s| {
+            let line_start = text[..s.start].rfind('\n').map_or(0, |i| i + 1);
+            let line = &text[line_start..];
+            let line = line.split('\n').next().unwrap_or("");
+            line.split_once('=')
+                .map(|(k, _)| k.trim().trim_matches('"').to_string())
+                .filter(|k| !k.is_empty() && !k.starts_with('['))
+        });
+        match key {
+            Some(k) => format!("key '{}': {}", qualified(&k), in_words(&message)),
+            None => in_words(&message),
+        }
+    };
+    ScenarioError::Syntax {
+        origin: origin.to_path_buf(),
+        position: span.map(|s| line_column(text, s.start)),
+        message,
+    }
+}
+
+/// Checks a `_deg` key in degrees, as written.
+fn check_degrees(
+    text: &str,
+    origin: &Path,
+    key: &str,
+    v: f64,
+    ok: bool,
+    rule: &str,
+) -> Result<(), ScenarioError> {
+    if v.is_finite() && ok {
+        return Ok(());
+    }
+    Err(ScenarioError::Invalid {
+        origin: origin.to_path_buf(),
+        position: key_position(text, key),
+        key: key.to_string(),
+        reason: format!("must be {rule} deg, got {v} deg"),
+    })
+}
+
 /// Parses scenario text; `origin` names it in messages and anchors relative paths.
 pub fn parse(text: &str, origin: &Path) -> Result<Loaded, ScenarioError> {
-    let scenario: Scenario = toml::from_str(text).map_err(|source| ScenarioError::Syntax {
+    if let Ok(table) = text.parse::<toml::Table>() {
+        if table.contains_key("fmus") || table.contains_key("experiment") {
+            return Err(ScenarioError::SystemFile {
+                origin: origin.to_path_buf(),
+            });
+        }
+    }
+    let scenario: Scenario = toml::from_str(text).map_err(|e| syntax_error(text, origin, &e))?;
+    let invalid = |key: &str, reason: String| ScenarioError::Invalid {
         origin: origin.to_path_buf(),
-        source,
-    })?;
+        position: key_position(text, key),
+        key: key.to_string(),
+        reason,
+    };
     let base = origin.parent().unwrap_or(Path::new("."));
     let mut planet = planet_of(&scenario.planet).map_err(|message| ScenarioError::Planet {
         origin: origin.to_path_buf(),
@@ -294,43 +589,53 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, ScenarioError> {
         Some(name) => {
             atmosphere_by_name(name, base).map_err(|source| ScenarioError::Atmosphere {
                 origin: origin.to_path_buf(),
-                source,
+                position: key_position(text, "planet.atmosphere"),
+                source: Box::new(source),
             })?
         }
         None => planet
             .default_atmosphere()
             .expect("planet_of requires an atmosphere for a planet without a built-in one"),
     };
-    let vehicle = match &scenario.vehicle {
-        VehicleSection::FlatPlate {
-            side_length_m,
-            thickness_m,
-            material_density_kg_m3,
-            angle_of_attack_deg,
-            eta_n,
-            eta_t,
-            shield_areal_mass_kg_m2,
-        } => Vehicle::FlatPlate {
-            side_length_m: *side_length_m,
-            thickness_m: *thickness_m,
-            material_density_kg_m3: *material_density_kg_m3,
-            angle_of_attack_rad: angle_of_attack_deg.to_radians(),
-            eta_n: *eta_n,
-            eta_t: *eta_t,
-            shield_areal_mass_kg_m2: *shield_areal_mass_kg_m2,
-        },
-        VehicleSection::FixedCoefficients {
-            mass_kg,
-            reference_area_m2,
-            cd,
-            cl,
-        } => Vehicle::FixedCoefficients {
-            mass_kg: *mass_kg,
-            reference_area_m2: *reference_area_m2,
-            cd: *cd,
-            cl: *cl,
-        },
-    };
+    let vehicle = scenario
+        .vehicle
+        .vehicle()
+        .map_err(|(key, reason)| invalid(&format!("vehicle.{key}"), reason))?;
+    if let Some(aoa) = scenario.vehicle.angle_of_attack_deg {
+        check_degrees(
+            text,
+            origin,
+            "vehicle.angle_of_attack_deg",
+            aoa,
+            aoa > 0.0 && aoa <= 90.0,
+            "in (0, 90]",
+        )?;
+    }
+    let fpa = scenario.initial.flight_path_angle_deg;
+    check_degrees(
+        text,
+        origin,
+        "initial.flight_path_angle_deg",
+        fpa,
+        fpa.abs() <= 90.0,
+        "in [-90, 90]",
+    )?;
+    let solver = &scenario.solver;
+    if !(solver.t_max_s.is_finite() && solver.t_max_s > 0.0) {
+        return Err(invalid(
+            "solver.t_max_s",
+            format!("must be > 0 s, got {} s", solver.t_max_s),
+        ));
+    }
+    if let Some(dt) = solver
+        .output_step_s
+        .filter(|dt| !(dt.is_finite() && *dt > 0.0))
+    {
+        return Err(invalid(
+            "solver.output_step_s",
+            format!("must be > 0 s, got {dt} s"),
+        ));
+    }
     let config = EntryConfig {
         planet,
         atmosphere,
@@ -349,11 +654,9 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, ScenarioError> {
         event_speeds_m_s: scenario.mission.event_speeds_m_s.clone(),
     };
     config.validate().map_err(|e| match e {
-        aem_model::ModelError::InvalidParameter { name, reason } => ScenarioError::Invalid {
-            origin: origin.to_path_buf(),
-            key: scenario_key(name).to_owned(),
-            reason,
-        },
+        aem_model::ModelError::InvalidParameter { name, reason } => {
+            invalid(scenario_key(name), reason)
+        }
         source => ScenarioError::Model {
             origin: origin.to_path_buf(),
             source,

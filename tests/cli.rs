@@ -249,7 +249,10 @@ fn a_custom_planet_needs_its_constants_and_a_table() {
         &path,
         mars_with("name = \"mars\"", "name = \"titan\"")
             .replace("radius_m = 3389.5e3", "radius_m = 2574.7e3")
-            .replace("g0_m_s2 = 3.71", "g0_m_s2 = 1.352"),
+            .replace("g0_m_s2 = 3.71", "g0_m_s2 = 1.352")
+            // Mars's 3470 m/s is above Titan's escape speed (2.57 km/s at 150 km): the
+            // circular speed at 150 km, sqrt(g0 R0^2 / (R0 + h)) = 1.81 km/s, lets it land
+            .replace("velocity_m_s = 3470.0", "velocity_m_s = 1800.0"),
     )
     .unwrap();
     let o = aem()
@@ -258,5 +261,9 @@ fn a_custom_planet_needs_its_constants_and_a_table() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("time to ground"));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("\noutcome                 impact at t = "),
+        "{stdout}"
+    );
 }

@@ -28,7 +28,11 @@
 //!   above the escape ceiling, [`ESCAPE_CEILING_RADII`] planet radii above the surface (there the
 //!   Sun's tide, which this model does not have, already matters: the Hill spheres of Venus,
 //!   Earth and Mars are 150–320 planet radii). A chip that is above the top already and climbs
-//!   past the ceiling (an upward root of h − ceiling) escaped too. The run stops at that root.
+//!   past the ceiling (an upward root of h − ceiling) escaped too, and so did one that starts
+//!   at or above the top, not descending (γ0 ≤ 0), on such an orbit (at the start). The run
+//!   stops there. (After the top root fires, it is disarmed until the chip is 1 km away from
+//!   the top on the side it crossed to: a grazing crossing would otherwise leave the root
+//!   function exactly zero at and just after the root, which CVODE refuses.)
 //! - `time_limit`: [`simulate`]'s `t_max_s` ended the run first.
 //! - An error is the `Err` of the run.
 //!
@@ -212,29 +216,36 @@ impl EntryConfig {
         }
     }
 
-    /// Checks every parameter; the error names the first offending one.
+    /// Checks every parameter; the error names the first offending one, its rule and the
+    /// value, both in the parameter's SI unit ("must be > 0 m, got -2.5e-5 m").
     pub fn validate(&self) -> Result<(), ModelError> {
-        fn check(name: &'static str, v: f64, ok: bool, rule: &str) -> Result<(), ModelError> {
+        /// `rule` carries its unit; `unit` is the value's ("" for a pure number).
+        fn check(
+            name: &'static str,
+            v: f64,
+            ok: bool,
+            rule: &str,
+            unit: &str,
+        ) -> Result<(), ModelError> {
             if !v.is_finite() || !ok {
+                let sep = if unit.is_empty() { "" } else { " " };
                 return Err(ModelError::InvalidParameter {
                     name,
-                    reason: format!("must be {rule}, got {v}"),
+                    reason: format!("must be {rule}, got {v}{sep}{unit}"),
                 });
             }
             Ok(())
         }
-        check(
-            "planet.radius",
-            self.planet.radius_m,
-            self.planet.radius_m > 0.0,
-            "> 0",
-        )?;
-        check(
-            "planet.g0",
-            self.planet.g0_m_s2,
-            self.planet.g0_m_s2 > 0.0,
-            "> 0",
-        )?;
+        let positive = |name, v: f64, unit: &str| {
+            let rule = if unit.is_empty() {
+                "> 0".to_string()
+            } else {
+                format!("> 0 {unit}")
+            };
+            check(name, v, v > 0.0, &rule, unit)
+        };
+        positive("planet.radius", self.planet.radius_m, "m")?;
+        positive("planet.g0", self.planet.g0_m_s2, "m/s2")?;
         match &self.vehicle {
             Vehicle::FlatPlate {
                 side_length_m,
@@ -249,25 +260,34 @@ impl EntryConfig {
                     "shield_areal_mass",
                     *shield_areal_mass_kg_m2,
                     *shield_areal_mass_kg_m2 >= 0.0,
-                    ">= 0",
+                    ">= 0 kg/m2",
+                    "kg/m2",
                 )?;
-                check("side_length", *side_length_m, *side_length_m > 0.0, "> 0")?;
-                check("thickness", *thickness_m, *thickness_m > 0.0, "> 0")?;
-                check(
-                    "material_density",
-                    *material_density_kg_m3,
-                    *material_density_kg_m3 > 0.0,
-                    "> 0",
-                )?;
+                positive("side_length", *side_length_m, "m")?;
+                positive("thickness", *thickness_m, "m")?;
+                positive("material_density", *material_density_kg_m3, "kg/m3")?;
                 check(
                     "angle_of_attack",
                     *angle_of_attack_rad,
                     *angle_of_attack_rad > 0.0
                         && *angle_of_attack_rad <= std::f64::consts::FRAC_PI_2,
-                    "in (0, pi/2]",
+                    "in (0, pi/2] rad",
+                    "rad",
                 )?;
-                check("eta_n", *eta_n, (0.0..=1.0).contains(eta_n), "in [0, 1]")?;
-                check("eta_t", *eta_t, (0.0..=1.0).contains(eta_t), "in [0, 1]")?;
+                check(
+                    "eta_n",
+                    *eta_n,
+                    (0.0..=1.0).contains(eta_n),
+                    "in [0, 1]",
+                    "",
+                )?;
+                check(
+                    "eta_t",
+                    *eta_t,
+                    (0.0..=1.0).contains(eta_t),
+                    "in [0, 1]",
+                    "",
+                )?;
             }
             Vehicle::FixedCoefficients {
                 mass_kg,
@@ -275,56 +295,56 @@ impl EntryConfig {
                 cd,
                 cl,
             } => {
-                check("mass", *mass_kg, *mass_kg > 0.0, "> 0")?;
-                check(
-                    "reference_area",
-                    *reference_area_m2,
-                    *reference_area_m2 > 0.0,
-                    "> 0",
-                )?;
-                check("cd", *cd, *cd > 0.0, "> 0")?;
-                check("cl", *cl, true, "finite")?;
+                positive("mass", *mass_kg, "kg")?;
+                positive("reference_area", *reference_area_m2, "m2")?;
+                positive("cd", *cd, "")?;
+                check("cl", *cl, true, "finite", "")?;
             }
         }
+        positive("cd_continuum", self.cd_continuum, "")?;
         check(
-            "cd_continuum",
-            self.cd_continuum,
-            self.cd_continuum > 0.0,
-            "> 0",
+            "h0",
+            self.h0_m,
+            self.h0_m > 0.0,
+            "> 0 m (above the surface)",
+            "m",
         )?;
-        check("h0", self.h0_m, self.h0_m > 0.0, "> 0 (above the surface)")?;
-        check("v0", self.v0_m_s, self.v0_m_s > 0.0, "> 0")?;
+        positive("v0", self.v0_m_s, "m/s")?;
         check(
             "gamma0",
             self.gamma0_rad,
             self.gamma0_rad.abs() <= std::f64::consts::FRAC_PI_2,
-            "in [-pi/2, pi/2]",
+            "in [-pi/2, pi/2] rad",
+            "rad",
         )?;
-        check("start_time", self.t0_s, true, "finite")?;
-        check("band_low", self.band_low_m, self.band_low_m >= 0.0, ">= 0")?;
+        check("start_time", self.t0_s, true, "finite", "s")?;
+        check(
+            "band_low",
+            self.band_low_m,
+            self.band_low_m >= 0.0,
+            ">= 0 m",
+            "m",
+        )?;
         check(
             "band_high",
             self.band_high_m,
             self.band_high_m > self.band_low_m,
-            "> band_low",
+            &format!("> band_low ({} m)", self.band_low_m),
+            "m",
         )?;
-        check(
-            "density_scale",
-            self.density_scale,
-            self.density_scale > 0.0,
-            "> 0",
-        )?;
+        positive("density_scale", self.density_scale, "")?;
         check(
             "rtol",
             self.rtol,
             self.rtol >= 1e-14 && self.rtol <= 1e-2,
             "in [1e-14, 1e-2]",
+            "",
         )?;
         for &h in &self.event_altitudes_m {
-            check("event_altitudes", h, h >= 0.0, ">= 0")?;
+            check("event_altitudes", h, h >= 0.0, ">= 0 m", "m")?;
         }
         for &v in &self.event_speeds_m_s {
-            check("event_speeds", v, v > 0.0, "> 0")?;
+            positive("event_speeds", v, "m/s")?;
         }
         Ok(())
     }
@@ -618,6 +638,11 @@ struct EntryRhs {
     event_altitudes: Vec<f64>,
     event_speeds: Vec<f64>,
     ceiling: f64,
+    /// 0: the top-of-table root is armed (h − top); ±1: it fired at this side of the top and
+    /// is the constant ±1 until the chip is [`TOP_REARM_M`] away on that side (a root at a
+    /// grazing crossing would otherwise be exactly zero at and just after the root, which
+    /// CVODE refuses).
+    top_disarmed: f64,
     // Depend on the density scale:
     density_scale: f64,
     ln_lam_kn10: f64,
@@ -766,6 +791,7 @@ impl OdeSystem for EntryRhs {
                 RootKind::Mach1 => v / l.sound_speed_m_s() - 1.0,
                 RootKind::Altitude(i) => h - self.event_altitudes[i],
                 RootKind::Speed(i) => v - self.event_speeds[i],
+                RootKind::Top if self.top_disarmed != 0.0 => self.top_disarmed,
                 RootKind::Top => h - self.atm.top_m(),
                 RootKind::Ceiling => h - self.ceiling,
             };
@@ -898,6 +924,8 @@ pub struct EntrySnapshot {
     pub escaped: bool,
     #[serde(default)]
     pub climbed_above_top: bool,
+    #[serde(default)]
+    top_disarmed: f64,
     peak: PeakTracker,
     pub metrics: Metrics,
 }
@@ -912,6 +940,9 @@ pub enum Advance {
     /// The vehicle escaped at this time ([`Metrics::escape`] says why).
     Escaped(f64),
 }
+
+/// How far from the table's top (on the side it crossed to) the top root is armed again [m].
+const TOP_REARM_M: f64 = 1000.0;
 
 /// How far CVODE is told to aim in one-step mode (only used for its first-step estimate).
 const STEP_HORIZON_S: f64 = 1e6;
@@ -999,6 +1030,7 @@ impl EntrySim {
             event_altitudes: cfg.event_altitudes_m.clone(),
             event_speeds: cfg.event_speeds_m_s.clone(),
             ceiling: ESCAPE_CEILING_RADII * cfg.planet.radius_m,
+            top_disarmed: 0.0,
             density_scale: 1.0,
             ln_lam_kn10: 0.0,
             ln_lam_kn01: 0.0,
@@ -1056,6 +1088,14 @@ impl EntrySim {
         debug_assert_eq!(n_roots, sim.cv.system().roots.len());
         let s = sim.sample(cfg.t0_s, &y0);
         sim.peak.add(s);
+        // A start at or above the top, not descending, that escapes: no root would see it.
+        if cfg.h0_m >= top && cfg.gamma0_rad <= 0.0 {
+            if let (Some(e), _) = sim.escape_at(cfg.t0_s, &y0, false) {
+                sim.escaped = true;
+                sim.metrics.escape = Some(e);
+                sim.metrics.outcome = Some(Outcome::Escaped);
+            }
+        }
         sim.update_metrics();
         Ok(sim)
     }
@@ -1179,6 +1219,12 @@ impl EntrySim {
             }
             let ev = self.cv.step(self.cv.time() + STEP_HORIZON_S)?;
             let te = ev.time();
+            let rhs = self.cv.system();
+            if rhs.top_disarmed != 0.0
+                && (self.cv.state()[0] - rhs.atm.top_m()) * rhs.top_disarmed > TOP_REARM_M
+            {
+                self.cv.system_mut().top_disarmed = 0.0;
+            }
             let s = self.sample(te, self.cv.state());
             if te <= target {
                 self.peak.add(s);
@@ -1287,10 +1333,14 @@ impl EntrySim {
                         });
                     }
                 }
-                RootKind::Top | RootKind::Ceiling if !down => {
-                    escape = self.climb(tr, &y, kind == RootKind::Ceiling);
+                RootKind::Top => {
+                    self.cv.system_mut().top_disarmed = if down { -1.0 } else { 1.0 };
+                    if !down {
+                        escape = self.climb(tr, &y, false);
+                    }
                 }
-                RootKind::Top | RootKind::Ceiling => {}
+                RootKind::Ceiling if !down => escape = self.climb(tr, &y, true),
+                RootKind::Ceiling => {}
             }
         }
         self.t = tr;
@@ -1308,9 +1358,15 @@ impl EntrySim {
         Ok(())
     }
 
-    /// A climb through the table's top (or the ceiling) at (tr, y): the escape, if it is one
-    /// (see the module documentation); otherwise the warning of a climb above the top, once.
-    fn climb(&mut self, tr: f64, y: &[f64; 4], ceiling_crossed: bool) -> Option<Escape> {
+    /// The escape at (tr, y), if the chip, climbing there above the table's top, escapes
+    /// (see the module documentation; `ceiling_crossed`: it climbed past the ceiling), and
+    /// the altitude of its Kepler apoapsis (`None`: unbound).
+    fn escape_at(
+        &self,
+        tr: f64,
+        y: &[f64; 4],
+        ceiling_crossed: bool,
+    ) -> (Option<Escape>, Option<f64>) {
         let rhs = self.cv.system();
         let (h, v, gamma) = (y[0], y[1], y[2]);
         let mu = rhs.g0 * rhs.r0 * rhs.r0;
@@ -1324,24 +1380,33 @@ impl EntrySim {
             a * (1.0 + e) - rhs.r0
         });
         let escaped = ceiling_crossed || apoapsis_altitude_m.is_none_or(|apo| apo > rhs.ceiling);
-        if escaped {
-            return Some(Escape {
-                time_s: tr,
-                altitude_m: h,
-                speed_m_s: v,
-                specific_energy_J_kg: energy,
-                apoapsis_altitude_m,
-                ceiling_altitude_m: rhs.ceiling,
-            });
+        let escape = escaped.then_some(Escape {
+            time_s: tr,
+            altitude_m: h,
+            speed_m_s: v,
+            specific_energy_J_kg: energy,
+            apoapsis_altitude_m,
+            ceiling_altitude_m: rhs.ceiling,
+        });
+        (escape, apoapsis_altitude_m)
+    }
+
+    /// A climb through the table's top (or the ceiling) at (tr, y): the escape, if it is one;
+    /// otherwise the warning of a climb above the top, once.
+    fn climb(&mut self, tr: f64, y: &[f64; 4], ceiling_crossed: bool) -> Option<Escape> {
+        let (escape, apoapsis_altitude_m) = self.escape_at(tr, y, ceiling_crossed);
+        if escape.is_some() {
+            return escape;
         }
         if !self.climbed_above_top {
             self.climbed_above_top = true;
-            let top = rhs.atm.top_m();
+            let atm = &self.cv.system().atm;
+            let top = atm.top_m();
             let x = Extrapolation {
-                table: rhs.atm.name().to_string(),
+                table: atm.name().to_string(),
                 top_m: top,
-                above_top_m: apoapsis_altitude_m.unwrap_or(h) - top,
-                scale_height_m: rhs.atm.top_scale_height_m(),
+                above_top_m: apoapsis_altitude_m.unwrap_or(y[0]) - top,
+                scale_height_m: atm.top_scale_height_m(),
                 climbing: true,
             };
             self.metrics.warnings.push(x.to_string());
@@ -1513,6 +1578,7 @@ impl EntrySim {
             impact: self.impact,
             escaped: self.escaped,
             climbed_above_top: self.climbed_above_top,
+            top_disarmed: rhs.top_disarmed,
             peak: self.peak,
             metrics: self.metrics.clone(),
         })
@@ -1541,6 +1607,7 @@ impl EntrySim {
         rhs.mode = s.mode;
         rhs.frozen_cd = s.frozen_cd;
         rhs.frozen_cl = s.frozen_cl;
+        rhs.top_disarmed = s.top_disarmed;
         self.t = s.t_s;
         self.y = s.y;
         self.in_band = s.in_band;
@@ -1568,21 +1635,21 @@ pub fn simulate(
     if !(t_max_s.is_finite() && t_max_s > cfg.t0_s) {
         return Err(ModelError::InvalidParameter {
             name: "t_max",
-            reason: format!("must be > start time, got {t_max_s}"),
+            reason: format!("must be > the start time ({} s), got {t_max_s} s", cfg.t0_s),
         });
     }
     if let Some(dt) = output_step_s {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(ModelError::InvalidParameter {
                 name: "output_step",
-                reason: format!("must be > 0, got {dt}"),
+                reason: format!("must be > 0 s, got {dt} s"),
             });
         }
     }
     let mut sim = EntrySim::new(cfg)?;
     sink(&sim.outputs());
     let mut n: u64 = 0;
-    loop {
+    while !sim.escaped() {
         let outcome = match output_step_s {
             None => sim.advance_one_step(t_max_s)?,
             Some(dt) => {

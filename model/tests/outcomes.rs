@@ -203,3 +203,36 @@ fn a_start_above_the_table_warns_once_and_errs_past_three_scale_heights() {
         .warnings
         .is_empty());
 }
+
+#[test]
+fn a_start_at_the_top_on_an_escape_orbit_escapes_at_once() {
+    // Venus from the top of VIRA (150 km) level at 10.5 km/s: above the escape speed there,
+    // sqrt(2 g0 R0^2 / (R0 + h)) = 10.236 km/s; no root could see it (h − top starts at 0).
+    let mut cfg = EntryConfig::chipsat_venus();
+    cfg.v0_m_s = 10.5e3;
+    let (m, rows) = run(&cfg, 1e6);
+    assert_eq!(m.outcome, Some(Outcome::Escaped));
+    assert_eq!(rows.len(), 1);
+    let e = m.escape.unwrap();
+    assert_eq!(
+        (e.time_s, e.altitude_m, e.apoapsis_altitude_m),
+        (0.0, 150e3, None)
+    );
+    let mu = 8.87 * 6051.8e3f64.powi(2);
+    let energy = 0.5 * 10.5e3f64.powi(2) - mu / 6201.8e3;
+    assert!(
+        (e.specific_energy_J_kg - energy).abs() < 1e-12 * energy,
+        "{e:?}"
+    );
+    // the same start descending (γ0 = 1°) dips into the atmosphere first, losing speed to
+    // drag, and escapes when it climbs back through the top
+    cfg.gamma0_rad = 1f64.to_radians();
+    let (m, _) = run(&cfg, 1e6);
+    let e = m.escape.as_ref().expect("it skips out, faster than escape");
+    assert!(e.time_s > 30.0 && e.time_s < 50.0, "{e:?}");
+    assert!((e.altitude_m - 150e3).abs() < 1e-3, "{e:?}");
+    assert!(
+        e.speed_m_s < 10.45e3 && e.specific_energy_J_kg > 0.0,
+        "{e:?}"
+    );
+}

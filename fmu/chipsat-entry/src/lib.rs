@@ -18,6 +18,13 @@
 //! - Ground impact inside a step: `fmi2Discard`, `fmi2Terminated` = true,
 //!   `fmi2LastSuccessfulTime` = impact time, outputs at impact; any further
 //!   `fmi2DoStep` is `fmi2Error`.
+//! - Escape (the chip climbs out of the atmosphere unbound, or towards an apoapsis beyond 100
+//!   planet radii: [`aem_model::entry`]) ends the run like impact, with the Boolean output
+//!   `escaped` true and a log line saying why.
+//! - A start above the top of the atmosphere table is a logged warning at the exit of
+//!   initialization (the table, how far above its top, the scale height of the
+//!   extrapolation); more than 3 scale heights above it is `fmi2Error`. A climb above the top
+//!   during the run is logged once.
 //! - FMU state = the library's [`EntrySnapshot`] (JSON, float exact). Taking
 //!   it restarts the live integrator at the current point, so continuing and
 //!   restoring follow bit-identical paths.
@@ -204,6 +211,7 @@ pub struct Record {
     pub mach1_altitude_m: f64,
     pub kn10_altitude_m: f64,
     pub kn01_altitude_m: f64,
+    pub escaped: bool,
 }
 
 impl Record {
@@ -218,6 +226,7 @@ impl Record {
             mach1_altitude_m: or_not_yet(m.mach1_altitude_m),
             kn10_altitude_m: or_not_yet(m.kn10_altitude_m),
             kn01_altitude_m: or_not_yet(m.kn01_altitude_m),
+            escaped: sim.escaped(),
         }
     }
 }
@@ -336,6 +345,8 @@ aem_fmu::bind! {
             .describe("Altitude of the first downward Kn = 10 crossing; -1 until it happens"),
         kn01_altitude_m => kn01_altitude = 126: .unit("m").discrete().declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE)
             .describe("Altitude of the first downward Kn = 0.1 crossing; -1 until it happens"),
+        escaped => escaped = 118: .initial_deps(deps::NONE).output_deps(deps::NONE)
+            .describe("The vehicle escaped the planet (climbing out of the atmosphere unbound, or towards an apoapsis beyond 100 planet radii); the run ended there, as at impact, and the log says why"),
     }
     calculated vehicle: VehicleSummary {
         mass_kg => vehicle_mass = 200: .unit("kg").initial_deps(deps::MASS_DEPS)
@@ -434,6 +445,15 @@ impl SimKey {
 }
 
 impl Running {
+    /// Logs the model's warnings not logged yet.
+    fn log_warnings(&mut self, log: &mut Logger) {
+        let warnings = &self.sim.metrics().warnings;
+        for w in warnings.iter().skip(self.warnings_logged) {
+            log.warning(&format!("ChipSatEntry: {w}"));
+        }
+        self.warnings_logged = warnings.len();
+    }
+
     /// The outputs into the store. The record (the metrics) changes only now and then: it is
     /// written only when it changed, to keep a communication step cheap.
     fn write_outputs(&mut self, s: &mut Values) {
@@ -462,6 +482,8 @@ struct Running {
     sim: EntrySim,
     /// The record last written to the store (`None`: unknown, write it).
     written: Option<Record>,
+    /// How many of the model's warnings were logged.
+    warnings_logged: usize,
 }
 
 impl Running {
@@ -473,6 +495,7 @@ impl Running {
                 key,
                 sim,
                 written: None,
+                warnings_logged: 0,
             },
             cfg,
         ))
@@ -511,6 +534,7 @@ impl Model for Entry {
         };
         vehicle::write(&summary, s);
         run.write_outputs(s);
+        run.log_warnings(log);
         log.event(&format!(
             "ChipSatEntry: {} entry of a {} ({mass:e} kg) from h0 = {} m at v0 = {} m/s, t0 = {} s, rtol = {rtol:e}",
             s.string(vr::PLANET),
@@ -555,6 +579,7 @@ impl Model for Entry {
         let target = (t + h).max(sim.time_s());
         let outcome = sim.advance_to(target).map_err(model_error)?;
         run.write_outputs(s);
+        run.log_warnings(log);
         match outcome {
             Advance::Reached => Ok(StepOutcome::Complete),
             Advance::Impact(t_impact) => {
@@ -564,6 +589,19 @@ impl Model for Entry {
                 ));
                 Ok(StepOutcome::Terminated {
                     last_successful_time: t_impact,
+                })
+            }
+            Advance::Escaped(t_escape) => {
+                let why = run
+                    .sim
+                    .metrics()
+                    .escape
+                    .as_ref()
+                    .map(|e| e.reason())
+                    .unwrap_or_default();
+                log.event(&format!("escaped at t = {t_escape} s: {why}"));
+                Ok(StepOutcome::Terminated {
+                    last_successful_time: t_escape,
                 })
             }
         }
@@ -627,13 +665,17 @@ impl Model for Entry {
             Some(r) if r.key == key => {
                 // the layer puts the saved store back: what was written is unknown
                 r.written = None;
-                r.sim.restore(&snapshot).map_err(model_error)
+                r.sim.restore(&snapshot).map_err(model_error)?;
+                // what the state had was logged when it happened
+                r.warnings_logged = r.sim.metrics().warnings.len();
+                Ok(())
             }
             run => {
                 // Another simulation (a state from another instance, or this one before
                 // initialization): rebuild from the restored store.
                 let (mut fresh, _) = Running::build(s, key)?;
                 fresh.sim.restore(&snapshot).map_err(model_error)?;
+                fresh.warnings_logged = fresh.sim.metrics().warnings.len();
                 *run = Some(fresh);
                 Ok(())
             }

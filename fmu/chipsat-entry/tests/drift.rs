@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{066e14de-e831-782f-ef9a-232d27d886cc}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{179e1e80-4b25-51e8-d54b-1f0b51c6816b}");
 }
 
 #[test]
