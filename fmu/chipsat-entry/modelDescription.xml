@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{179e1e80-4b25-51e8-d54b-1f0b51c6816b}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{dbbd5f20-8b4a-e1e8-540c-b7936f00f83e}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -230,7 +230,7 @@
     <ScalarVariable name="kn01_altitude" valueReference="126" description="Altitude of the first downward Kn = 0.1 crossing; -1 until it happens" causality="output" variability="discrete">
       <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
-    <ScalarVariable name="escaped" valueReference="118" description="The vehicle escaped the planet (climbing out of the atmosphere unbound, or towards an apoapsis beyond 100 planet radii); the run ended there, as at impact, and the log says why" causality="output" variability="discrete">
+    <ScalarVariable name="escaped" valueReference="118" description="The vehicle escaped the planet (climbing out of the atmosphere unbound, or towards an apoapsis beyond 100 planet radii); the run ends there, as at impact, and the log says why (true at initialization if the start itself escapes: at or above the table's top, not descending)" causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
     <ScalarVariable name="vehicle_mass" valueReference="200" description="Mass of the vehicle (flat plate: (material_density * thickness + shield_density * shield_thickness) * side_length^2)" causality="calculatedParameter" variability="fixed">
@@ -295,7 +295,7 @@
       <Unknown index="51" dependencies=""/>
       <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
-      <Unknown index="54" dependencies=""/>
+      <Unknown index="54" dependencies="2 3 4 20 21 22 26 27"/>
       <Unknown index="55" dependencies="5 7 8 9 14 15 16"/>
       <Unknown index="56" dependencies="5 7 17"/>
     </InitialUnknowns>

@@ -187,6 +187,9 @@ mod deps {
     /// ballistic coefficient m / (C_D A) (all of these but g0).
     pub const LOAD: &[u32] = &LOAD_A;
     pub const BAND: &[u32] = &[H0, BAND_LOW, BAND_HIGH];
+    /// An escape at the start: the initial state, the planet and the table's top.
+    const ESCAPE_A: [u32; 8] = join(STATE_ATM_A, [GAMMA0, PLANET_RADIUS, SURFACE_GRAVITY]);
+    pub const ESCAPE: &[u32] = &ESCAPE_A;
     pub const NONE: &[u32] = &[];
 }
 
@@ -345,8 +348,8 @@ aem_fmu::bind! {
             .describe("Altitude of the first downward Kn = 10 crossing; -1 until it happens"),
         kn01_altitude_m => kn01_altitude = 126: .unit("m").discrete().declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE)
             .describe("Altitude of the first downward Kn = 0.1 crossing; -1 until it happens"),
-        escaped => escaped = 118: .initial_deps(deps::NONE).output_deps(deps::NONE)
-            .describe("The vehicle escaped the planet (climbing out of the atmosphere unbound, or towards an apoapsis beyond 100 planet radii); the run ended there, as at impact, and the log says why"),
+        escaped => escaped = 118: .initial_deps(deps::ESCAPE).output_deps(deps::NONE)
+            .describe("The vehicle escaped the planet (climbing out of the atmosphere unbound, or towards an apoapsis beyond 100 planet radii); the run ends there, as at impact, and the log says why (true at initialization if the start itself escapes: at or above the table's top, not descending)"),
     }
     calculated vehicle: VehicleSummary {
         mass_kg => vehicle_mass = 200: .unit("kg").initial_deps(deps::MASS_DEPS)
@@ -535,6 +538,12 @@ impl Model for Entry {
         vehicle::write(&summary, s);
         run.write_outputs(s);
         run.log_warnings(log);
+        if let Some(e) = &run.sim.metrics().escape {
+            log.event(&format!(
+                "ChipSatEntry: the start escapes: {}; the first step ends at once",
+                e.reason()
+            ));
+        }
         log.event(&format!(
             "ChipSatEntry: {} entry of a {} ({mass:e} kg) from h0 = {} m at v0 = {} m/s, t0 = {} s, rtol = {rtol:e}",
             s.string(vr::PLANET),

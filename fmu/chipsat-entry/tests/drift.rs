@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{179e1e80-4b25-51e8-d54b-1f0b51c6816b}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{dbbd5f20-8b4a-e1e8-540c-b7936f00f83e}");
 }
 
 #[test]

@@ -156,3 +156,21 @@ fn a_start_above_the_table_is_warned_at_initialization_and_refused_past_the_limi
         "more than the limit of 3 scale heights (33.3 km)",
     ]);
 }
+
+#[test]
+fn a_start_that_escapes_says_so_at_initialization_and_ends_at_the_first_step() {
+    // Venus from the top of VIRA (150 km), level at 10.5 km/s: above the escape speed there
+    // (10.236 km/s).
+    take_log();
+    let (fmu, st) = initialized(&[(vr::V0, 10.5e3)], &[]);
+    assert_eq!(st, OK, "{:#?}", take_log());
+    assert!(fmu.boolean(vr::ESCAPED));
+    assert_logged(&[
+        "ChipSatEntry: the start escapes: climbing above the atmosphere with specific orbital energy ",
+        " J/kg > 0 (unbound) at t = 0 s, h = 150 km, v = 10500 m/s; the first step ends at once",
+    ]);
+    assert_eq!(fmu.step(0.0, 60.0), DISCARD);
+    assert_eq!(fmu.terminated(), (OK, true));
+    assert_eq!(fmu.last_successful_time(), (OK, 0.0));
+    assert_eq!(fmu.real(vr::ALTITUDE), 150e3);
+}

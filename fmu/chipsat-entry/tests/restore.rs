@@ -31,6 +31,10 @@ fn the_state_of_every_parameter_is_restored() {
                 ("atmosphere_file", string(MARS_CSV)),
                 ("band_low", Value::Real(100e3)),
                 ("band_high", Value::Real(120e3)),
+                // Near Venus's own (a tiny planet, as a default perturbation of the 0 that
+                // means "the built-in planet's" would give, lets the chip escape at once).
+                ("planet_radius", Value::Real(6100e3)),
+                ("surface_gravity", Value::Real(8.5)),
             ],
             along: &[
                 ("mass", &fixed),
