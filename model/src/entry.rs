@@ -288,6 +288,18 @@ impl EntryConfig {
                     "in [0, 1]",
                     "",
                 )?;
+                // Derived quantities: tiny or huge but finite dimensions must not give a zero
+                // or infinite mass or area (a NaN trajectory).
+                let (mass, area) = (self.vehicle.mass_kg(), self.vehicle.reference_area_m2());
+                check(
+                    "side_length",
+                    *side_length_m,
+                    mass.is_finite() && mass > 0.0 && area.is_finite() && area > 0.0,
+                    &format!(
+                        "such that the mass ({mass} kg) and the reference area ({area} m2) are finite and > 0"
+                    ),
+                    "m",
+                )?;
             }
             Vehicle::FixedCoefficients {
                 mass_kg,
