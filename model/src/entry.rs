@@ -19,6 +19,32 @@
 //! Trial points below the surface (inside the step that finds the ground root) evaluate the
 //! atmosphere at 0 m; the trajectory itself ends at the ground root.
 //!
+//! # How a run ends ([`Outcome`])
+//! - `impact`: the ground root (h = 0, descending).
+//! - `escaped`: the chip leaves the planet for good, detected physically when it climbs
+//!   through the top of the atmosphere table (an upward root of h − top, above which it coasts
+//!   on a Kepler orbit: the extrapolated drag is negligible): it escaped if its specific orbital
+//!   energy E = v²/2 − g0 R0²/(R0 + h) is ≥ 0 (unbound), or if the apoapsis of that orbit lies
+//!   above the escape ceiling, [`ESCAPE_CEILING_RADII`] planet radii above the surface (there the
+//!   Sun's tide, which this model does not have, already matters: the Hill spheres of Venus,
+//!   Earth and Mars are 150–320 planet radii). A chip that is above the top already and climbs
+//!   past the ceiling (an upward root of h − ceiling) escaped too, and so did one that starts
+//!   at or above the top, not descending (γ0 ≤ 0), on such an orbit (at the start). The run
+//!   stops there. (After the top root fires, it is disarmed until the chip is 1 km away from
+//!   the top on the side it crossed to: a grazing crossing would otherwise leave the root
+//!   function exactly zero at and just after the root, which CVODE refuses.)
+//! - `time_limit`: [`simulate`]'s `t_max_s` ended the run first.
+//! - An error is the `Err` of the run.
+//!
+//! # Above the table
+//! Above the top of the atmosphere table the density continues exponentially with the top
+//! interval's scale height H ([`Atmosphere::top_scale_height_m`]). A start above the top is
+//! a warning ([`Metrics::warnings`]) naming the table, how far above the top and H; more than
+//! [`EXTRAPOLATION_LIMIT_SCALE_HEIGHTS`] scale heights above it is an error
+//! ([`ModelError::Extrapolation`]): the entry would be flown in made-up air. A climb above the
+//! top (a skip-out that stays bound) is a warning with the orbit's apoapsis: up there the chip
+//! coasts, the air (real or extrapolated) is e^(−Δh/H) of the top's, so it is not an error.
+//!
 //! The density scale factor multiplies the tabulated density, and with it the pressure (at the
 //! tabulated temperature) and the number density, so the mean free path is divided by it.
 
@@ -190,29 +216,36 @@ impl EntryConfig {
         }
     }
 
-    /// Checks every parameter; the error names the first offending one.
+    /// Checks every parameter; the error names the first offending one, its rule and the
+    /// value, both in the parameter's SI unit ("must be > 0 m, got -2.5e-5 m").
     pub fn validate(&self) -> Result<(), ModelError> {
-        fn check(name: &'static str, v: f64, ok: bool, rule: &str) -> Result<(), ModelError> {
+        /// `rule` carries its unit; `unit` is the value's ("" for a pure number).
+        fn check(
+            name: &'static str,
+            v: f64,
+            ok: bool,
+            rule: &str,
+            unit: &str,
+        ) -> Result<(), ModelError> {
             if !v.is_finite() || !ok {
+                let sep = if unit.is_empty() { "" } else { " " };
                 return Err(ModelError::InvalidParameter {
                     name,
-                    reason: format!("must be {rule}, got {v}"),
+                    reason: format!("must be {rule}, got {v}{sep}{unit}"),
                 });
             }
             Ok(())
         }
-        check(
-            "planet.radius",
-            self.planet.radius_m,
-            self.planet.radius_m > 0.0,
-            "> 0",
-        )?;
-        check(
-            "planet.g0",
-            self.planet.g0_m_s2,
-            self.planet.g0_m_s2 > 0.0,
-            "> 0",
-        )?;
+        let positive = |name, v: f64, unit: &str| {
+            let rule = if unit.is_empty() {
+                "> 0".to_string()
+            } else {
+                format!("> 0 {unit}")
+            };
+            check(name, v, v > 0.0, &rule, unit)
+        };
+        positive("planet.radius", self.planet.radius_m, "m")?;
+        positive("planet.g0", self.planet.g0_m_s2, "m/s2")?;
         match &self.vehicle {
             Vehicle::FlatPlate {
                 side_length_m,
@@ -227,25 +260,34 @@ impl EntryConfig {
                     "shield_areal_mass",
                     *shield_areal_mass_kg_m2,
                     *shield_areal_mass_kg_m2 >= 0.0,
-                    ">= 0",
+                    ">= 0 kg/m2",
+                    "kg/m2",
                 )?;
-                check("side_length", *side_length_m, *side_length_m > 0.0, "> 0")?;
-                check("thickness", *thickness_m, *thickness_m > 0.0, "> 0")?;
-                check(
-                    "material_density",
-                    *material_density_kg_m3,
-                    *material_density_kg_m3 > 0.0,
-                    "> 0",
-                )?;
+                positive("side_length", *side_length_m, "m")?;
+                positive("thickness", *thickness_m, "m")?;
+                positive("material_density", *material_density_kg_m3, "kg/m3")?;
                 check(
                     "angle_of_attack",
                     *angle_of_attack_rad,
                     *angle_of_attack_rad > 0.0
                         && *angle_of_attack_rad <= std::f64::consts::FRAC_PI_2,
-                    "in (0, pi/2]",
+                    "in (0, pi/2] rad",
+                    "rad",
                 )?;
-                check("eta_n", *eta_n, (0.0..=1.0).contains(eta_n), "in [0, 1]")?;
-                check("eta_t", *eta_t, (0.0..=1.0).contains(eta_t), "in [0, 1]")?;
+                check(
+                    "eta_n",
+                    *eta_n,
+                    (0.0..=1.0).contains(eta_n),
+                    "in [0, 1]",
+                    "",
+                )?;
+                check(
+                    "eta_t",
+                    *eta_t,
+                    (0.0..=1.0).contains(eta_t),
+                    "in [0, 1]",
+                    "",
+                )?;
                 // Derived quantities: tiny or huge but finite dimensions must not give a zero
                 // or infinite mass or area (a NaN trajectory).
                 let (mass, area) = (self.vehicle.mass_kg(), self.vehicle.reference_area_m2());
@@ -256,6 +298,7 @@ impl EntryConfig {
                     &format!(
                         "such that the mass ({mass} kg) and the reference area ({area} m2) are finite and > 0"
                     ),
+                    "m",
                 )?;
             }
             Vehicle::FixedCoefficients {
@@ -264,58 +307,192 @@ impl EntryConfig {
                 cd,
                 cl,
             } => {
-                check("mass", *mass_kg, *mass_kg > 0.0, "> 0")?;
-                check(
-                    "reference_area",
-                    *reference_area_m2,
-                    *reference_area_m2 > 0.0,
-                    "> 0",
-                )?;
-                check("cd", *cd, *cd > 0.0, "> 0")?;
-                check("cl", *cl, true, "finite")?;
+                positive("mass", *mass_kg, "kg")?;
+                positive("reference_area", *reference_area_m2, "m2")?;
+                positive("cd", *cd, "")?;
+                check("cl", *cl, true, "finite", "")?;
             }
         }
+        positive("cd_continuum", self.cd_continuum, "")?;
         check(
-            "cd_continuum",
-            self.cd_continuum,
-            self.cd_continuum > 0.0,
-            "> 0",
+            "h0",
+            self.h0_m,
+            self.h0_m > 0.0,
+            "> 0 m (above the surface)",
+            "m",
         )?;
-        check("h0", self.h0_m, self.h0_m > 0.0, "> 0 (above the surface)")?;
-        check("v0", self.v0_m_s, self.v0_m_s > 0.0, "> 0")?;
+        positive("v0", self.v0_m_s, "m/s")?;
         check(
             "gamma0",
             self.gamma0_rad,
             self.gamma0_rad.abs() <= std::f64::consts::FRAC_PI_2,
-            "in [-pi/2, pi/2]",
+            "in [-pi/2, pi/2] rad",
+            "rad",
         )?;
-        check("start_time", self.t0_s, true, "finite")?;
-        check("band_low", self.band_low_m, self.band_low_m >= 0.0, ">= 0")?;
+        check("start_time", self.t0_s, true, "finite", "s")?;
+        check(
+            "band_low",
+            self.band_low_m,
+            self.band_low_m >= 0.0,
+            ">= 0 m",
+            "m",
+        )?;
         check(
             "band_high",
             self.band_high_m,
             self.band_high_m > self.band_low_m,
-            "> band_low",
+            &format!("> band_low ({} m)", self.band_low_m),
+            "m",
         )?;
-        check(
-            "density_scale",
-            self.density_scale,
-            self.density_scale > 0.0,
-            "> 0",
-        )?;
+        positive("density_scale", self.density_scale, "")?;
         check(
             "rtol",
             self.rtol,
             self.rtol >= 1e-14 && self.rtol <= 1e-2,
             "in [1e-14, 1e-2]",
+            "",
         )?;
         for &h in &self.event_altitudes_m {
-            check("event_altitudes", h, h >= 0.0, ">= 0")?;
+            check("event_altitudes", h, h >= 0.0, ">= 0 m", "m")?;
         }
         for &v in &self.event_speeds_m_s {
-            check("event_speeds", v, v > 0.0, "> 0")?;
+            positive("event_speeds", v, "m/s")?;
         }
         Ok(())
+    }
+}
+
+/// Planet radii above the surface beyond which a climbing chip has escaped (see the module
+/// documentation).
+pub const ESCAPE_CEILING_RADII: f64 = 100.0;
+
+/// Scale heights above the table's top beyond which a start is an error, not a warning.
+pub const EXTRAPOLATION_LIMIT_SCALE_HEIGHTS: f64 = 3.0;
+
+/// How a run ended; serialized as "impact", "escaped" or "time_limit" (an error is the `Err`
+/// of the run).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// The vehicle reached the ground.
+    Impact,
+    /// The vehicle left the planet (see the module documentation).
+    Escaped,
+    /// The time limit ended the run first.
+    TimeLimit,
+}
+
+impl Outcome {
+    /// "impact", "escaped" or "time_limit", as serialized.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Outcome::Impact => "impact",
+            Outcome::Escaped => "escaped",
+            Outcome::TimeLimit => "time_limit",
+        }
+    }
+}
+
+impl fmt::Display for Outcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Where and why the vehicle escaped.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct Escape {
+    pub time_s: f64,
+    pub altitude_m: f64,
+    pub speed_m_s: f64,
+    /// v²/2 − g0 R0²/(R0 + h) [J/kg].
+    pub specific_energy_J_kg: f64,
+    /// Altitude of the apoapsis of the Kepler orbit [m]; `None` when unbound (energy ≥ 0).
+    pub apoapsis_altitude_m: Option<f64>,
+    /// The escape ceiling [m above the surface].
+    pub ceiling_altitude_m: f64,
+}
+
+impl Escape {
+    /// Why this is an escape, in words with units.
+    pub fn reason(&self) -> String {
+        let at = format!(
+            "at t = {} s, h = {} km, v = {} m/s",
+            sig(self.time_s, 6),
+            sig(self.altitude_m / 1e3, 6),
+            sig(self.speed_m_s, 6)
+        );
+        match self.apoapsis_altitude_m {
+            None => format!(
+                "climbing above the atmosphere with specific orbital energy {} J/kg > 0 (unbound) {at}",
+                sig(self.specific_energy_J_kg, 4)
+            ),
+            Some(apo) if apo > self.ceiling_altitude_m => format!(
+                "climbing above the atmosphere towards an apoapsis of {} km, beyond the escape ceiling of {} km ({ESCAPE_CEILING_RADII} planet radii) {at}",
+                sig(apo / 1e3, 4),
+                sig(self.ceiling_altitude_m / 1e3, 4)
+            ),
+            Some(_) => format!(
+                "climbed past the escape ceiling of {} km ({ESCAPE_CEILING_RADII} planet radii) {at}",
+                sig(self.ceiling_altitude_m / 1e3, 4)
+            ),
+        }
+    }
+}
+
+/// `x` rounded to `digits` significant digits in plain notation, without trailing zeros
+/// (1000, 240.2, 3225070).
+fn sig(x: f64, digits: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let mag = x.abs().log10().floor() as i32;
+    let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+    let x = if mag >= digits as i32 {
+        let unit = 10f64.powi(mag + 1 - digits as i32);
+        (x / unit).round() * unit
+    } else {
+        x
+    };
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// A run above the top of its atmosphere table: the facts of the warning (or error).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Extrapolation {
+    /// The table (file path, or the built-in table's file name).
+    pub table: String,
+    pub top_m: f64,
+    /// How far above the top [m]: the start's height, or the apoapsis's of a climb.
+    pub above_top_m: f64,
+    /// The density scale height of the extrapolation [m].
+    pub scale_height_m: f64,
+    /// A climb during the run (else the start).
+    pub climbing: bool,
+}
+
+impl fmt::Display for Extrapolation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let (what, apoapsis) = if self.climbing {
+            ("climbs to", ", the apoapsis of its orbit")
+        } else {
+            ("starts", "")
+        };
+        write!(
+            f,
+            "the chip {what} {} km above the top of atmosphere table '{}' ({} km{apoapsis}): density, pressure and mean free path there are extrapolated exponentially with the top interval's scale height {} km ({} scale heights)",
+            sig(self.above_top_m / 1e3, 4),
+            self.table,
+            sig(self.top_m / 1e3, 6),
+            sig(self.scale_height_m / 1e3, 4),
+            sig(self.above_top_m / self.scale_height_m, 3)
+        )
     }
 }
 
@@ -330,6 +507,9 @@ pub enum ModelError {
     Solver(CvodeError),
     /// A snapshot does not fit this model.
     BadSnapshot(String),
+    /// The start is more than [`EXTRAPOLATION_LIMIT_SCALE_HEIGHTS`] scale heights above the
+    /// top of the atmosphere table.
+    Extrapolation(Extrapolation),
 }
 
 impl fmt::Display for ModelError {
@@ -341,6 +521,11 @@ impl fmt::Display for ModelError {
             ModelError::Atmosphere(e) => write!(f, "atmosphere: {e}"),
             ModelError::Solver(e) => write!(f, "integrator: {e}"),
             ModelError::BadSnapshot(m) => write!(f, "state snapshot: {m}"),
+            ModelError::Extrapolation(x) => write!(
+                f,
+                "{x}, more than the limit of {EXTRAPOLATION_LIMIT_SCALE_HEIGHTS} scale heights ({} km): extend the table upwards or start lower",
+                sig(EXTRAPOLATION_LIMIT_SCALE_HEIGHTS * x.scale_height_m / 1e3, 4)
+            ),
         }
     }
 }
@@ -436,6 +621,10 @@ enum RootKind {
     Mach1,
     Altitude(usize),
     Speed(usize),
+    /// The top of the atmosphere table (escape check when climbing through it).
+    Top,
+    /// The escape ceiling.
+    Ceiling,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -460,6 +649,12 @@ struct EntryRhs {
     roots: Vec<RootKind>,
     event_altitudes: Vec<f64>,
     event_speeds: Vec<f64>,
+    ceiling: f64,
+    /// 0: the top-of-table root is armed (h − top); ±1: it fired at this side of the top and
+    /// is the constant ±1 until the chip is [`TOP_REARM_M`] away on that side (a root at a
+    /// grazing crossing would otherwise be exactly zero at and just after the root, which
+    /// CVODE refuses).
+    top_disarmed: f64,
     // Depend on the density scale:
     density_scale: f64,
     ln_lam_kn10: f64,
@@ -608,6 +803,9 @@ impl OdeSystem for EntryRhs {
                 RootKind::Mach1 => v / l.sound_speed_m_s() - 1.0,
                 RootKind::Altitude(i) => h - self.event_altitudes[i],
                 RootKind::Speed(i) => v - self.event_speeds[i],
+                RootKind::Top if self.top_disarmed != 0.0 => self.top_disarmed,
+                RootKind::Top => h - self.atm.top_m(),
+                RootKind::Ceiling => h - self.ceiling,
             };
         }
         RhsResult::Ok
@@ -653,6 +851,18 @@ pub struct Metrics {
     pub speed_crossings: Vec<Option<SpeedCrossing>>,
     pub final_time_s: f64,
     pub final_altitude_m: f64,
+    /// How the run ended; `None` while it runs.
+    #[serde(default)]
+    pub outcome: Option<Outcome>,
+    /// Where and why the vehicle escaped (outcome `escaped`).
+    #[serde(default)]
+    pub escape: Option<Escape>,
+    /// Time of the first entry into the altitude band; `None`: the band was never reached.
+    #[serde(default)]
+    pub band_entry_time_s: Option<f64>,
+    /// Warnings of the run (the atmosphere table extrapolated above its top), each once.
+    #[serde(default)]
+    pub warnings: Vec<String>,
 }
 
 /// Tracks the peak acceleration load over the integrator's step ends, refined by a parabola
@@ -722,6 +932,12 @@ pub struct EntrySnapshot {
     pub band_entry_time_s: f64,
     pub band_time_accumulated_s: f64,
     pub impact: bool,
+    #[serde(default)]
+    pub escaped: bool,
+    #[serde(default)]
+    pub climbed_above_top: bool,
+    #[serde(default)]
+    top_disarmed: f64,
     peak: PeakTracker,
     pub metrics: Metrics,
 }
@@ -733,7 +949,12 @@ pub enum Advance {
     Reached,
     /// The vehicle hit the ground at this time, before (or at) the requested time.
     Impact(f64),
+    /// The vehicle escaped at this time ([`Metrics::escape`] says why).
+    Escaped(f64),
 }
+
+/// How far from the table's top (on the side it crossed to) the top root is armed again [m].
+const TOP_REARM_M: f64 = 1000.0;
 
 /// How far CVODE is told to aim in one-step mode (only used for its first-step estimate).
 const STEP_HORIZON_S: f64 = 1e6;
@@ -749,6 +970,9 @@ pub struct EntrySim {
     band_entry_time: f64,
     band_time_acc: f64,
     impact: bool,
+    escaped: bool,
+    /// A climb above the table's top was warned about.
+    climbed_above_top: bool,
     peak: PeakTracker,
     metrics: Metrics,
     pending_root: Option<f64>,
@@ -761,6 +985,21 @@ impl EntrySim {
     pub fn new(cfg: &EntryConfig) -> Result<EntrySim, ModelError> {
         cfg.validate()?;
         cfg.atmosphere.at(cfg.h0_m)?;
+        let mut warnings = Vec::new();
+        let top = cfg.atmosphere.top_m();
+        if cfg.h0_m > top {
+            let x = Extrapolation {
+                table: cfg.atmosphere.name().to_string(),
+                top_m: top,
+                above_top_m: cfg.h0_m - top,
+                scale_height_m: cfg.atmosphere.top_scale_height_m(),
+                climbing: false,
+            };
+            if x.above_top_m > EXTRAPOLATION_LIMIT_SCALE_HEIGHTS * x.scale_height_m {
+                return Err(ModelError::Extrapolation(x));
+            }
+            warnings.push(x.to_string());
+        }
         let vehicle = &cfg.vehicle;
         let aero = match vehicle {
             Vehicle::FlatPlate {
@@ -782,6 +1021,8 @@ impl EntrySim {
             RootKind::Kn10,
             RootKind::Kn01,
             RootKind::Mach1,
+            RootKind::Top,
+            RootKind::Ceiling,
         ];
         roots.extend((0..cfg.event_altitudes_m.len()).map(RootKind::Altitude));
         roots.extend((0..cfg.event_speeds_m_s.len()).map(RootKind::Speed));
@@ -800,6 +1041,8 @@ impl EntrySim {
             roots,
             event_altitudes: cfg.event_altitudes_m.clone(),
             event_speeds: cfg.event_speeds_m_s.clone(),
+            ceiling: ESCAPE_CEILING_RADII * cfg.planet.radius_m,
+            top_disarmed: 0.0,
             density_scale: 1.0,
             ln_lam_kn10: 0.0,
             ln_lam_kn01: 0.0,
@@ -819,6 +1062,7 @@ impl EntrySim {
         let n_roots = rhs.roots.len();
         let cv = Cvode::new(rhs, cfg.t0_s, &y0, &opts)?;
         let in_band = cfg.h0_m >= cfg.band_low_m && cfg.h0_m <= cfg.band_high_m;
+        let band_entry_time_s = in_band.then_some(cfg.t0_s);
         let mut sim = EntrySim {
             cv,
             t0: cfg.t0_s,
@@ -828,6 +1072,8 @@ impl EntrySim {
             band_entry_time: cfg.t0_s,
             band_time_acc: 0.0,
             impact: false,
+            escaped: false,
+            climbed_above_top: false,
             peak: PeakTracker::new(),
             metrics: Metrics {
                 time_to_ground_s: None,
@@ -842,6 +1088,10 @@ impl EntrySim {
                 speed_crossings: vec![None; cfg.event_speeds_m_s.len()],
                 final_time_s: cfg.t0_s,
                 final_altitude_m: cfg.h0_m,
+                outcome: None,
+                escape: None,
+                band_entry_time_s,
+                warnings,
             },
             pending_root: None,
             pending_sample: None,
@@ -850,6 +1100,14 @@ impl EntrySim {
         debug_assert_eq!(n_roots, sim.cv.system().roots.len());
         let s = sim.sample(cfg.t0_s, &y0);
         sim.peak.add(s);
+        // A start at or above the top, not descending, that escapes: no root would see it.
+        if cfg.h0_m >= top && cfg.gamma0_rad <= 0.0 {
+            if let (Some(e), _) = sim.escape_at(cfg.t0_s, &y0, false) {
+                sim.escaped = true;
+                sim.metrics.escape = Some(e);
+                sim.metrics.outcome = Some(Outcome::Escaped);
+            }
+        }
         sim.update_metrics();
         Ok(sim)
     }
@@ -878,6 +1136,16 @@ impl EntrySim {
     /// True once the ground was hit.
     pub fn impacted(&self) -> bool {
         self.impact
+    }
+
+    /// True once the vehicle escaped ([`Metrics::escape`] says why).
+    pub fn escaped(&self) -> bool {
+        self.escaped
+    }
+
+    /// How the run ended: impact or escape; `None` while it runs.
+    pub fn outcome(&self) -> Option<Outcome> {
+        self.metrics.outcome
     }
 
     /// Time spent in the altitude band up to now [s].
@@ -917,6 +1185,9 @@ impl EntrySim {
         if self.impact {
             return Ok(Advance::Impact(self.t));
         }
+        if self.escaped {
+            return Ok(Advance::Escaped(self.t));
+        }
         // Not before the current time, NaN included.
         if t_target.partial_cmp(&self.t).is_none_or(Ordering::is_lt) {
             return Err(ModelError::InvalidParameter {
@@ -943,6 +1214,10 @@ impl EntrySim {
                         self.update_metrics();
                         return Ok(Advance::Impact(tr));
                     }
+                    if self.escaped {
+                        self.update_metrics();
+                        return Ok(Advance::Escaped(tr));
+                    }
                     if single {
                         target = tr;
                         break;
@@ -956,6 +1231,12 @@ impl EntrySim {
             }
             let ev = self.cv.step(self.cv.time() + STEP_HORIZON_S)?;
             let te = ev.time();
+            let rhs = self.cv.system();
+            if rhs.top_disarmed != 0.0
+                && (self.cv.state()[0] - rhs.atm.top_m()) * rhs.top_disarmed > TOP_REARM_M
+            {
+                self.cv.system_mut().top_disarmed = 0.0;
+            }
             let s = self.sample(te, self.cv.state());
             if te <= target {
                 self.peak.add(s);
@@ -986,6 +1267,7 @@ impl EntrySim {
         let info: Vec<i32> = self.cv.root_info().to_vec();
         let y: [f64; 4] = self.cv.state().try_into().expect("4 states");
         let (h, v) = (y[0], y[1]);
+        let mut escape = None;
         let mut reinit = false;
         for (i, dir) in info.iter().enumerate() {
             if *dir == 0 {
@@ -998,6 +1280,7 @@ impl EntrySim {
                     if down {
                         self.impact = true;
                         self.metrics.time_to_ground_s = Some(tr - self.t0);
+                        self.metrics.outcome = Some(Outcome::Impact);
                     }
                 }
                 RootKind::BandHigh | RootKind::BandLow => {
@@ -1005,6 +1288,7 @@ impl EntrySim {
                     if entering && !self.in_band {
                         self.in_band = true;
                         self.band_entry_time = tr;
+                        self.metrics.band_entry_time_s.get_or_insert(tr);
                     } else if !entering && self.in_band {
                         self.band_time_acc += tr - self.band_entry_time;
                         self.in_band = false;
@@ -1061,14 +1345,85 @@ impl EntrySim {
                         });
                     }
                 }
+                RootKind::Top => {
+                    self.cv.system_mut().top_disarmed = if down { -1.0 } else { 1.0 };
+                    if !down {
+                        escape = self.climb(tr, &y, false);
+                    }
+                }
+                RootKind::Ceiling if !down => escape = self.climb(tr, &y, true),
+                RootKind::Ceiling => {}
             }
         }
         self.t = tr;
         self.y = y;
-        if reinit && !self.impact {
+        if let Some(e) = escape {
+            if !self.impact {
+                self.escaped = true;
+                self.metrics.escape = Some(e);
+                self.metrics.outcome = Some(Outcome::Escaped);
+            }
+        }
+        if reinit && !self.impact && !self.escaped {
             self.restart_integrator(false)?;
         }
         Ok(())
+    }
+
+    /// The escape at (tr, y), if the chip, climbing there above the table's top, escapes
+    /// (see the module documentation; `ceiling_crossed`: it climbed past the ceiling), and
+    /// the altitude of its Kepler apoapsis (`None`: unbound).
+    fn escape_at(
+        &self,
+        tr: f64,
+        y: &[f64; 4],
+        ceiling_crossed: bool,
+    ) -> (Option<Escape>, Option<f64>) {
+        let rhs = self.cv.system();
+        let (h, v, gamma) = (y[0], y[1], y[2]);
+        let mu = rhs.g0 * rhs.r0 * rhs.r0;
+        let r = rhs.r0 + h;
+        let energy = 0.5 * v * v - mu / r;
+        let apoapsis_altitude_m = (energy < 0.0).then(|| {
+            // a = −μ/(2E), e² = 1 + 2 E (r v cos γ)² / μ², r_a = a (1 + e).
+            let a = -mu / (2.0 * energy);
+            let l = r * v * gamma.cos();
+            let e = (1.0 + 2.0 * energy * l * l / (mu * mu)).max(0.0).sqrt();
+            a * (1.0 + e) - rhs.r0
+        });
+        let escaped = ceiling_crossed || apoapsis_altitude_m.is_none_or(|apo| apo > rhs.ceiling);
+        let escape = escaped.then_some(Escape {
+            time_s: tr,
+            altitude_m: h,
+            speed_m_s: v,
+            specific_energy_J_kg: energy,
+            apoapsis_altitude_m,
+            ceiling_altitude_m: rhs.ceiling,
+        });
+        (escape, apoapsis_altitude_m)
+    }
+
+    /// A climb through the table's top (or the ceiling) at (tr, y): the escape, if it is one;
+    /// otherwise the warning of a climb above the top, once.
+    fn climb(&mut self, tr: f64, y: &[f64; 4], ceiling_crossed: bool) -> Option<Escape> {
+        let (escape, apoapsis_altitude_m) = self.escape_at(tr, y, ceiling_crossed);
+        if escape.is_some() {
+            return escape;
+        }
+        if !self.climbed_above_top {
+            self.climbed_above_top = true;
+            let atm = &self.cv.system().atm;
+            let top = atm.top_m();
+            let x = Extrapolation {
+                table: atm.name().to_string(),
+                top_m: top,
+                above_top_m: apoapsis_altitude_m.unwrap_or(y[0]) - top,
+                scale_height_m: atm.top_scale_height_m(),
+                climbing: true,
+            };
+            self.metrics.warnings.push(x.to_string());
+        }
+        None
     }
 
     /// Restarts CVODE at the communication point (t, y), discarding any look-ahead. With
@@ -1111,7 +1466,7 @@ impl EntrySim {
                 reason: format!("must be > 0, got {scale}"),
             });
         }
-        if scale == self.density_scale() || self.impact {
+        if scale == self.density_scale() || self.impact || self.escaped {
             return Ok(());
         }
         let (h, v) = (self.y[0], self.y[1]);
@@ -1233,6 +1588,9 @@ impl EntrySim {
             band_entry_time_s: self.band_entry_time,
             band_time_accumulated_s: self.band_time_acc,
             impact: self.impact,
+            escaped: self.escaped,
+            climbed_above_top: self.climbed_above_top,
+            top_disarmed: rhs.top_disarmed,
             peak: self.peak,
             metrics: self.metrics.clone(),
         })
@@ -1261,19 +1619,23 @@ impl EntrySim {
         rhs.mode = s.mode;
         rhs.frozen_cd = s.frozen_cd;
         rhs.frozen_cl = s.frozen_cl;
+        rhs.top_disarmed = s.top_disarmed;
         self.t = s.t_s;
         self.y = s.y;
         self.in_band = s.in_band;
         self.band_entry_time = s.band_entry_time_s;
         self.band_time_acc = s.band_time_accumulated_s;
         self.impact = s.impact;
+        self.escaped = s.escaped;
+        self.climbed_above_top = s.climbed_above_top;
         self.peak = s.peak;
         self.metrics = s.metrics.clone();
         self.restart_integrator(true)
     }
 }
 
-/// Runs a whole entry until impact or `t_max_s`, calling `sink` at the start, at every internal
+/// Runs a whole entry until impact, escape or `t_max_s` ([`Metrics::outcome`] says which),
+/// calling `sink` at the start, at every internal
 /// step and event of the integrator (`output_step_s` = None), or on a fixed grid
 /// t0 + n·Δt (`Some(Δt)`), and at the end.
 pub fn simulate(
@@ -1285,21 +1647,21 @@ pub fn simulate(
     if !(t_max_s.is_finite() && t_max_s > cfg.t0_s) {
         return Err(ModelError::InvalidParameter {
             name: "t_max",
-            reason: format!("must be > start time, got {t_max_s}"),
+            reason: format!("must be > the start time ({} s), got {t_max_s} s", cfg.t0_s),
         });
     }
     if let Some(dt) = output_step_s {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(ModelError::InvalidParameter {
                 name: "output_step",
-                reason: format!("must be > 0, got {dt}"),
+                reason: format!("must be > 0 s, got {dt} s"),
             });
         }
     }
     let mut sim = EntrySim::new(cfg)?;
     sink(&sim.outputs());
     let mut n: u64 = 0;
-    loop {
+    while !sim.escaped() {
         let outcome = match output_step_s {
             None => sim.advance_one_step(t_max_s)?,
             Some(dt) => {
@@ -1308,9 +1670,11 @@ pub fn simulate(
             }
         };
         sink(&sim.outputs());
-        if matches!(outcome, Advance::Impact(_)) || sim.time_s() >= t_max_s {
+        if matches!(outcome, Advance::Impact(_) | Advance::Escaped(_)) || sim.time_s() >= t_max_s {
             break;
         }
     }
-    Ok((sim.metrics().clone(), sim.stats()))
+    let mut metrics = sim.metrics().clone();
+    metrics.outcome.get_or_insert(Outcome::TimeLimit);
+    Ok((metrics, sim.stats()))
 }

@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use aem::master::{plain, Outcome, RunOutcome};
 
-use super::Error;
+use super::{Error, EXIT_INCOMPLETE};
 
 /// Co-simulate any system file of FMI 2.0 CS FMUs: writes DIR/results.csv (every variable)
 /// and DIR/summary.json (the outcome and the system's metrics). Exits with 3 when the run
@@ -31,9 +31,6 @@ pub fn run(a: &Args) -> Result<ExitCode, Error> {
     Ok(exit_for(&outcome, a.allow_incomplete, &a.system))
 }
 
-/// The exit code of a run that ended without an impact (`escaped`, `time_limit`), as
-/// `aem simulate`'s; an error exits with 1.
-pub const EXIT_INCOMPLETE: u8 = 3;
 
 /// The exit code of a run that produced `outcome`: success for an impact (and, with
 /// `--allow-incomplete`, for `escaped` and `time_limit`), with the reason on stderr otherwise,

@@ -10,6 +10,10 @@ pub mod verify;
 
 use std::path::PathBuf;
 
+/// The exit code of a run that ended without an impact (`escaped`, `time_limit`) in
+/// simulate, mission and cosim, unless `--allow-incomplete`; an error exits with 1.
+pub const EXIT_INCOMPLETE: u8 = 3;
+
 /// Any error of a command, printed as "error: ..." before the process fails.
 pub type Error = Box<dyn std::error::Error>;
 

@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{066e14de-e831-782f-ef9a-232d27d886cc}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{dbbd5f20-8b4a-e1e8-540c-b7936f00f83e}");
 }
 
 #[test]
