@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{f7bd1297-b7d4-77b6-50ce-ad9ecec0dab4}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{c804330b-eaff-b025-db28-813bd94f0e81}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatPower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -136,11 +136,11 @@
     <ScalarVariable name="leakage_doubling" valueReference="28" description="Leakage doubles every this many kelvin (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="10.0" unit="K" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="rtol" valueReference="29" description="Integrator relative tolerance, in (0, 0.1)" causality="parameter" variability="fixed">
-      <Real start="1e-10" unit="1" min="0.0" max="0.1"/>
+    <ScalarVariable name="rtol" valueReference="29" description="Integrator relative tolerance, in [1e-12, 0.1)" causality="parameter" variability="fixed">
+      <Real start="1e-10" unit="1" min="1e-12" max="0.1"/>
     </ScalarVariable>
-    <ScalarVariable name="atol_charge" valueReference="30" description="Integrator absolute tolerance on the charge (&gt; 0)" causality="parameter" variability="fixed">
-      <Real start="1e-16" unit="C" min="0.0"/>
+    <ScalarVariable name="atol_charge" valueReference="30" description="Integrator absolute tolerance on the charge, in (0, 1e-9]" causality="parameter" variability="fixed">
+      <Real start="1e-16" unit="C" min="0.0" max="1e-9"/>
     </ScalarVariable>
     <ScalarVariable name="atol_energy" valueReference="31" description="Integrator absolute tolerance on the loss accumulators (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="1e-16" unit="J" min="0.0"/>

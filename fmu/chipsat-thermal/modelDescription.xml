@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{510d0a18-f7d5-f8f1-39cc-d79819034512}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{09ada28f-3dcf-f1a7-e735-c1203bc7b1a1}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -101,11 +101,11 @@
     <ScalarVariable name="chip_density" valueReference="17" description="Silicon density (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="2330.0" unit="kg/m3" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="aerogel_thickness" valueReference="18" description="Aerogel shield thickness on the windward face (0 = bare chip; set ChipSatEntry's shield_thickness to the same value for the shield's mass)" causality="parameter" variability="fixed">
+    <ScalarVariable name="aerogel_thickness" valueReference="18" description="Aerogel shield thickness on the windward face (0 = bare chip, else &gt;= 1e-6; set ChipSatEntry's shield_thickness to the same value for the shield's mass)" causality="parameter" variability="fixed">
       <Real declaredType="Thickness" start="0.0" unit="m" displayUnit="um" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="aerogel_nodes" valueReference="19" description="Conduction elements through the aerogel (1 = lumped)" causality="parameter" variability="fixed">
-      <Integer start="8" min="1" max="1000"/>
+      <Integer start="8" min="1" max="50"/>
     </ScalarVariable>
     <ScalarVariable name="aerogel_density" valueReference="20" description="Aerogel density (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="100.0" unit="kg/m3" min="0.0"/>
@@ -137,8 +137,8 @@
     <ScalarVariable name="melting_temperature" valueReference="29" description="Silicon melting point" causality="parameter" variability="fixed">
       <Real declaredType="Temperature" start="1687.0" unit="K" displayUnit="degC" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="rtol" valueReference="30" description="Integrator relative tolerance, in (0, 0.1)" causality="parameter" variability="fixed">
-      <Real start="1e-8" unit="1" min="0.0" max="0.1"/>
+    <ScalarVariable name="rtol" valueReference="30" description="Integrator relative tolerance, in [1e-12, 0.1)" causality="parameter" variability="fixed">
+      <Real start="1e-8" unit="1" min="1e-12" max="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="atol_temperature" valueReference="31" description="Integrator absolute tolerance on temperatures (&gt; 0)" causality="parameter" variability="fixed">
       <Real start="1e-6" unit="K" min="0.0"/>

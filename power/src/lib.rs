@@ -7,6 +7,9 @@
 #![forbid(unsafe_code)]
 #![allow(non_snake_case)]
 
+use aem_solver::budget::{all_or_nothing, StepBudget, StepBudgetExceeded};
+use aem_solver::rosenbrock::rtol_rule;
+pub use aem_solver::rosenbrock::MIN_RTOL;
 use aem_solver::rosenbrock::{
     first_time, hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats,
 };
@@ -120,6 +123,9 @@ pub enum PowerError {
     /// The integrator failed.
     #[error("power integrator: {0}")]
     Solver(#[from] Ros3Error),
+    /// One [`PowerModel::advance_to`] needed more than [`MAX_STEPS_PER_CALL`] internal steps.
+    #[error("power integrator: {0}")]
+    Budget(#[from] StepBudgetExceeded),
     /// The right-hand side is not defined at the current state.
     #[error("power model: the state is outside the model's domain: {0}")]
     Domain(String),
@@ -232,12 +238,13 @@ impl PowerConfig {
             c.leakage_doubling_K > 0.0,
             "> 0",
         )?;
-        require("rtol", c.rtol, c.rtol > 0.0 && c.rtol < 0.1, "in (0, 0.1)")?;
+        let (rtol_ok, rtol_rule) = rtol_rule(c.rtol);
+        require("rtol", c.rtol, rtol_ok, rtol_rule)?;
         require(
             "atol_charge_C",
             c.atol_charge_C,
-            c.atol_charge_C > 0.0,
-            "> 0",
+            c.atol_charge_C > 0.0 && c.atol_charge_C <= MAX_ATOL_CHARGE_C,
+            "in (0, 1e-9] (a looser one lets the charge chatter across the charging limit)",
         )?;
         require(
             "atol_energy_J",
@@ -570,6 +577,8 @@ pub struct PowerSnapshot {
 
 /// Supercapacitor + loads model. See the crate README.
 pub struct PowerModel {
+    /// The internal-step budget of one advance_to ([`MAX_STEPS_PER_CALL`]).
+    max_steps_per_call: u64,
     config: PowerConfig,
     inputs: PowerInputs,
     sys: PowerSystem,
@@ -589,6 +598,18 @@ pub struct PowerModel {
     pending_brownout: bool,
     pending_restart: bool,
 }
+
+/// The most internal steps one [`PowerModel::advance_to`] takes: 60 times what the default
+/// configuration needs for a whole 600 s mission in one call (about 1 700 steps; 1e15 s to the
+/// empty capacitor takes 6 400). Past it the call fails with [`PowerError::Budget`] and changes
+/// nothing: every call returns after bounded work (a step of the 3-state system is cheap).
+pub const MAX_STEPS_PER_CALL: u64 = 100_000;
+
+/// The loosest absolute tolerance on the charge, C: 1e-9 is 5 ppm of the default capacitor's
+/// charge; looser ones let the integrated charge chatter across the charging limit (each
+/// crossing a mode switch and a restart at a tiny step), so that a 1 ms step needed more than
+/// 20 000 internal steps at 1e-6 C and never ended at 1e12 C.
+pub const MAX_ATOL_CHARGE_C: f64 = 1e-9;
 
 /// Maximum number of mode switches (brown-out, float, restart) inside one advance_to.
 pub const MAX_EVENTS_PER_STEP: usize = 1000;
@@ -638,6 +659,7 @@ impl PowerModel {
             payload_on_time_s: 0.0,
             pending_brownout: false,
             pending_restart: false,
+            max_steps_per_call: MAX_STEPS_PER_CALL,
         };
         let (b, _) = m.apply_modes(0.0);
         m.pending_brownout = b;
@@ -766,10 +788,22 @@ impl PowerModel {
         }
     }
 
+    /// Sets the internal-step budget of each advance_to (default [`MAX_STEPS_PER_CALL`]; at
+    /// least 1).
+    pub fn set_max_steps_per_call(&mut self, steps: u64) {
+        self.max_steps_per_call = steps.max(1);
+    }
+
     /// Integrates to `t_s` with the inputs held, locating brown-out, restart and the charging
     /// limit inside the internal steps (bisection on the step's cubic Hermite interpolant; the
     /// state there is interpolated and the integration goes on from it in the new mode).
+    /// At most [`MAX_STEPS_PER_CALL`] internal steps ([`PowerError::Budget`] past them). On an
+    /// error the model is as it was before the call.
     pub fn advance_to(&mut self, t_s: f64) -> Result<PowerOutcome, PowerError> {
+        all_or_nothing(self, Self::snapshot, Self::restore, |m| m.integrate_to(t_s))
+    }
+
+    fn integrate_to(&mut self, t_s: f64) -> Result<PowerOutcome, PowerError> {
         let t_now = self.time_s;
         if !t_s.is_finite() || t_s < t_now {
             return Err(PowerError::TimeBackwards {
@@ -788,7 +822,9 @@ impl PowerModel {
         out.brownout_in_step = std::mem::take(&mut self.pending_brownout);
         out.restart_in_step = std::mem::take(&mut self.pending_restart);
         let mut events = 0;
+        let mut budget = StepBudget::new(t_now, t_s, self.max_steps_per_call);
         while self.time_s < t_s {
+            budget.charge(self.time_s, self.solver.next_step())?;
             let (t0, y0, f0) = (self.time_s, self.y, self.f);
             let g0 = self.sys.roots(y0[0]);
             self.solver.step(

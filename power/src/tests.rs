@@ -538,3 +538,69 @@ fn snapshot_restore_continues_bit_identically() {
     b.restore(&snap2).unwrap();
     assert_eq!(continued, run(&mut b, 0.013));
 }
+
+#[test]
+fn a_call_past_its_step_budget_fails_with_a_message_and_changes_nothing() {
+    let mut m = PowerModel::new(PowerConfig::default()).unwrap();
+    m.set_inputs(on()).unwrap();
+    let before = m.snapshot();
+    m.set_max_steps_per_call(10);
+    let e = m.advance_to(600.0).unwrap_err();
+    assert!(matches!(e, PowerError::Budget(_)), "{e:?}");
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with("power integrator: the step [0, 600] needed more than 10 internal steps: the integrator had reached t = "),
+        "{msg}"
+    );
+    assert_eq!(m.snapshot(), before);
+    m.set_max_steps_per_call(MAX_STEPS_PER_CALL);
+    m.advance_to(600.0).unwrap();
+    let mut fresh = PowerModel::new(PowerConfig::default()).unwrap();
+    fresh.set_inputs(on()).unwrap();
+    fresh.advance_to(600.0).unwrap();
+    assert_eq!(m.snapshot(), fresh.snapshot());
+}
+
+/// atol_charge = 1e12 made a 1 ms step run for ever (the charge chattered across the charging
+/// limit); tolerances the integrator cannot use are refused, the loosest accepted one runs a
+/// whole mission in one call within the budget, and so does a 1e15 s call.
+#[test]
+fn tolerances_the_integrator_cannot_use_are_refused() {
+    let refused = |c: PowerConfig| PowerModel::new(c).err().unwrap().to_string();
+    assert_eq!(
+        refused(PowerConfig {
+            atol_charge_C: 1e12,
+            ..PowerConfig::default()
+        }),
+        "parameter 'atol_charge_C' must be in (0, 1e-9] (a looser one lets the charge chatter across the charging limit), got 1000000000000"
+    );
+    assert_eq!(
+        refused(PowerConfig {
+            rtol: 1e-13,
+            ..PowerConfig::default()
+        }),
+        "parameter 'rtol' must be in [1e-12, 0.1) (a smaller one is below what f64 steps resolve), got 0.0000000000001"
+    );
+    for (c, t) in [
+        (
+            PowerConfig {
+                atol_charge_C: MAX_ATOL_CHARGE_C,
+                ..PowerConfig::default()
+            },
+            600.0,
+        ),
+        (
+            PowerConfig {
+                rtol: MIN_RTOL,
+                ..PowerConfig::default()
+            },
+            600.0,
+        ),
+        (PowerConfig::default(), 1e15),
+    ] {
+        let mut m = PowerModel::new(c).unwrap();
+        m.set_inputs(on()).unwrap();
+        m.advance_to(t).unwrap();
+        assert_eq!(m.time_s(), t);
+    }
+}

@@ -2,6 +2,8 @@
 //!
 //! - [`rosenbrock`]: the one-step, third-order, L-stable Rosenbrock method `Ros3` of the thermal
 //!   and power models (aem-thermal, aem-power), with its Hermite dense output. Pure safe Rust.
+//! - [`budget`]: the work budget of one driver call (at most N internal steps per
+//!   communication step), shared by every driver. Pure safe Rust.
 //! - [`extrapolate`]: the bounded first-order extrapolation of a co-simulation input over a
 //!   communication step (geometric for positive quantities, linear for signed ones), used by
 //!   the same models. Pure safe Rust.
@@ -13,6 +15,7 @@
 //! `unsafe` code: aem-model, aem-thermal and aem-power carry `#![forbid(unsafe_code)]`.
 #![cfg_attr(not(feature = "cvode"), forbid(unsafe_code))]
 
+pub mod budget;
 #[cfg(feature = "cvode")]
 pub mod cvode;
 pub mod extrapolate;

@@ -43,6 +43,20 @@ pub trait OneStepSystem {
     }
 }
 
+/// The smallest relative tolerance a model built on [`Ros3`] accepts: a third-order method
+/// needs about rtol^(-1/3) steps per time constant, and below 1e-12 the error test falls into
+/// the rounding of the states.
+pub const MIN_RTOL: f64 = 1e-12;
+
+/// Whether `rtol` is a relative tolerance the models accept, [`MIN_RTOL`] <= rtol < 0.1, and
+/// the rule for their message.
+pub fn rtol_rule(rtol: f64) -> (bool, &'static str) {
+    (
+        (MIN_RTOL..0.1).contains(&rtol),
+        "in [1e-12, 0.1) (a smaller one is below what f64 steps resolve)",
+    )
+}
+
 /// Tolerances and step limits.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Ros3Options {
@@ -270,7 +284,10 @@ impl Ros3 {
     }
 
     /// Takes one accepted step from (t, y), with f = f(y) on entry, no further than `t_end`.
-    /// On return (t, y) is the new point and f = f(y) there. Rejected attempts retry smaller.
+    /// On return (t, y) is the new point and f = f(y) there. Rejected attempts retry smaller,
+    /// at most `max_rejections` times and not below 4 eps |t| (the step t + h still resolves).
+    /// The number of accepted steps per call of a driver is the driver's
+    /// [`crate::budget::StepBudget`].
     pub fn step<S: OneStepSystem>(
         &mut self,
         sys: &mut S,
@@ -295,7 +312,10 @@ impl Ros3 {
         if self.opts.max_step > 0.0 {
             h = h.min(self.opts.max_step);
         }
-        let h_min = 1e-14 * t.abs().max(span).max(1.0);
+        // The smallest step is the one t + h still resolves: 4 eps |t| (the same for every
+        // t_end, so a long interval is no harder than a short one); near t = 0, the attempts
+        // per step (max_rejections) bound the shrinking.
+        let h_min = (4.0 * f64::EPSILON * t.abs()).max(f64::MIN_POSITIVE);
         self.jacobian(sys, *t, y, f)?;
         let autonomous = sys.is_autonomous();
         if !autonomous {

@@ -10,6 +10,9 @@ pub mod gas;
 pub mod heating;
 pub mod silicon;
 
+use aem_solver::budget::{all_or_nothing, StepBudget, StepBudgetExceeded};
+use aem_solver::rosenbrock::rtol_rule;
+pub use aem_solver::rosenbrock::MIN_RTOL;
 use aem_solver::rosenbrock::{
     first_time, hermite, OneStepSystem, Ros3, Ros3Error, Ros3Options, Ros3Stats,
 };
@@ -162,6 +165,16 @@ impl Default for ThermalConfig {
     }
 }
 
+/// The thinnest aerogel shield, m: 1 µm (the mean pore size of a silica aerogel is 10-100 nm,
+/// so a thinner layer is no longer a continuum; its elements' time constants, ~1e-13 s, are
+/// what f64 time steps can still resolve).
+pub const MIN_AEROGEL_THICKNESS_M: f64 = 1e-6;
+/// The most conduction elements through the aerogel: the Jacobian is dense (n right-hand-side
+/// evaluations and an O(n^3) factorization per step), so a step with 50 elements costs about
+/// 40 times one with the default 8; 50 elements of 20 µm resolve a 1 mm shield far beyond the
+/// heating's penetration depth.
+pub const MAX_AEROGEL_NODES: usize = 50;
+
 /// Errors of the thermal model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ThermalError {
@@ -186,6 +199,9 @@ pub enum ThermalError {
     /// The integrator failed.
     #[error("thermal integrator: {0}")]
     Solver(#[from] Ros3Error),
+    /// One [`ThermalModel::advance_to`] needed more than [`MAX_STEPS_PER_CALL`] internal steps.
+    #[error("thermal integrator: {0}")]
+    Budget(#[from] StepBudgetExceeded),
     /// The right-hand side is not defined at the current state (a temperature <= 0 or NaN).
     #[error("thermal model: the state is outside the model's domain: {0}")]
     Domain(String),
@@ -240,13 +256,16 @@ impl ThermalConfig {
         require(
             "aerogel_thickness_m",
             c.aerogel_thickness_m,
-            c.aerogel_thickness_m >= 0.0,
-            ">= 0",
+            c.aerogel_thickness_m == 0.0 || c.aerogel_thickness_m >= MIN_AEROGEL_THICKNESS_M,
+            "0 (a bare chip) or >= 1e-6 (a shield thinner than a micrometre is not a continuum)",
         )?;
-        if c.aerogel_thickness_m > 0.0 && !(1..=1000).contains(&c.aerogel_nodes) {
+        if c.aerogel_thickness_m > 0.0 && !(1..=MAX_AEROGEL_NODES).contains(&c.aerogel_nodes) {
             return Err(param_err(
                 "aerogel_nodes",
-                format!("must be in 1..=1000, got {}", c.aerogel_nodes),
+                format!(
+                    "must be in 1..={MAX_AEROGEL_NODES}, got {}",
+                    c.aerogel_nodes
+                ),
             ));
         }
         require(
@@ -303,7 +322,8 @@ impl ThermalConfig {
             c.temperature_limit_K > 0.0,
             "> 0",
         )?;
-        require("rtol", c.rtol, c.rtol > 0.0 && c.rtol < 0.1, "in (0, 0.1)")?;
+        let (rtol_ok, rtol_rule) = rtol_rule(c.rtol);
+        require("rtol", c.rtol, rtol_ok, rtol_rule)?;
         require(
             "atol_temperature_K",
             c.atol_temperature_K,
@@ -792,6 +812,8 @@ pub struct ThermalSnapshot {
 
 /// Heating and thermal response model. See the crate README.
 pub struct ThermalModel {
+    /// The internal-step budget of one advance_to ([`MAX_STEPS_PER_CALL`]).
+    max_steps_per_call: u64,
     inputs: ThermalInputs,
     sys: ThermalSystem,
     solver: Ros3,
@@ -859,6 +881,13 @@ fn compute_drive(c: &ThermalConfig, gas: &GasModel, i: &ThermalInputs) -> Drive 
     }
 }
 
+/// The most internal steps one [`ThermalModel::advance_to`] takes: 7 times what a whole
+/// ChipSat entry needs in one call with the default 8-node aerogel shield (about 2 700 steps,
+/// most of them in the first 0.1 s of peak heating), 30 times the bare chip's. Past it the call
+/// fails with [`ThermalError::Budget`] and changes nothing: every call returns after bounded
+/// work (at most `aerogel_nodes` = 50, each step costs O(n^3) for the dense Jacobian).
+pub const MAX_STEPS_PER_CALL: u64 = 20_000;
+
 impl ThermalModel {
     /// Builds the model at t = 0 with every node at `initial_temperature_K` and vacuum inputs at
     /// that temperature.
@@ -898,6 +927,7 @@ impl ThermalModel {
             melted: false,
             melt_time_s: None,
             initial_enthalpy_J_m2,
+            max_steps_per_call: MAX_STEPS_PER_CALL,
         };
         model.update_rate()?;
         Ok(model)
@@ -970,9 +1000,21 @@ impl ThermalModel {
         )
     }
 
+    /// Sets the internal-step budget of each advance_to (default [`MAX_STEPS_PER_CALL`]; at
+    /// least 1).
+    pub fn set_max_steps_per_call(&mut self, steps: u64) {
+        self.max_steps_per_call = steps.max(1);
+    }
+
     /// Integrates to `t_s` with the inputs held. Locates limit and melting crossings exactly and
-    /// tracks the peak chip temperature (including maxima inside internal steps).
+    /// tracks the peak chip temperature (including maxima inside internal steps). At most
+    /// [`MAX_STEPS_PER_CALL`] internal steps ([`ThermalError::Budget`] past them). On an error
+    /// the model is as it was before the call.
     pub fn advance_to(&mut self, t_s: f64) -> Result<ThermalOutcome, ThermalError> {
+        all_or_nothing(self, Self::snapshot, Self::restore, |m| m.integrate_to(t_s))
+    }
+
+    fn integrate_to(&mut self, t_s: f64) -> Result<ThermalOutcome, ThermalError> {
         let t_now = self.time_s;
         if !t_s.is_finite() || t_s < t_now {
             return Err(ThermalError::TimeBackwards {
@@ -994,7 +1036,9 @@ impl ThermalModel {
             self.sys.config.temperature_limit_K,
             self.sys.config.melting_temperature_K,
         );
+        let mut budget = StepBudget::new(t_now, t_s, self.max_steps_per_call);
         while self.time_s < t_s {
+            budget.charge(self.time_s, self.solver.next_step())?;
             let t0 = self.time_s;
             self.y_prev.copy_from_slice(&self.y);
             self.f_prev.copy_from_slice(&self.f);

@@ -725,3 +725,106 @@ fn a_custom_gas_needs_every_constant_and_a_built_in_gas_takes_none() {
     .unwrap();
     assert_eq!(cfg, custom_co2());
 }
+
+/// Peak heating of a hot gas (issue #14's reproducers: 3000 K).
+fn hot_peak() -> ThermalInputs {
+    ThermalInputs {
+        density_kg_m3: 3.6e-5,
+        velocity_m_s: 7000.0,
+        temperature_K: 3000.0,
+        pressure_Pa: 2.0,
+        knudsen: 1.0,
+    }
+}
+
+fn shield(thickness_m: f64, nodes: usize) -> ThermalConfig {
+    ThermalConfig {
+        aerogel_thickness_m: thickness_m,
+        aerogel_nodes: nodes,
+        ..ThermalConfig::default()
+    }
+}
+
+#[test]
+fn a_call_past_its_step_budget_fails_with_a_message_and_changes_nothing() {
+    let mut m = ThermalModel::new(shield(1e-3, 8)).unwrap();
+    m.set_inputs(hot_peak()).unwrap();
+    let before = m.snapshot();
+    m.set_max_steps_per_call(10);
+    let e = m.advance_to(0.1).unwrap_err();
+    assert!(matches!(e, ThermalError::Budget(_)), "{e:?}");
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with("thermal integrator: the step [0, 0.1] needed more than 10 internal steps: the integrator had reached t = ")
+            && msg.ends_with("(take shorter communication steps, or loosen the tolerances)"),
+        "{msg}"
+    );
+    assert_eq!(m.snapshot(), before);
+    // With the default budget the same call completes, exactly as on a fresh model.
+    m.set_max_steps_per_call(MAX_STEPS_PER_CALL);
+    m.advance_to(0.1).unwrap();
+    let mut fresh = ThermalModel::new(shield(1e-3, 8)).unwrap();
+    fresh.set_inputs(hot_peak()).unwrap();
+    fresh.advance_to(0.1).unwrap();
+    assert_eq!(m.snapshot(), fresh.snapshot());
+}
+
+#[test]
+fn parameters_the_integrator_cannot_handle_are_refused_and_the_limits_integrate() {
+    let refused = |c: ThermalConfig| ThermalModel::new(c).err().unwrap().to_string();
+    assert_eq!(
+        refused(shield(1e-3, 300)),
+        "parameter 'aerogel_nodes' must be in 1..=50, got 300"
+    );
+    for t in [1e-20, 9.99e-7] {
+        assert_eq!(
+            refused(shield(t, 8)),
+            format!("parameter 'aerogel_thickness_m' must be 0 (a bare chip) or >= 1e-6 (a shield thinner than a micrometre is not a continuum), got {t}")
+        );
+    }
+    assert_eq!(
+        refused(ThermalConfig {
+            rtol: 1e-20,
+            ..ThermalConfig::default()
+        }),
+        "parameter 'rtol' must be in [1e-12, 0.1) (a smaller one is below what f64 steps resolve), got 0.00000000000000000001"
+    );
+    // The corners of the accepted ranges complete a 0.1 s step at peak heating within budget.
+    for c in [
+        shield(MIN_AEROGEL_THICKNESS_M, MAX_AEROGEL_NODES),
+        shield(0.1, MAX_AEROGEL_NODES),
+        ThermalConfig {
+            rtol: MIN_RTOL,
+            ..shield(MIN_AEROGEL_THICKNESS_M, 8)
+        },
+    ] {
+        let mut m = ThermalModel::new(c).unwrap();
+        m.set_inputs(hot_peak()).unwrap();
+        m.advance_to(0.1).unwrap();
+        assert_eq!(m.time_s(), 0.1);
+        assert!(m.solver_stats().steps <= MAX_STEPS_PER_CALL);
+    }
+}
+
+/// The smallest internal step is 4 eps |t|, not a fraction of the interval: one call over
+/// 1e15 s behaves like one over 1e12 s (both reach the same radiative equilibrium), and a call
+/// to DBL_MAX fails at once (the step overflows the temperatures) and changes nothing.
+#[test]
+fn the_minimum_internal_step_does_not_depend_on_the_interval() {
+    let run = |t: f64| {
+        let mut m = ThermalModel::new(ThermalConfig::default()).unwrap();
+        m.set_inputs(hot_peak()).unwrap();
+        m.advance_to(t).map(|_| m.chip_temperature_K())
+    };
+    let (a, b) = (run(1e12).unwrap(), run(1e15).unwrap());
+    assert!((a - b).abs() <= 1e-9 * a, "{a} vs {b}");
+    let mut m = ThermalModel::new(ThermalConfig::default()).unwrap();
+    m.set_inputs(hot_peak()).unwrap();
+    let before = m.snapshot();
+    let e = m.advance_to(f64::MAX).unwrap_err().to_string();
+    assert!(
+        e.contains("the right-hand side failed") && e.contains("a state left the model's domain"),
+        "{e}"
+    );
+    assert_eq!(m.snapshot(), before);
+}

@@ -199,10 +199,10 @@ aem_fmu::bind! {
             .describe("ESR = ESR0 (1 + b (T - T_ref)), floored at 0"),
         leakage_doubling_K => leakage_doubling = 28: .unit("K").min(0.0)
             .describe("Leakage doubles every this many kelvin (> 0)"),
-        rtol => rtol = 29: .unit("1").range(0.0, 0.1)
-            .describe("Integrator relative tolerance, in (0, 0.1)"),
-        atol_charge_C => atol_charge = 30: .unit("C").min(0.0)
-            .describe("Integrator absolute tolerance on the charge (> 0)"),
+        rtol => rtol = 29: .unit("1").range(1e-12, 0.1)
+            .describe("Integrator relative tolerance, in [1e-12, 0.1)"),
+        atol_charge_C => atol_charge = 30: .unit("C").range(0.0, 1e-9)
+            .describe("Integrator absolute tolerance on the charge, in (0, 1e-9]"),
         atol_energy_J => atol_energy = 31: .unit("J").min(0.0)
             .describe("Integrator absolute tolerance on the loss accumulators (> 0)"),
     }
@@ -281,7 +281,13 @@ pub static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
 
 /// A physics error as an FMU error naming the FMU variables.
 pub fn model_error(e: PowerError) -> ModelError {
-    aem_fmu::binding::named_error(&e.to_string(), &NAMES)
+    let mut m = aem_fmu::binding::named_error(&e.to_string(), &NAMES);
+    // A step that ran out of its internal-step budget changed nothing: fmi2Discard (the
+    // master may restore a state and retry with shorter steps).
+    if matches!(e, PowerError::Budget(_)) {
+        m.severity = aem_fmu::Severity::Discard;
+    }
+    m
 }
 
 /// The inputs `dt` after the communication point, extrapolated with the derivatives the master

@@ -213,7 +213,7 @@ fn bad_parameters_are_named() {
     bad_parameter(|f| f.set_real(vr::RTOL, 0.1), "parameter 'rtol'");
     bad_parameter(
         |f| f.set_real(vr::ATOL_CHARGE, 0.0),
-        "parameter 'atol_charge' must be > 0",
+        "parameter 'atol_charge' must be in (0, 1e-9] (a looser one lets the charge chatter across the charging limit), got 0",
     );
     bad_parameter(
         |f| f.set_real(vr::CHIP_TEMPERATURE, 0.0),

@@ -31,6 +31,6 @@ fn every_renamed_field_is_an_fmu_variable() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(
         &aem_chipsat_power::INFO,
-        "{f7bd1297-b7d4-77b6-50ce-ad9ecec0dab4}",
+        "{c804330b-eaff-b025-db28-813bd94f0e81}",
     );
 }

@@ -221,8 +221,8 @@ aem_fmu::bind! {
         chip_density_kg_m3 => chip_density = 17: .unit("kg/m3").min(0.0)
             .describe("Silicon density (> 0)"),
         aerogel_thickness_m => aerogel_thickness = 18: .unit("m").min(0.0).declared_type("Thickness")
-            .describe("Aerogel shield thickness on the windward face (0 = bare chip; set ChipSatEntry's shield_thickness to the same value for the shield's mass)"),
-        aerogel_nodes => aerogel_nodes = 19: .range(1.0, 1000.0)
+            .describe("Aerogel shield thickness on the windward face (0 = bare chip, else >= 1e-6; set ChipSatEntry's shield_thickness to the same value for the shield's mass)"),
+        aerogel_nodes => aerogel_nodes = 19: .range(1.0, 50.0)
             .describe("Conduction elements through the aerogel (1 = lumped)"),
         aerogel_density_kg_m3 => aerogel_density = 20: .unit("kg/m3").min(0.0)
             .describe("Aerogel density (> 0)"),
@@ -244,8 +244,8 @@ aem_fmu::bind! {
             .describe("Electronics temperature limit (125 C)"),
         melting_temperature_K => melting_temperature = 29: .unit("K").min(0.0).declared_type("Temperature")
             .describe("Silicon melting point"),
-        rtol => rtol = 30: .unit("1").range(0.0, 0.1)
-            .describe("Integrator relative tolerance, in (0, 0.1)"),
+        rtol => rtol = 30: .unit("1").range(1e-12, 0.1)
+            .describe("Integrator relative tolerance, in [1e-12, 0.1)"),
         atol_temperature_K => atol_temperature = 31: .unit("K").min(0.0)
             .describe("Integrator absolute tolerance on temperatures (> 0)"),
         atol_energy_J_m2 => atol_energy = 32: .unit("J/m2").min(0.0)
@@ -355,7 +355,13 @@ pub static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
 
 /// A physics error as an FMU error naming the FMU variables.
 pub fn model_error(e: ThermalError) -> ModelError {
-    aem_fmu::binding::named_error(&e.to_string(), &NAMES)
+    let mut m = aem_fmu::binding::named_error(&e.to_string(), &NAMES);
+    // A step that ran out of its internal-step budget changed nothing: fmi2Discard (the
+    // master may restore a state and retry with shorter steps).
+    if matches!(e, ThermalError::Budget(_)) {
+        m.severity = aem_fmu::Severity::Discard;
+    }
+    m
 }
 
 /// The running simulation (exists from fmi2ExitInitializationMode on).
