@@ -26,6 +26,7 @@ use std::cmp::Ordering;
 use std::fmt;
 use std::sync::Arc;
 
+use aem_solver::budget::{StepBudget, StepBudgetExceeded};
 use aem_solver::cvode::{
     Cvode, CvodeError, CvodeOptions, OdeSystem, RhsResult, SolverStats, StepEvent,
 };
@@ -328,6 +329,8 @@ pub enum ModelError {
     Atmosphere(AtmosphereError),
     /// The integrator failed.
     Solver(CvodeError),
+    /// One advance needed more than [`MAX_STEPS_PER_CALL`] internal steps.
+    StepBudget(StepBudgetExceeded),
     /// A snapshot does not fit this model.
     BadSnapshot(String),
 }
@@ -340,6 +343,7 @@ impl fmt::Display for ModelError {
             }
             ModelError::Atmosphere(e) => write!(f, "atmosphere: {e}"),
             ModelError::Solver(e) => write!(f, "integrator: {e}"),
+            ModelError::StepBudget(e) => write!(f, "integrator: {e}"),
             ModelError::BadSnapshot(m) => write!(f, "state snapshot: {m}"),
         }
     }
@@ -350,6 +354,12 @@ impl std::error::Error for ModelError {}
 impl From<AtmosphereError> for ModelError {
     fn from(e: AtmosphereError) -> Self {
         ModelError::Atmosphere(e)
+    }
+}
+
+impl From<StepBudgetExceeded> for ModelError {
+    fn from(e: StepBudgetExceeded) -> Self {
+        ModelError::StepBudget(e)
     }
 }
 
@@ -738,6 +748,12 @@ pub enum Advance {
 /// How far CVODE is told to aim in one-step mode (only used for its first-step estimate).
 const STEP_HORIZON_S: f64 = 1e6;
 
+/// The most CVODE steps one [`EntrySim::advance_to`] (one FMU doStep) takes: 25 times what
+/// the whole default Venus entry needs in one call (about 4 000 steps). Past it the call fails
+/// with [`ModelError::StepBudget`]: a huge communication step (1e15 s in orbit) returns after
+/// bounded work instead of never.
+pub const MAX_STEPS_PER_CALL: u64 = 100_000;
+
 /// A running entry simulation: advance it to any time, read its outputs, save and restore it.
 pub struct EntrySim {
     cv: Cvode<EntryRhs>,
@@ -895,6 +911,12 @@ impl EntrySim {
         self.cv.system().density_scale
     }
 
+    /// The integrator's warnings since the last call (messages SUNDIALS would have printed),
+    /// for the caller's log.
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        self.cv.take_warnings()
+    }
+
     /// Cumulative integrator statistics.
     pub fn stats(&self) -> SolverStats {
         self.stats_before_reinit + self.cv.stats()
@@ -928,6 +950,7 @@ impl EntrySim {
             });
         }
         let mut target = t_target;
+        let mut budget = StepBudget::new(self.t, t_target, MAX_STEPS_PER_CALL);
         loop {
             if let Some(s) = self.pending_sample {
                 if s.0 <= target {
@@ -951,9 +974,10 @@ impl EntrySim {
                 }
                 break;
             }
-            if self.cv.time() >= target {
+            if self.cv.reached(target) {
                 break;
             }
+            budget.charge(self.cv.time(), self.cv.last_step())?;
             let ev = self.cv.step(self.cv.time() + STEP_HORIZON_S)?;
             let te = ev.time();
             let s = self.sample(te, self.cv.state());
@@ -972,7 +996,7 @@ impl EntrySim {
                 }
             }
         }
-        if target == self.cv.time() {
+        if self.cv.is_at(target) {
             self.y.copy_from_slice(self.cv.state());
         } else {
             self.cv.dky(target, 0, &mut self.y)?;

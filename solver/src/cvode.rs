@@ -12,7 +12,16 @@
 //! caught and turned into a fatal return: they never unwind through C frames.
 //!
 //! SUNDIALS error messages are captured through a custom error handler instead of being printed
-//! to stderr, so that an FMU can forward them to its master's logger.
+//! to stderr, so that an FMU can forward them to its master's logger. CVODE's only warnings in
+//! this configuration (the step size below the resolution of t, "t + h = t", which SUNDIALS'
+//! logger would print to stdout; the inactive-roots warning is switched off) are switched off
+//! in CVODE and detected by the wrapper itself after every call instead: they are queued for
+//! [`Cvode::take_warnings`]. Nothing is written to stdout or stderr.
+//!
+//! Time is relative to the start: CVODE integrates in tau = t - t0 (t0 given to
+//! [`Cvode::new`]), so a start at t0 = 1e17 s loses nothing of a 1 ms step (at 1e17 an f64
+//! resolves only 16 s). The API takes and returns absolute times; the system sees
+//! t0 + tau.
 
 use std::ffi::{c_char, c_int, c_void, CStr};
 use std::fmt;
@@ -163,8 +172,13 @@ struct UserData<S> {
     system: S,
     n: usize,
     n_roots: usize,
+    /// The start time: CVODE's time is t - origin.
+    origin: f64,
     last_error: String,
 }
+
+/// At most this many "t + h = t" warnings per integrator (CVODE's own default, mxhnil).
+const MAX_HNIL_WARNINGS: u32 = 10;
 
 /// A CVODE integrator that owns its system `S`.
 pub struct Cvode<S: OdeSystem> {
@@ -178,8 +192,14 @@ pub struct Cvode<S: OdeSystem> {
     mem: *mut c_void,
     data: Pin<Box<UserData<S>>>,
     roots_found: Vec<c_int>,
+    /// The absolute time of the last value returned (origin + tau).
     t: f64,
+    /// CVODE's time of the last value returned (t - origin, exact).
+    tau: f64,
     opts: CvodeOptions,
+    /// Warnings not yet taken by [`Cvode::take_warnings`].
+    warnings: Vec<String>,
+    hnil_warnings: u32,
 }
 
 // SAFETY: every SUNDIALS object is owned exclusively by this value, and SUNDIALS keeps no
@@ -220,6 +240,7 @@ unsafe extern "C" fn rhs_trampoline<S: OdeSystem>(
         let yd = std::slice::from_raw_parts_mut(sys::N_VGetArrayPointer(ydot), n);
         (data, ys, yd)
     };
+    let t = data.origin + t;
     match catch_unwind(AssertUnwindSafe(|| data.system.rhs(t, ys, yd))) {
         Ok(r) => r.code(),
         Err(_) => {
@@ -242,6 +263,7 @@ unsafe extern "C" fn root_trampoline<S: OdeSystem>(
         let gs = std::slice::from_raw_parts_mut(g, data.n_roots);
         (data, ys, gs)
     };
+    let t = data.origin + t;
     match catch_unwind(AssertUnwindSafe(|| data.system.roots(t, ys, gs))) {
         Ok(RhsResult::Ok) => 0,
         Ok(_) => -1,
@@ -318,6 +340,7 @@ impl<S: OdeSystem> Cvode<S> {
             system,
             n,
             n_roots,
+            origin: t0,
             last_error: String::new(),
         });
         let mut me = Cvode {
@@ -331,7 +354,10 @@ impl<S: OdeSystem> Cvode<S> {
             data,
             roots_found: vec![0; n_roots],
             t: t0,
+            tau: 0.0,
             opts: opts.clone(),
+            warnings: Vec::new(),
+            hnil_warnings: 0,
         };
         me.build(t0, y0)?;
         Ok(me)
@@ -349,10 +375,12 @@ impl<S: OdeSystem> Cvode<S> {
         }
         self.free_sundials();
         self.t = t0;
+        self.tau = t0 - self.data.origin;
         self.build(t0, y0)
     }
 
     fn build(&mut self, t0: f64, y0: &[f64]) -> Result<(), CvodeError> {
+        let tau0 = t0 - self.data.origin;
         let n = self.data.n;
         let n_roots = self.data.n_roots;
         let opts = self.opts.clone();
@@ -388,7 +416,13 @@ impl<S: OdeSystem> Cvode<S> {
             }
             me.check(
                 "CVodeInit",
-                sys::CVodeInit(me.mem, Some(rhs_trampoline::<S>), t0, me.y),
+                sys::CVodeInit(me.mem, Some(rhs_trampoline::<S>), tau0, me.y),
+            )?;
+            // No "t + h = t" warnings from CVODE (its logger prints them to stdout): the
+            // wrapper detects the condition itself (see `solve`).
+            me.check(
+                "CVodeSetMaxHnilWarns",
+                sys::CVodeSetMaxHnilWarns(me.mem, -1),
             )?;
             me.check(
                 "CVodeSVtolerances",
@@ -497,6 +531,17 @@ impl<S: OdeSystem> Cvode<S> {
         self.t
     }
 
+    /// Whether the integrator has reached `t` (compared in time since the start, exactly:
+    /// far from 0 the absolute [`Cvode::time`] is rounded).
+    pub fn reached(&self, t: f64) -> bool {
+        self.tau >= t - self.data.origin
+    }
+
+    /// Whether the integrator is exactly at `t` (in time since the start).
+    pub fn is_at(&self, t: f64) -> bool {
+        self.tau == t - self.data.origin
+    }
+
     /// State at [`Cvode::time`].
     pub fn state(&self) -> &[f64] {
         // SAFETY: self.y is a live serial vector of length n owned by self; CVODE writes it only
@@ -507,7 +552,7 @@ impl<S: OdeSystem> Cvode<S> {
     /// Sets a time CVODE must not step past. Cleared with [`Cvode::clear_stop_time`].
     pub fn set_stop_time(&mut self, t_stop: f64) -> Result<(), CvodeError> {
         // SAFETY: mem is live.
-        let flag = unsafe { sys::CVodeSetStopTime(self.mem, t_stop) };
+        let flag = unsafe { sys::CVodeSetStopTime(self.mem, t_stop - self.data.origin) };
         self.check("CVodeSetStopTime", flag).map(|_| ())
     }
 
@@ -524,11 +569,15 @@ impl<S: OdeSystem> Cvode<S> {
         task: c_int,
         function: &'static str,
     ) -> Result<StepEvent, CvodeError> {
-        let mut tret = self.t;
+        let mut tret = self.tau;
+        let origin = self.data.origin;
         // SAFETY: mem and y are live; CVode writes the new state into y.
-        let flag = unsafe { sys::CVode(self.mem, tout, self.y, &mut tret, task) };
+        let flag = unsafe { sys::CVode(self.mem, tout - origin, self.y, &mut tret, task) };
+        self.note_tiny_step();
         let flag = self.check(function, flag)?;
-        self.t = tret;
+        self.tau = tret;
+        self.t = origin + tret;
+        let tret = self.t;
         Ok(match flag {
             f if f == sys::CV_ROOT_RETURN => {
                 // SAFETY: roots_found has n_roots entries, as CVodeGetRootInfo requires.
@@ -539,6 +588,35 @@ impl<S: OdeSystem> Cvode<S> {
             f if f == sys::CV_TSTOP_RETURN => StepEvent::StopTime(tret),
             _ => StepEvent::Step(tret),
         })
+    }
+
+    /// Queues a warning when the next step size is below the resolution of CVODE's time
+    /// (CVODE's "t + h = t", which it would print), at most [`MAX_HNIL_WARNINGS`] times.
+    fn note_tiny_step(&mut self) {
+        let (mut tn, mut h) = (0.0, 0.0);
+        // SAFETY: mem is live; each getter writes one double.
+        unsafe {
+            sys::CVodeGetCurrentTime(self.mem, &mut tn);
+            sys::CVodeGetCurrentStep(self.mem, &mut h);
+        }
+        if tn + h != tn || self.hnil_warnings >= MAX_HNIL_WARNINGS {
+            return;
+        }
+        self.hnil_warnings += 1;
+        let mut w = format!(
+            "CVODE: at t = {} the step size h = {h:e} is below the resolution of t (t + h = t)",
+            self.data.origin + tn
+        );
+        if self.hnil_warnings == MAX_HNIL_WARNINGS {
+            w.push_str("; further warnings of this kind are suppressed");
+        }
+        self.warnings.push(w);
+    }
+
+    /// The warnings of the calls since the last call of this (messages SUNDIALS would have
+    /// printed), oldest first.
+    pub fn take_warnings(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.warnings)
     }
 
     /// Takes one internal step towards `tout` (CV_ONE_STEP). Returns at the step's end or at a root.
@@ -566,10 +644,11 @@ impl<S: OdeSystem> Cvode<S> {
                 "output slice has the wrong length",
             ));
         }
+        let tau = t - self.data.origin;
         // SAFETY: mem and dky_v (a serial vector of length n owned by self) are live; the result
         // is copied out of dky_v before it can be reused.
         unsafe {
-            let flag = sys::CVodeGetDky(self.mem, t, k, self.dky_v);
+            let flag = sys::CVodeGetDky(self.mem, tau, k, self.dky_v);
             self.check("CVodeGetDky", flag)?;
             out.copy_from_slice(std::slice::from_raw_parts(
                 sys::N_VGetArrayPointer(self.dky_v),
@@ -585,10 +664,12 @@ impl<S: OdeSystem> Cvode<S> {
             return Err(wrapper_error("CVodeReInit", "state has the wrong length"));
         }
         self.y_slice_mut().copy_from_slice(y0);
+        let tau0 = t0 - self.data.origin;
         // SAFETY: mem and y are live.
-        let flag = unsafe { sys::CVodeReInit(self.mem, t0, self.y) };
+        let flag = unsafe { sys::CVodeReInit(self.mem, tau0, self.y) };
         self.check("CVodeReInit", flag)?;
         self.t = t0;
+        self.tau = tau0;
         Ok(())
     }
 

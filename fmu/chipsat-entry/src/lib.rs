@@ -382,7 +382,12 @@ pub static INFO: LazyLock<ModelInfo> = LazyLock::new(|| {
 
 /// A physics error as an FMU error naming the FMU variables.
 pub fn model_error(e: aem_model::ModelError) -> ModelError {
-    aem_fmu::binding::named_error(&e.to_string(), &NAMES)
+    let mut m = aem_fmu::binding::named_error(&e.to_string(), &NAMES);
+    // A step past its internal-step budget: fmi2Discard (restore a state, take shorter steps).
+    if matches!(e, aem_model::ModelError::StepBudget(_)) {
+        m.severity = aem_fmu::Severity::Discard;
+    }
+    m
 }
 
 /// The integrator tolerance in force: the master's (clamped to the range the
@@ -553,7 +558,11 @@ impl Model for Entry {
             log.event(&format!("density_scale = {scale} from t = {t} s"));
         }
         let target = (t + h).max(sim.time_s());
-        let outcome = sim.advance_to(target).map_err(model_error)?;
+        let outcome = sim.advance_to(target);
+        for w in sim.take_warnings() {
+            log.warning(&w);
+        }
+        let outcome = outcome.map_err(model_error)?;
         run.write_outputs(s);
         match outcome {
             Advance::Reached => Ok(StepOutcome::Complete),
