@@ -193,13 +193,87 @@ fn malformed(file: &str, line: usize, column: &str, reason: impl Into<String>) -
     }
 }
 
+/// The largest atmosphere table file read, bytes (64 MiB: the built-in tables are a few kB).
+pub const MAX_TABLE_FILE_BYTES: u64 = 64 << 20;
+
+/// What a file that is not a regular file is, for the message.
+fn file_kind(t: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a directory"
+    } else {
+        "not a file"
+    }
+}
+
+/// A byte count as "1.0 GB", "65.0 MB" or "512 bytes".
+fn format_size(bytes: u64) -> String {
+    let b = bytes as f64;
+    if b >= 1e9 {
+        format!("{:.1} GB", b / 1e9)
+    } else if b >= 1e6 {
+        format!("{:.1} MB", b / 1e6)
+    } else {
+        format!("{bytes} bytes")
+    }
+}
+
+/// The text of a table file: only a regular file of at most [`MAX_TABLE_FILE_BYTES`] (a FIFO
+/// would block the reader, /dev/zero never ends). The type and size are checked before the
+/// file is opened and again on the open file; at most the limit is read. The error names the
+/// rule that was broken.
+fn read_table_file(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    let check = |meta: std::fs::Metadata| {
+        if !meta.file_type().is_file() {
+            return Err(format!(
+                "is not a regular file ({})",
+                file_kind(meta.file_type())
+            ));
+        }
+        if meta.len() > MAX_TABLE_FILE_BYTES {
+            return Err(format!(
+                "is {}, more than the 64 MiB limit",
+                format_size(meta.len())
+            ));
+        }
+        Ok(())
+    };
+    check(std::fs::metadata(path).map_err(|e| e.to_string())?)?;
+    let f = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    check(f.metadata().map_err(|e| e.to_string())?)?;
+    let mut bytes = Vec::new();
+    f.take(MAX_TABLE_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > MAX_TABLE_FILE_BYTES {
+        return Err("grew past the 64 MiB limit while it was read".into());
+    }
+    String::from_utf8(bytes).map_err(|e| format!("is not UTF-8 text: {e}"))
+}
+
 impl Atmosphere {
     /// Reads a user table from a CSV file (format in the module documentation).
     pub fn from_csv_file(path: &Path) -> Result<Atmosphere, AtmosphereError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| AtmosphereError::Io {
+        let text = read_table_file(path).map_err(|reason| AtmosphereError::Io {
             file: file.clone(),
-            reason: e.to_string(),
+            reason,
         })?;
         Atmosphere::from_csv_str(&file, &text)
     }
