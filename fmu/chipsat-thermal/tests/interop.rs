@@ -120,7 +120,12 @@ fn the_default_inputs_are_the_peak_heating_of_the_venus_entry() {
 
 #[test]
 fn declared_ranges_are_the_validation() {
-    let mut relational = vec!["initial_temperature", "melting_temperature"];
+    // aerogel_thickness: 0 (a bare chip) or >= 1e-6 m, a gap the XML's min cannot express.
+    let mut relational = vec![
+        "initial_temperature",
+        "melting_temperature",
+        "aerogel_thickness",
+    ];
     // Refused for the built-in gases (they have their own constants).
     relational.extend(CUSTOM_GAS);
     check_declared_ranges(&EXPORTS, &[DEFAULTS, &shielded()], &relational);
@@ -131,6 +136,7 @@ fn declared_ranges_are_the_validation() {
             "initial_temperature",
             "melting_temperature",
             "gas_heat_capacity_ratio",
+            "aerogel_thickness",
         ],
     );
 }
