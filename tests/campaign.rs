@@ -303,7 +303,7 @@ fn column<'a>(header: &[String], rows: &'a [Vec<String>], name: &str) -> Vec<&'a
 
 const THICKNESS_ERROR: &str = "entry: fmi2ExitInitializationMode: returned fmi2Error | [ERROR] \
                                entry: fmi2ExitInitializationMode: parameter 'thickness' must be \
-                               > 0, got 0";
+                               > 0 m, got 0 m";
 
 #[test]
 fn a_failed_run_makes_the_sweep_fail_unless_keep_going_and_is_listed_everywhere() {

@@ -553,7 +553,13 @@ fn a_bad_options_toml_fails_only_its_case_and_junit_is_written() {
         "[[compare]]\ntolerence = 1e-3\n",
     );
     let wrong_parameter = write_case("bad_parameter", "esr = 0.0\n", "esr = \"none\"\n");
-    write_case("fmu_error", "esr = 0.0\n", "esr = -1.0\n");
+    let out_of_range = write_case("bad_range", "esr = 0.0\n", "esr = -1.0\n");
+    // Within every declared range, but below min_voltage (1.8 V): the FMU refuses it.
+    write_case(
+        "fmu_error",
+        "esr = 0.0\n",
+        "esr = 0.0\ninitial_voltage = 1.0\n",
+    );
     let said = [
         format!(
             "bad_key: {unknown_key}: line {}, key `compare.tolerence`: unknown field \
@@ -562,14 +568,19 @@ fn a_bad_options_toml_fails_only_its_case_and_junit_is_written() {
         ),
         format!(
             "bad_parameter: {wrong_parameter}: key `parameters.esr`: 'esr' is a Real variable, \
-             got Str(\"none\")"
+             got \"none\""
         ),
         format!(
             "bad_type: {wrong_type}: line {}, key `stop_time`: invalid type: string \"0.2 s\", \
              expected f64",
             line_of("stop_time")
         ),
-        "fmu_error: the simulation failed: fmu: fmi2SetReal(esr): returned fmi2Error".into(),
+        "fmu_error: the simulation failed: fmu: fmi2ExitInitializationMode: returned fmi2Error"
+            .into(),
+        format!(
+            "bad_range: {out_of_range}: key `parameters.esr`: esr = -1 Ohm is below the minimum \
+             0 Ohm"
+        ),
     ];
     let junit = bench.join("junit.xml");
     let o = verify_set(&bench, &["--junit", junit.to_str().unwrap()]);
@@ -580,6 +591,7 @@ fn a_bad_options_toml_fails_only_its_case_and_junit_is_written() {
         ("bad_parameter", "options.toml", &said[1]),
         ("bad_type", "options.toml", &said[2]),
         ("fmu_error", "simulation", &said[3]),
+        ("bad_range", "options.toml", &said[4]),
     ] {
         assert_eq!(
             row(&stdout, case, stage)[2..],
@@ -600,7 +612,7 @@ fn a_bad_options_toml_fails_only_its_case_and_junit_is_written() {
         "{stdout}"
     );
     assert!(
-        stdout.contains("\n6 passed, 1 failed, 4 cases could not run\n"),
+        stdout.contains("\n6 passed, 1 failed, 5 cases could not run\n"),
         "{stdout}"
     );
     assert!(
@@ -613,7 +625,7 @@ fn a_bad_options_toml_fails_only_its_case_and_junit_is_written() {
     let counts = |a: &BTreeMap<String, String>| {
         ["tests", "failures", "errors"].map(|k| a[k].parse::<usize>().unwrap())
     };
-    assert_eq!(counts(&top), [11, 1, 4]);
+    assert_eq!(counts(&top), [12, 1, 5]);
     let names: Vec<&str> = suites.iter().map(|s| s.attrs["name"].as_str()).collect();
     assert_eq!(
         names,
@@ -621,6 +633,7 @@ fn a_bad_options_toml_fails_only_its_case_and_junit_is_written() {
             "ard_earth",
             "bad_key",
             "bad_parameter",
+            "bad_range",
             "bad_type",
             "fmu_error",
             "power_analytic"
@@ -658,20 +671,23 @@ fn a_bad_options_toml_fails_only_its_case_and_junit_is_written() {
         one("altitude", "failure", ARD_FAILURE)
     );
     assert_eq!(counts(&suites[0].attrs), [3, 1, 0]);
-    for (k, s) in said[..3].iter().enumerate() {
+    // The suites bad_key, bad_parameter, bad_range, bad_type: said[0], [1], [4], [2].
+    for (k, s) in [&said[0], &said[1], &said[4], &said[2]]
+        .into_iter()
+        .enumerate()
+    {
         assert_eq!(problems(&suites[k + 1]), one("options.toml", "error", s));
         assert_eq!(counts(&suites[k + 1].attrs), [1, 0, 1]);
     }
-    assert_eq!(problems(&suites[4]), one("simulation", "error", &said[3]));
+    assert_eq!(problems(&suites[5]), one("simulation", "error", &said[3]));
     // The whole message, with the FMU's log, is the error's text.
-    let text = &suites[4].cases[0].problems[0].2;
+    let text = &suites[5].cases[0].problems[0].2;
     assert!(
-        text.starts_with(&said[3])
-            && text.contains("variable 'esr' (vr=15) = -1 is outside [0, inf]"),
+        text.starts_with(&said[3]) && text.contains("parameter 'initial_voltage' must be"),
         "{text}"
     );
-    assert!(problems(&suites[5]).is_empty());
-    assert_eq!(counts(&suites[5].attrs), [4, 0, 0]);
+    assert!(problems(&suites[6]).is_empty());
+    assert_eq!(counts(&suites[6].attrs), [4, 0, 0]);
 }
 
 /// A run that stops before its cases (no FMU in the folder) still leaves a JUnit file, with

@@ -31,7 +31,6 @@ pub fn run(a: &Args) -> Result<ExitCode, Error> {
     Ok(exit_for(&outcome, a.allow_incomplete, &a.system))
 }
 
-
 /// The exit code of a run that produced `outcome`: success for an impact (and, with
 /// `--allow-incomplete`, for `escaped` and `time_limit`), with the reason on stderr otherwise,
 /// after the system file's path.

@@ -10,7 +10,6 @@ use aem_model::{Metrics, Outcome};
 
 use super::{Error, EXIT_INCOMPLETE};
 
-
 /// Run an entry scenario: write the trajectory CSV and metrics.json and print the metrics.
 ///
 /// Built-in planets (`[planet] name`): "venus" (R0 = 6051.8 km, g0 = 8.87 m/s2, default

@@ -142,12 +142,19 @@ fn units_of(
 }
 
 /// A single-FMU case's parameter that does not fit the FMU is its `options.toml`'s error:
-/// "<dir>/options.toml: key `parameters.esr`: 'esr' is a Real variable, got Str(\"none\")".
+/// "<dir>/options.toml: key `parameters.esr`: 'esr' is a Real variable, got \"none\"".
 fn options_error(case_dir: &Path, o: &Options, e: crate::master::MasterError) -> VerifyError {
+    // "fmus.fmu.parameters.esr: why" (the value does not fit the variable's type) or
+    // "fmu.esr = -1 Ohm is below the minimum 0 Ohm" (outside its declared range).
     let parameter = e
         .message
         .strip_prefix("fmus.fmu.parameters.")
-        .and_then(|m| m.split_once(": "));
+        .and_then(|m| m.split_once(": "))
+        .or_else(|| {
+            let m = e.message.strip_prefix("fmu.")?;
+            let name = m.split([' ', '=']).next()?;
+            Some((name.strip_suffix("_deg").unwrap_or(name), m))
+        });
     match parameter {
         Some((name, why)) if e.call == "system file" && !is_system(o) => {
             VerifyError::Options(format!(

@@ -8,18 +8,27 @@ use common::*;
 
 const BUDGET: &str = "needed more than 100000 internal steps";
 
-/// In orbit (600 km, 7.2 km/s, horizontal) the vehicle never lands: a 1e15 s step runs out of
-/// its step budget, returns fmi2Discard with a message, and a state taken before restores.
+/// In orbit (a 10⁶ kg vehicle with a 0.01 m2 reference area at 140 km over Venus, inside the
+/// VIRA table's 150 km top, at the circular speed √(g0 R0² / r), horizontal) the vehicle
+/// hardly decelerates (ρv²·A·C_D/2m ≈ 6e-9 m/s²; at 10³ kg it lands after 9 days) and does
+/// not land for decades: a 1e15 s step runs out of its step budget, returns fmi2Discard with a
+/// message, and a state taken before restores.
 #[test]
 fn a_huge_step_in_orbit_is_discarded_after_the_step_budget_and_a_state_restores() {
+    let (g0, r0, h0): (f64, f64, f64) = (8.87, 6051.8e3, 140e3);
+    let v_circular = (g0 * r0 * r0 / (r0 + h0)).sqrt();
     for h in [1e15, f64::MAX] {
         let fmu = Fmu::instantiate();
         assert_eq!(fmu.setup(0.0, f64::MAX), OK);
         assert_eq!(fmu.enter(), OK);
-        assert_eq!(fmu.set_real(vr::H0, 600e3), OK);
-        assert_eq!(fmu.set_real(vr::V0, 7200.0), OK);
+        assert_eq!(fmu.set_string(vr::SHAPE, "fixed_coefficients"), OK);
+        assert_eq!(fmu.set_real(vr::MASS, 1e6), OK);
+        assert_eq!(fmu.set_real(vr::REFERENCE_AREA, 0.01), OK);
+        assert_eq!(fmu.set_real(vr::CD, 2.2), OK);
+        assert_eq!(fmu.set_real(vr::H0, h0), OK);
+        assert_eq!(fmu.set_real(vr::V0, v_circular), OK);
         assert_eq!(fmu.set_real(vr::GAMMA0, 0.0), OK);
-        assert_eq!(fmu.exit(), OK);
+        assert_eq!(fmu.exit(), OK, "{:?}", take_log());
         let s0 = fmu.get_state();
         take_log();
         assert_eq!(fmu.step(0.0, h), DISCARD, "h = {h}");
@@ -28,7 +37,7 @@ fn a_huge_step_in_orbit_is_discarded_after_the_step_budget_and_a_state_restores(
         assert_eq!(fmu.real(vr::TIME), 0.0);
         assert_eq!(fmu.step(0.0, 10.0), OK);
         assert_eq!(fmu.real(vr::TIME), 10.0);
-        assert!(fmu.real(vr::ALTITUDE) > 590e3);
+        assert!(fmu.real(vr::ALTITUDE) > h0 - 1e3);
         fmu.free_state(s0);
     }
 }
