@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{dbbd5f20-8b4a-e1e8-540c-b7936f00f83e}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{02d1abbd-ccee-db88-d2bc-d9516d0f7b0b}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -147,13 +147,13 @@
       <Real start="1e-8" unit="1" min="1e-14" max="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="planet_radius" valueReference="50" description="Reference radius R0 of the planet (altitude 0 of the atmosphere table); required (&gt; 0) for planet = &quot;custom&quot; (Mars: 3389.5e3); 0 = the built-in planet's, &gt; 0 overrides it" causality="parameter" variability="fixed">
-      <Real start="0.0" unit="m" min="0.0"/>
+      <Real start="0.0" unit="m" min="0.0" max="1000000000.0"/>
     </ScalarVariable>
     <ScalarVariable name="surface_gravity" valueReference="51" description="Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (&gt; 0) for planet = &quot;custom&quot; (Mars: 3.71); 0 = the built-in planet's, &gt; 0 overrides it" causality="parameter" variability="fixed">
-      <Real start="0.0" unit="m/s2" min="0.0"/>
+      <Real start="0.0" unit="m/s2" min="0.0" max="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="density_scale" valueReference="40" description="Factor on the tabulated density (&gt; 0; also scales pressure, divides the mean free path); a change applies from the current communication point" causality="input" variability="continuous">
-      <Real start="1.0" unit="1" min="0.0"/>
+    <ScalarVariable name="density_scale" valueReference="40" description="Factor on the tabulated density (in [1e-30, 1e3]; also scales pressure, divides the mean free path); a change applies from the current communication point" causality="input" variability="continuous">
+      <Real start="1.0" unit="1" min="1e-30" max="1000.0"/>
     </ScalarVariable>
     <ScalarVariable name="altitude" valueReference="100" description="Altitude above the reference radius" causality="output" variability="continuous">
       <Real declaredType="Altitude" unit="m" displayUnit="km"/>

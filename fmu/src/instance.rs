@@ -473,8 +473,40 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    /// A value that is not finite (left by a failed call: the instance is then in the Error
+    /// state, where gets stay allowed for diagnosis) is still written, but the call returns
+    /// fmi2Error naming it: fmi2OK always means finite values.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        self.get_common("fmi2GetReal", VarType::Real, vrs, out, |s, p| s.reals[p])
+        const F: &str = "fmi2GetReal";
+        let st = self.get_common(F, VarType::Real, vrs, out, |s, p| s.reals[p]);
+        if st != Status::Ok {
+            return st;
+        }
+        self.refuse_non_finite(F, vrs, out, "")
+    }
+
+    /// `fmi2Error` naming the first of `values` that is not finite, else `fmi2OK`; `what`
+    /// qualifies the name (e.g. "d/dt ").
+    fn refuse_non_finite(
+        &mut self,
+        fname: &str,
+        vrs: &[u32],
+        values: &[f64],
+        what: &str,
+    ) -> Status {
+        let Some((vr, x)) = vrs.iter().zip(values).find(|(_, x)| !x.is_finite()) else {
+            return Status::Ok;
+        };
+        let name = match self.store.lookup(*vr) {
+            Some((v, _)) => var_id(v),
+            None => format!("vr={vr}"),
+        };
+        let why = if self.state == State::Error {
+            " (the instance is in the Error state after a failed call: restore a state with fmi2SetFMUstate, or fmi2Reset)"
+        } else {
+            ""
+        };
+        self.error(&format!("{fname}: {what}{name} = {x} is not finite{why}"))
     }
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         self.get_common("fmi2GetInteger", VarType::Integer, vrs, out, |s, p| {
@@ -738,7 +770,7 @@ impl<M: Model> Instance<M> {
             }
         }
         match self.model.output_derivatives(vrs, orders, &self.store, out) {
-            Ok(()) => Status::Ok,
+            Ok(()) => self.refuse_non_finite(F, vrs, out, "the derivative of "),
             Err(e) => {
                 let msg = format!("{F}: {}", e.message);
                 self.log.error(&msg);

@@ -52,7 +52,7 @@ use std::cmp::Ordering;
 use std::fmt;
 use std::sync::Arc;
 
-use aem_solver::budget::{StepBudget, StepBudgetExceeded};
+use aem_solver::budget::{all_or_nothing, StepBudget, StepBudgetExceeded};
 use aem_solver::cvode::{
     Cvode, CvodeError, CvodeOptions, OdeSystem, RhsResult, SolverStats, StepEvent,
 };
@@ -156,6 +156,29 @@ pub struct EntryConfig {
     pub event_speeds_m_s: Vec<f64>,
 }
 
+/// The density scale factors the model integrates: from 1e-30 (a vacuum, for drag-free
+/// checks; the Knudsen number stays finite) to 1e3 (a thousandfold denser atmosphere; Monte
+/// Carlo dispersions use tens of percent). Far beyond, the Knudsen number becomes infinite
+/// (near 1e-308) or the integrator fails to converge near the ground (1e20).
+pub const DENSITY_SCALE_RANGE: (f64, f64) = (1e-30, 1e3);
+/// The largest planet radius, m (ten times Jupiter's): past it R0^2 overflows in the gravity
+/// and the energy checks.
+pub const MAX_PLANET_RADIUS_M: f64 = 1e9;
+/// The largest surface gravity, m/s2 (forty times Jupiter's).
+pub const MAX_SURFACE_GRAVITY_M_S2: f64 = 1e3;
+
+/// Checks a density scale factor against [`DENSITY_SCALE_RANGE`].
+pub fn check_density_scale(scale: f64) -> Result<(), ModelError> {
+    let (lo, hi) = DENSITY_SCALE_RANGE;
+    if scale.is_finite() && (lo..=hi).contains(&scale) {
+        return Ok(());
+    }
+    Err(ModelError::InvalidParameter {
+        name: "density_scale",
+        reason: format!("must be in [{lo}, {hi}], got {scale}"),
+    })
+}
+
 impl EntryConfig {
     /// The paper's Venus case (Tables 5 and 7): 25 µm × 1 cm silicon plate, face on, from
     /// 150 km at 7.237 km/s, γ0 = 0, band 47–51 km.
@@ -245,8 +268,20 @@ impl EntryConfig {
             };
             check(name, v, v > 0.0, &rule, unit)
         };
-        positive("planet.radius", self.planet.radius_m, "m")?;
-        positive("planet.g0", self.planet.g0_m_s2, "m/s2")?;
+        check(
+            "planet.radius",
+            self.planet.radius_m,
+            self.planet.radius_m > 0.0 && self.planet.radius_m <= MAX_PLANET_RADIUS_M,
+            &format!("in (0, {MAX_PLANET_RADIUS_M:e}] m"),
+            "m",
+        )?;
+        check(
+            "planet.g0",
+            self.planet.g0_m_s2,
+            self.planet.g0_m_s2 > 0.0 && self.planet.g0_m_s2 <= MAX_SURFACE_GRAVITY_M_S2,
+            &format!("in (0, {MAX_SURFACE_GRAVITY_M_S2}] m/s2"),
+            "m/s2",
+        )?;
         match &self.vehicle {
             Vehicle::FlatPlate {
                 side_length_m,
@@ -345,7 +380,7 @@ impl EntryConfig {
             &format!("> band_low ({} m)", self.band_low_m),
             "m",
         )?;
-        positive("density_scale", self.density_scale, "")?;
+        check_density_scale(self.density_scale)?;
         check(
             "rtol",
             self.rtol,
@@ -1193,8 +1228,14 @@ impl EntrySim {
     /// Advances the simulation to `t_s` (or to ground impact). The integrator steps at its own
     /// pace and may run ahead; the state at `t_s` comes from its interpolant, so the
     /// communication grid does not change the solution.
+    ///
+    /// All or nothing: a call that fails (its internal-step budget spent, an integrator or
+    /// right-hand-side failure) puts the simulation back where it was (at the cost of an
+    /// integrator restart there), so that the caller may retry with a shorter interval.
     pub fn advance_to(&mut self, t_s: f64) -> Result<Advance, ModelError> {
-        self.run(t_s, false)
+        all_or_nothing(self, Self::capture, Self::restore, |sim| {
+            sim.run(t_s, false)
+        })
     }
 
     /// Advances to the end of the integrator's next internal step (or event), but not beyond
@@ -1484,12 +1525,7 @@ impl EntrySim {
     /// Changes the density scale factor at the current time. The integrator restarts from the
     /// current state, and the flow regime is re-evaluated for the new Knudsen number.
     pub fn set_density_scale(&mut self, scale: f64) -> Result<(), ModelError> {
-        if !(scale.is_finite() && scale > 0.0) {
-            return Err(ModelError::InvalidParameter {
-                name: "density_scale",
-                reason: format!("must be > 0, got {scale}"),
-            });
-        }
+        check_density_scale(scale)?;
         if scale == self.density_scale() || self.impact || self.escaped {
             return Ok(());
         }
@@ -1600,8 +1636,14 @@ impl EntrySim {
         if !self.impact {
             self.restart_integrator(true)?;
         }
+        Ok(self.capture())
+    }
+
+    /// The model state as it is, without restarting the integrator: what
+    /// [`EntrySim::restore`] needs to put the simulation back here (with a restart).
+    fn capture(&self) -> EntrySnapshot {
         let rhs = self.cv.system();
-        Ok(EntrySnapshot {
+        EntrySnapshot {
             t_s: self.t,
             y: self.y,
             mode: rhs.mode,
@@ -1617,7 +1659,7 @@ impl EntrySim {
             top_disarmed: rhs.top_disarmed,
             peak: self.peak,
             metrics: self.metrics.clone(),
-        })
+        }
     }
 
     /// Restores a snapshot taken from a simulation with the same configuration.

@@ -18,8 +18,10 @@ pub mod planet;
 pub use aero::{Regime, TransitionalModel};
 pub use atmosphere::{AtmState, Atmosphere, AtmosphereError, BuiltinAtmosphere};
 pub use entry::{
-    simulate, Advance, EntryConfig, EntryOutputs, EntrySim, EntrySnapshot, Escape, Extrapolation,
-    Metrics, ModelError, Outcome, Vehicle, ESCAPE_CEILING_RADII, EXTRAPOLATION_LIMIT_SCALE_HEIGHTS,
+    check_density_scale, simulate, Advance, EntryConfig, EntryOutputs, EntrySim, EntrySnapshot,
+    Escape, Extrapolation, Metrics, ModelError, Outcome, Vehicle, DENSITY_SCALE_RANGE,
+    ESCAPE_CEILING_RADII, EXTRAPOLATION_LIMIT_SCALE_HEIGHTS, MAX_PLANET_RADIUS_M,
+    MAX_SURFACE_GRAVITY_M_S2,
 };
 pub use parameters::EntryParameters;
 pub use planet::Planet;

@@ -236,3 +236,32 @@ fn a_start_at_the_top_on_an_escape_orbit_escapes_at_once() {
         "{e:?}"
     );
 }
+
+/// A call that runs out of its internal-step budget changes nothing (issue #14): in orbit (a
+/// 10⁶ kg body with 0.01 m2 of area at 140 km over Venus, horizontal at the circular speed), a
+/// 1e15 s advance fails with the budget error, the time and the state are those before the
+/// call, and the next advance is bit for bit that of a simulation that never tried.
+#[test]
+fn a_call_past_the_step_budget_changes_nothing() {
+    let mut cfg = EntryConfig::chipsat_venus();
+    cfg.vehicle = Vehicle::FixedCoefficients {
+        mass_kg: 1e6,
+        reference_area_m2: 0.01,
+        cd: 2.2,
+        cl: 0.0,
+    };
+    cfg.h0_m = 140e3;
+    let (r0, mu) = r0_mu(&cfg);
+    cfg.v0_m_s = (mu / (r0 + cfg.h0_m)).sqrt();
+    cfg.gamma0_rad = 0.0;
+    let mut tried = aem_model::EntrySim::new(&cfg).unwrap();
+    let mut fresh = aem_model::EntrySim::new(&cfg).unwrap();
+    let (t0, y0) = (tried.time_s(), tried.state());
+    let e = tried.advance_to(1e15).unwrap_err();
+    assert!(matches!(e, ModelError::StepBudget(_)), "{e}");
+    assert_eq!((tried.time_s(), tried.state()), (t0, y0));
+    tried.advance_to(100.0).unwrap();
+    fresh.advance_to(100.0).unwrap();
+    assert_eq!(tried.state(), fresh.state());
+    assert_eq!(tried.outputs(), fresh.outputs());
+}

@@ -858,6 +858,58 @@ mod tests {
         assert!(e.is_err());
     }
 
+    /// y' = -sign(y) from y(0) = 1e6: the solution reaches 0 at t = 1e6 and then chatters
+    /// about it, so the steps shrink below the resolution of t (t + h = t).
+    struct Chattering;
+    impl OdeSystem for Chattering {
+        fn rhs(&mut self, _t: f64, y: &[f64], yd: &mut [f64]) -> RhsResult {
+            yd[0] = if y[0] > 0.0 { -1.0 } else { 1.0 };
+            RhsResult::Ok
+        }
+    }
+
+    /// SUNDIALS' "t + h = t" warnings are the wrapper's warnings (an FMU logs them), and
+    /// nothing reaches the process stdout: the run is repeated in a child process (this test
+    /// binary, with AEM_HNIL_CHILD set) whose stdout is read.
+    #[test]
+    fn tiny_step_warnings_are_queued_not_printed() {
+        const NAME: &str = "cvode::tests::tiny_step_warnings_are_queued_not_printed";
+        if std::env::var_os("AEM_HNIL_CHILD").is_none() {
+            let out = std::process::Command::new(std::env::current_exe().unwrap())
+                .args(["--exact", NAME, "--nocapture", "--test-threads=1"])
+                .env("AEM_HNIL_CHILD", "1")
+                .output()
+                .unwrap();
+            let stdout = String::from_utf8_lossy(&out.stdout);
+            assert!(out.status.success(), "{stdout}");
+            assert!(stdout.contains("CHILD DONE"), "{stdout}");
+            assert!(
+                !stdout.contains("[WARNING]") && !stdout.contains("t + h = t"),
+                "{stdout}"
+            );
+            return;
+        }
+        let opts = CvodeOptions::new(1, 1e-10, 1e-14);
+        let mut cv = Cvode::new(Chattering, 0.0, &[1e6], &opts).unwrap();
+        let result = cv.advance(2e6);
+        let w = cv.take_warnings();
+        assert!(result.is_err(), "{result:?}");
+        assert!(!w.is_empty(), "{result:?}");
+        // at the chattering point t = 1e6, where an f64 resolves 1.2e-10
+        let t: f64 = w[0]
+            .strip_prefix("CVODE: at t = ")
+            .and_then(|r| r.split(' ').next())
+            .and_then(|x| x.parse().ok())
+            .unwrap_or_else(|| panic!("{w:?}"));
+        assert!((t - 1e6).abs() < 1e-6, "{w:?}");
+        assert!(
+            w[0].ends_with("is below the resolution of t (t + h = t)"),
+            "{w:?}"
+        );
+        assert!(w.len() <= MAX_HNIL_WARNINGS as usize, "{w:?}");
+        println!("CHILD DONE");
+    }
+
     #[test]
     fn bad_tolerances_are_rejected() {
         let opts = CvodeOptions::new(1, -1.0, 1e-10);

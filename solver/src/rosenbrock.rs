@@ -358,7 +358,9 @@ impl Ros3 {
                         message: "the right-hand side failed at an accepted point".into(),
                     });
                 }
-                self.h = h_next;
+                // A huge step times the growth factor can overflow: the proposal stays finite,
+                // so a saved state (which refuses a non-finite step size) can always be restored.
+                self.h = h_next.min(f64::MAX);
                 self.stats.steps += 1;
                 return Ok(());
             }

@@ -288,14 +288,14 @@ aem_fmu::bind! {
             .describe("Upper edge of the science altitude band (> band_low)"),
         rtol => rtol = 35: .unit("1").range(1e-14, 1e-2)
             .describe("Integrator relative tolerance, in [1e-14, 1e-2]; a tolerance passed by the master in fmi2SetupExperiment takes precedence"),
-        planet_radius_m => planet_radius = 50: .unit("m").min(0.0)
+        planet_radius_m => planet_radius = 50: .unit("m").range(0.0, aem_model::MAX_PLANET_RADIUS_M)
             .describe("Reference radius R0 of the planet (altitude 0 of the atmosphere table); required (> 0) for planet = \"custom\" (Mars: 3389.5e3); 0 = the built-in planet's, > 0 overrides it"),
-        surface_gravity_m_s2 => surface_gravity = 51: .unit("m/s2").min(0.0)
+        surface_gravity_m_s2 => surface_gravity = 51: .unit("m/s2").range(0.0, aem_model::MAX_SURFACE_GRAVITY_M_S2)
             .describe("Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (> 0) for planet = \"custom\" (Mars: 3.71); 0 = the built-in planet's, > 0 overrides it"),
     }
     inputs inputs: Inputs = { Inputs { density_scale: 1.0 } } {
-        density_scale => density_scale = 40: .unit("1").min(0.0)
-            .describe("Factor on the tabulated density (> 0; also scales pressure, divides the mean free path); a change applies from the current communication point"),
+        density_scale => density_scale = 40: .unit("1").range(aem_model::DENSITY_SCALE_RANGE.0, aem_model::DENSITY_SCALE_RANGE.1)
+            .describe("Factor on the tabulated density (in [1e-30, 1e3]; also scales pressure, divides the mean free path); a change applies from the current communication point"),
     }
     // Initial dependencies as declared; no output depends directly on the input (a new
     // density_scale acts from the next step).
@@ -628,9 +628,10 @@ impl Model for Entry {
     fn on_set(&mut self, vrs: &[u32], s: &mut Values, _log: &mut Logger) -> Result<(), ModelError> {
         if vrs.contains(&vr::DENSITY_SCALE) {
             let x = s.real(vr::DENSITY_SCALE);
-            if !(x.is_finite() && x > 0.0) {
+            let (lo, hi) = aem_model::DENSITY_SCALE_RANGE;
+            if aem_model::check_density_scale(x).is_err() {
                 return Err(ModelError::error(format!(
-                    "input 'density_scale' must be > 0, got {x}"
+                    "input 'density_scale' must be in [{lo}, {hi}], got {x}"
                 )));
             }
         }

@@ -395,9 +395,13 @@ fn every_bad_input_gets_its_status() {
         );
     }
 
-    // density_scale <= 0 during the simulation
-    // (0 is inside the declared min and refused by the model; -1 by the declared min)
-    for (bad, why) in [(0.0, "> 0"), (-1.0, "is outside")] {
+    // density_scale outside its declared range [1e-30, 1e3] during the simulation
+    for (bad, why) in [
+        (0.0, "is outside"),
+        (-1.0, "is outside"),
+        (1e-308, "is outside"),
+        (1e20, "is outside"),
+    ] {
         let i = started(&Params::default());
         assert_eq!(i.step(0.0, 60.0), OK);
         take_log();

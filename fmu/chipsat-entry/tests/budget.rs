@@ -1,6 +1,6 @@
 //! ChipSatEntry's work per doStep is bounded and its time is relative to the start (issue #14,
-//! items 1, 6 and 9): a huge communication step returns at once, a start at 1e17 s integrates
-//! like one at 0, and SUNDIALS writes nothing to the process stdout.
+//! items 1 and 9): a huge communication step returns at once and changes nothing, and a start at
+//! 1e17 s integrates like one at 0.
 
 mod common;
 use aem_chipsat_entry::vr;
@@ -33,6 +33,11 @@ fn a_huge_step_in_orbit_is_discarded_after_the_step_budget_and_a_state_restores(
         take_log();
         assert_eq!(fmu.step(0.0, h), DISCARD, "h = {h}");
         assert_logged(&["fmi2DoStep: ", "integrator: the step [0, ", BUDGET]);
+        // The discarded step changed nothing: the outputs and the last successful time are
+        // those of the step's start.
+        assert_eq!(fmu.real(vr::TIME), 0.0);
+        assert_eq!(fmu.real(vr::ALTITUDE), h0);
+        assert_eq!(fmu.last_successful_time(), (OK, 0.0));
         assert_eq!(fmu.set_state(s0), OK);
         assert_eq!(fmu.real(vr::TIME), 0.0);
         assert_eq!(fmu.step(0.0, 10.0), OK);
@@ -79,63 +84,7 @@ fn a_start_at_1e17_integrates_like_a_start_at_0() {
     }
 }
 
-/// Runs the test `test` in a child process (this test binary again, with AEM_BUDGET_CHILD set)
-/// and returns its stdout.
-fn child_stdout(test: &str) -> String {
-    let out = std::process::Command::new(std::env::current_exe().unwrap())
-        .args(["--exact", test, "--nocapture", "--test-threads=1"])
-        .env("AEM_BUDGET_CHILD", "1")
-        .output()
-        .unwrap();
-    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(
-        out.status.success(),
-        "child failed: {stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    stdout
-}
-
-/// density_scale = 1e20 after 1e4 s of flight: steps below the resolution of t. SUNDIALS'
-/// "[WARNING] ... t + h = t" went to the process stdout; now it is a warning in the FMU log
-/// (the step then fails with fmi2Error and CVODE's message), and stdout holds only the test
-/// harness's lines.
-#[test]
-fn sundials_warnings_reach_the_log_not_stdout() {
-    const NAME: &str = "sundials_warnings_reach_the_log_not_stdout";
-    if std::env::var_os("AEM_BUDGET_CHILD").is_none() {
-        let stdout = child_stdout(NAME);
-        assert!(stdout.contains("CHILD DONE"), "{stdout}");
-        assert!(
-            !stdout.contains("[WARNING]") && !stdout.contains("t + h = t"),
-            "{stdout}"
-        );
-        return;
-    }
-    let fmu = Fmu::instantiate();
-    assert_eq!(fmu.setup(0.0, f64::MAX), OK);
-    assert_eq!(fmu.enter(), OK);
-    assert_eq!(fmu.exit(), OK);
-    assert_eq!(fmu.step(0.0, 1e4), OK);
-    assert_eq!(fmu.set_real(vr::DENSITY_SCALE, 1e20), OK);
-    take_log();
-    assert_eq!(fmu.step(1e4, 100.0), ERROR);
-    let log = take_log();
-    let warned = |m: &str| {
-        m.starts_with("CVODE: at t = 10000 the step size h = ")
-            && m.ends_with(" is below the resolution of t (t + h = t)")
-    };
-    assert!(
-        log.iter()
-            .any(|(l, m)| l.to_string() == "WARN" && warned(m)),
-        "{log:#?}"
-    );
-    assert!(
-        log.iter().any(|(l, m)| l.to_string() == "ERROR"
-            && m.starts_with(
-                "fmi2DoStep: integrator: CVode(CV_ONE_STEP) failed (flag -4): CV_CONV_FAILURE"
-            )),
-        "{log:#?}"
-    );
-    println!("CHILD DONE");
-}
+// SUNDIALS' "t + h = t" warnings: they are queued by the CVODE wrapper, never printed
+// (aem-solver's `tiny_step_warnings_are_queued_not_printed` reads a child process's stdout), and
+// the glue logs every queued warning (`take_warnings` after each advance). The density_scale
+// of 1e20 that used to trigger them here is now outside the declared range.

@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{dbbd5f20-8b4a-e1e8-540c-b7936f00f83e}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{02d1abbd-ccee-db88-d2bc-d9516d0f7b0b}");
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 mod common;
 use aem_chipsat_entry::vr;
-use aem_fmu_testkit::interop::{check_refused_sets_change_nothing, Value};
+use aem_fmu_testkit::interop::check_refused_sets_change_nothing;
 use common::*;
 
 #[test]
@@ -23,5 +23,7 @@ fn a_side_length_that_gives_a_zero_mass_is_refused_at_initialization() {
 
 #[test]
 fn refused_sets_change_nothing() {
-    check_refused_sets_change_nothing(&EXPORTS, &[], &[("density_scale", Value::Real(0.0))], 10.0);
+    // Entry's one input, density_scale, has no value inside its declared range [1e-30, 1e3] that
+    // the model refuses: the declared range does all the refusing.
+    check_refused_sets_change_nothing(&EXPORTS, &[], &[], 10.0);
 }
