@@ -63,6 +63,16 @@ fn new_handle() -> usize {
     NEXT_HANDLE.fetch_add(1, Ordering::Relaxed) << 4
 }
 
+/// `x` for a message, exactly (shortest round trip): in exponent form when it is tiny or huge
+/// (5e-324, not 324 zeros), else plain (0.001, 7237).
+pub(crate) fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Why `x` is no value of `v` a master may set: not finite, or outside `min`/`max`.
 fn range_error(v: &Variable, x: f64) -> Option<String> {
     if !x.is_finite() {
@@ -70,10 +80,11 @@ fn range_error(v: &Variable, x: f64) -> Option<String> {
     }
     if v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
         return Some(format!(
-            "{} = {x} is outside [{}, {}]",
+            "{} = {} is outside [{}, {}]",
             var_id(v),
-            v.min.map_or("-inf".into(), |m| m.to_string()),
-            v.max.map_or("inf".into(), |m| m.to_string())
+            num(x),
+            v.min.map_or("-inf".into(), num),
+            v.max.map_or("inf".into(), num)
         ));
     }
     None

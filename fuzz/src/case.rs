@@ -620,6 +620,30 @@ impl<'a> Case<'a> {
         Ok(())
     }
 
+    /// A Real get may answer fmi2Error where the state machine expects fmi2OK only when it
+    /// wrote a value that is not finite (it names it: fmi2OK means finite values).
+    fn error_only_for_non_finite(
+        &self,
+        text: &str,
+        expected: Statuses,
+        status: u32,
+        values: &[f64],
+    ) -> R<()> {
+        // a value left at the sentinel the fuzzer filled in was not written
+        let written_non_finite = |x: &f64| !x.is_finite() && x.to_bits() >> 16 != 0x7ff8_dead_beef;
+        if status != 3 || expected & ERR != 0 || values.iter().any(written_non_finite) {
+            return Ok(());
+        }
+        Err(violation(
+            "status the state machine allows",
+            format!(
+                "{text} -> Error with finite values, expected {} (instance in {})",
+                mirror::statuses_name(expected),
+                mirror::states_name(self.states)
+            ),
+        ))
+    }
+
     /// `fmi2GetReal` of these variables; `Some(values)` when it returned fmi2OK.
     fn get_reals(&mut self, vars: &[&Variable], legal: Statuses) -> R<Option<Vec<f64>>> {
         let vrs: Vec<u32> = vars.iter().map(|v| v.vr).collect();
@@ -627,10 +651,11 @@ impl<'a> Case<'a> {
         let (lib, c) = (self.lib(), self.c);
         let expected = self.expect(Func::Get, |s| in_init(s, legal));
         let text = format!("fmi2GetReal([{}])", names(vars));
-        let s = self.call(text, expected, || {
+        let s = self.call(text.clone(), expected | ERR, || {
             // SAFETY: `vrs` and `out` have `vrs.len()` elements.
             unsafe { lib.fmi2GetReal(c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) }
         })?;
+        self.error_only_for_non_finite(&text, expected, s, &out)?;
         self.advance(Func::Get, s, |from| from);
         Ok((s == 0).then_some(out))
     }
@@ -1496,10 +1521,11 @@ impl<'a> Case<'a> {
         let expected = self.expect(Func::GetOutputDerivatives, |_| legal);
         let mut out = f64::from_bits(0x7ff8_dead_beef_0002);
         let text = format!("fmi2GetRealOutputDerivatives([vr {} {}], [order {order}]) [maxOutputDerivativeOrder={max}]", v.vr, v.name);
-        let s = self.call(text, expected, || {
+        let s = self.call(text.clone(), expected | ERR, || {
             // SAFETY: one value reference, one order, one output.
             unsafe { lib.fmi2GetRealOutputDerivatives(c, &v.vr, 1, &order, &mut out) }
         })?;
+        self.error_only_for_non_finite(&text, expected, s, &[out])?;
         self.advance(Func::GetOutputDerivatives, s, |from| from);
         if s == 0 && !out.is_finite() {
             return Err(violation(

@@ -15,6 +15,11 @@ use aem_solver::rosenbrock::{
 };
 use serde::{Deserialize, Serialize};
 
+/// The smallest store the model takes, F (1 pF, far below any on-chip supercapacitor: 80 uF/cm2
+/// on 1 mm2 is 0.8 uF). Below it 1/C and the energies q^2/2C leave f64 (a denormal capacitance
+/// gives an infinite derating energy).
+pub const MIN_CAPACITANCE_F: f64 = 1e-12;
+
 /// Parameters of the power model. Every field has a default (see [`Default`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -257,11 +262,11 @@ impl PowerConfig {
         // not give an inf or NaN output).
         let cap = c.nominal_capacitance_F();
         let q_max = cap * c.max_voltage_V;
-        if !(cap.is_finite() && cap > 0.0 && (q_max * q_max).is_finite()) {
+        if !(cap.is_finite() && cap >= MIN_CAPACITANCE_F && (q_max * q_max).is_finite()) {
             return Err(PowerError::InvalidParameter {
                 parameter: "areal_capacitance_F_m2",
                 message: format!(
-                    "with area_m2 = {} and max_voltage_V = {} must give a finite capacitance > 0 and stored energy, got {} F/m2 (capacitance {cap} F, charge at max_voltage_V {q_max} C)",
+                    "with area_m2 = {:e} and max_voltage_V = {} must give a finite capacitance >= {MIN_CAPACITANCE_F:e} F and stored energy, got {} F/m2 (capacitance {cap:e} F, charge at max_voltage_V {q_max:e} C)",
                     c.area_m2, c.max_voltage_V, c.areal_capacitance_F_m2
                 ),
             });
@@ -276,6 +281,8 @@ impl PowerConfig {
     }
 
     /// Capacitance at the reference temperature, F.
+    ///
+    /// At least [`MIN_CAPACITANCE_F`] (checked by `validate`).
     pub fn nominal_capacitance_F(&self) -> f64 {
         self.areal_capacitance_F_m2 * self.area_m2
     }

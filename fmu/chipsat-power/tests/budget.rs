@@ -17,10 +17,10 @@ fn a_charge_tolerance_the_integrator_cannot_use_is_refused() {
     assert_logged(&[
         "fmi2SetReal: ",
         "atol_charge",
-        "= 1000000000000 is outside [0, 0.000000001]",
+        "= 1000000000000 is outside [0, 1e-9]",
     ]);
     assert_eq!(fmu.set_real(vr::RTOL, 1e-20), ERROR);
-    assert_logged(&["fmi2SetReal: ", "rtol", "is outside [0.000000000001, 0.1]"]);
+    assert_logged(&["fmi2SetReal: ", "rtol", "is outside [1e-12, 0.1]"]);
     assert_eq!(fmu.set_real(vr::ATOL_CHARGE, 1e-9), OK);
     assert_eq!(fmu.exit(), OK);
     assert_eq!(fmu.step(0.0, 1e-3), OK);

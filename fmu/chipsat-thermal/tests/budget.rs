@@ -20,11 +20,7 @@ fn what_the_integrator_cannot_handle_is_refused() {
         "= 300 is outside [1, 50]",
     ]);
     assert_eq!(fmu.set_real(vr::RTOL, 1e-20), ERROR);
-    assert_logged(&[
-        "fmi2SetReal: ",
-        "rtol",
-        "= 0.00000000000000000001 is outside [0.000000000001, 0.1]",
-    ]);
+    assert_logged(&["fmi2SetReal: ", "rtol", "= 1e-20 is outside [1e-12, 0.1]"]);
     assert_eq!(fmu.set_real(vr::AEROGEL_THICKNESS, 1e-20), OK);
     assert_eq!(fmu.exit(), ERROR);
     assert_logged(&[
