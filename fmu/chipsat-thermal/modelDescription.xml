@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{09ada28f-3dcf-f1a7-e735-c1203bc7b1a1}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{463d41d4-2c13-1185-0fa3-d5d3f8f76bfe}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -16,6 +16,10 @@
     </Unit>
     <Unit name="1/m">
       <BaseUnit m="-1"/>
+    </Unit>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+      <DisplayUnit name="deg" factor="57.29577951308232"/>
     </Unit>
     <Unit name="K">
       <BaseUnit K="1"/>
@@ -62,6 +66,9 @@
     </SimpleType>
     <SimpleType name="Temperature">
       <Real quantity="ThermodynamicTemperature" unit="K" displayUnit="degC"/>
+    </SimpleType>
+    <SimpleType name="Angle">
+      <Real quantity="Angle" unit="rad" displayUnit="deg"/>
     </SimpleType>
   </TypeDefinitions>
   <LogCategories>
@@ -164,6 +171,24 @@
     <ScalarVariable name="sutton_graves_k" valueReference="75" description="gas = &quot;custom&quot;: Sutton-Graves k of the continuum heating k sqrt(rho/nose_radius) v^3 (&gt; 0; CO2 1.898e-4)" causality="parameter" variability="fixed">
       <Real start="0.0" unit="kg0.5/m" min="0.0"/>
     </ScalarVariable>
+    <ScalarVariable name="angle_of_attack" valueReference="80" description="Angle between the flow and the plate, in [0, pi/2] (pi/2 = broadside); the aerodynamic flux per plate area scales with its sine (set it as ChipSatEntry's angle_of_attack; attitude = &quot;broadside&quot; only)" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" start="1.5707963267948966" unit="rad" displayUnit="deg" min="0.0" max="1.5707963267948966"/>
+    </ScalarVariable>
+    <ScalarVariable name="attitude" valueReference="81" description="&quot;broadside&quot; (at angle_of_attack, the flux on the windward face) or &quot;tumbling&quot; (orientation-averaged projected area: half the broadside flux, shared by both faces)" causality="parameter" variability="fixed">
+      <String start="broadside"/>
+    </ScalarVariable>
+    <ScalarVariable name="solar_flux" valueReference="82" description="Solar irradiance at the chip, normal to the sun (0 = night; Venus above the clouds about 2600; held at all altitudes)" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="W/m2" min="0.0" max="100000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="solar_absorptivity" valueReference="83" description="Solar absorptivity of the sunlit face (no effect while solar_flux = 0)" causality="parameter" variability="fixed">
+      <Real start="0.7" unit="1" min="0.0" max="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="solar_zenith_angle" valueReference="84" description="Angle between the sun and the normal of the sunlit (leeward, chip) face, in [0, pi/2]; absorbed = solar_absorptivity solar_flux cos(solar_zenith_angle)" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" start="0.0" unit="rad" displayUnit="deg" min="0.0" max="1.5707963267948966"/>
+    </ScalarVariable>
+    <ScalarVariable name="aerogel_conductivity_model" valueReference="85" description="Aerogel solid + gas conductivity: &quot;constant&quot; (aerogel_conductivity) or &quot;pressure&quot; (rarefied pore gas at the pressure input, fitted to 9.3 mW/(m K) at 1 atm and 3.2 at 0.1 atm; aerogel_conductivity must stay at its start value)" causality="parameter" variability="fixed">
+      <String start="constant"/>
+    </ScalarVariable>
     <ScalarVariable name="density" valueReference="1" description="Ambient gas density" causality="input" variability="continuous">
       <Real start="2.6303071723057904e-7" unit="kg/m3" min="0.0"/>
     </ScalarVariable>
@@ -173,13 +198,13 @@
     <ScalarVariable name="temperature" valueReference="3" description="Ambient gas temperature (&gt; 0); the radiative sink when sink_mode = &quot;ambient&quot;" causality="input" variability="continuous">
       <Real declaredType="Temperature" start="193.9633451793007" unit="K" displayUnit="degC" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="pressure" valueReference="4" description="Ambient pressure (validated; not used by the present correlations)" causality="input" variability="continuous">
+    <ScalarVariable name="pressure" valueReference="4" description="Ambient pressure: the gas in the aerogel's pores with aerogel_conductivity_model = &quot;pressure&quot; (else validated only)" causality="input" variability="continuous">
       <Real start="0.0100050492974617" unit="Pa" min="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="knudsen" valueReference="5" description="Knudsen number (&gt; 0): free molecular above 10, continuum below 0.1" causality="input" variability="continuous">
       <Real start="55.55695415856577" unit="1" min="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="heat_flux" valueReference="40" description="Absorbed aerodynamic heat flux on the windward face (held over a step, or following the inputs extrapolated with their derivatives)" causality="output" variability="continuous">
+    <ScalarVariable name="heat_flux" valueReference="40" description="Absorbed aerodynamic heat flux per unit plate area: on the windward face (broadside) or shared by both faces (tumbling); held over a step, or following the inputs extrapolated with their derivatives" causality="output" variability="continuous">
       <Real unit="W/m2"/>
     </ScalarVariable>
     <ScalarVariable name="surface_temperature" valueReference="41" description="Windward surface temperature (= chip temperature for a bare chip)" causality="output" variability="continuous">
@@ -227,6 +252,12 @@
     <ScalarVariable name="flow_regime" valueReference="56" description="Flow regime of the inputs: 0 free molecular, 1 transitional, 2 continuum" causality="output" variability="discrete">
       <Integer/>
     </ScalarVariable>
+    <ScalarVariable name="solar_flux_absorbed" valueReference="60" description="Absorbed solar flux on the sunlit (leeward, chip) face" causality="output" variability="continuous">
+      <Real unit="W/m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="aerogel_solid_gas_conductivity" valueReference="61" description="Aerogel solid + gas conductivity at the current pressure (the radiative part 16 sigma T^3/(3 extinction) adds at each element's temperature)" causality="output" variability="continuous">
+      <Real unit="W/(m.K)"/>
+    </ScalarVariable>
     <ScalarVariable name="peak_heat_flux" valueReference="52" description="Maximum of heat_flux over the run (exact: heat_flux is constant over each step)" causality="output" variability="continuous">
       <Real unit="W/m2"/>
     </ScalarVariable>
@@ -239,46 +270,50 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="36" dependencies="31 32 33 35"/>
-      <Unknown index="37" dependencies=""/>
-      <Unknown index="38" dependencies=""/>
-      <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies=""/>
-      <Unknown index="41" dependencies=""/>
-      <Unknown index="42" dependencies=""/>
+      <Unknown index="42" dependencies="37 38 39 41"/>
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
       <Unknown index="45" dependencies=""/>
       <Unknown index="46" dependencies=""/>
       <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies="31 32 33 35"/>
-      <Unknown index="49" dependencies="31 32 33 35"/>
-      <Unknown index="50" dependencies="31 32 33 35"/>
-      <Unknown index="51" dependencies="35"/>
-      <Unknown index="52" dependencies="31 32 33 35"/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
-      <Unknown index="54" dependencies=""/>
+      <Unknown index="54" dependencies="37 38 39 41"/>
+      <Unknown index="55" dependencies="37 38 39 41"/>
+      <Unknown index="56" dependencies="37 38 39 41"/>
+      <Unknown index="57" dependencies="41"/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies="40"/>
+      <Unknown index="60" dependencies="37 38 39 41"/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="36" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 33 35"/>
-      <Unknown index="37" dependencies="19"/>
-      <Unknown index="38" dependencies="19"/>
-      <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies="19"/>
-      <Unknown index="41" dependencies="19 20"/>
-      <Unknown index="42" dependencies=""/>
-      <Unknown index="43" dependencies=""/>
-      <Unknown index="44" dependencies=""/>
+      <Unknown index="42" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 37 38 39 41"/>
+      <Unknown index="43" dependencies="19"/>
+      <Unknown index="44" dependencies="19"/>
       <Unknown index="45" dependencies=""/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies="16 17 18 19 33"/>
-      <Unknown index="49" dependencies="2 5 6 19 25 26 27 28 29 31 32 33 35"/>
-      <Unknown index="50" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 33 35"/>
-      <Unknown index="51" dependencies="35"/>
-      <Unknown index="52" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 33 35"/>
+      <Unknown index="46" dependencies="19"/>
+      <Unknown index="47" dependencies="19 20"/>
+      <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
-      <Unknown index="54" dependencies=""/>
+      <Unknown index="54" dependencies="16 17 18 19 39"/>
+      <Unknown index="55" dependencies="2 5 6 19 25 26 27 28 29 37 38 39 41"/>
+      <Unknown index="56" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 37 38 39 41"/>
+      <Unknown index="57" dependencies="41"/>
+      <Unknown index="58" dependencies="33 34 35"/>
+      <Unknown index="59" dependencies="14 36 40"/>
+      <Unknown index="60" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 37 38 39 41"/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

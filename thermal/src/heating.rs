@@ -44,6 +44,59 @@ pub fn free_molecular_flux(alpha: f64, density: f64, velocity: f64) -> f64 {
     0.5 * alpha * density * velocity.abs().powi(3)
 }
 
+/// How the plate meets the flow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Attitude {
+    /// Held at a fixed angle of attack (broadside at pi/2, the paper's): the windward face
+    /// takes the whole flux.
+    #[default]
+    Broadside,
+    /// Tumbling fast through uniformly random orientations: the orientation-averaged projected
+    /// area A/2, shared equally by both faces.
+    Tumbling,
+}
+
+impl std::str::FromStr for Attitude {
+    type Err = crate::UnknownKeyword;
+    /// "broadside" or "tumbling" (case-insensitive); the error says what is allowed.
+    fn from_str(s: &str) -> Result<Attitude, crate::UnknownKeyword> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "broadside" => Ok(Attitude::Broadside),
+            "tumbling" => Ok(Attitude::Tumbling),
+            _ => Err(crate::UnknownKeyword {
+                allowed: r#""broadside" or "tumbling""#,
+            }),
+        }
+    }
+}
+
+impl std::fmt::Display for Attitude {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Attitude::Broadside => "broadside",
+            Attitude::Tumbling => "tumbling",
+        })
+    }
+}
+
+/// Mean projected area of a thin two-sided plate over uniformly random orientations, as a
+/// fraction of its face area: 1/2. Cauchy's surface-area formula gives S/4 for any convex body
+/// (S = 2A for the plate's two faces); directly, the mean of |cos(beta)| over the sphere is
+/// (1/4 pi) int_0^2pi int_0^pi |cos b| sin b db dphi = 1/2 (checked by quadrature in a test).
+pub const TUMBLING_PROJECTED_AREA_FRACTION: f64 = 0.5;
+
+/// Factor on the broadside aerodynamic flux per unit plate area: sin(angle of attack) for a
+/// held plate (the projected area A sin(theta) that intercepts the flow; 1 exactly at pi/2,
+/// since `FRAC_PI_2.sin() == 1.0` in f64), 1/2 for a tumbling one.
+pub fn incidence_factor(attitude: Attitude, angle_of_attack_rad: f64) -> f64 {
+    match attitude {
+        Attitude::Broadside if angle_of_attack_rad == std::f64::consts::FRAC_PI_2 => 1.0,
+        Attitude::Broadside => angle_of_attack_rad.sin(),
+        Attitude::Tumbling => TUMBLING_PROJECTED_AREA_FRACTION,
+    }
+}
+
 /// Sutton-Graves stagnation-point flux k sqrt(rho / R_n) |v|^3, W/m^2.
 pub fn sutton_graves_flux(k: f64, density: f64, nose_radius: f64, velocity: f64) -> f64 {
     k * (density / nose_radius).sqrt() * velocity.abs().powi(3)
@@ -135,5 +188,49 @@ mod tests {
         assert!(
             (continuum_weight(0.1) - 1.0).abs() < 1e-12 && continuum_weight(10.0).abs() < 1e-12
         );
+    }
+
+    #[test]
+    fn broadside_incidence_is_exactly_one() {
+        assert_eq!(std::f64::consts::FRAC_PI_2.sin(), 1.0);
+        assert_eq!(
+            incidence_factor(Attitude::Broadside, std::f64::consts::FRAC_PI_2),
+            1.0
+        );
+        let f30 = incidence_factor(Attitude::Broadside, 30f64.to_radians());
+        assert!((f30 - 0.5).abs() < 1e-15, "{f30}");
+        assert_eq!(incidence_factor(Attitude::Broadside, 0.0), 0.0);
+    }
+
+    #[test]
+    fn tumbling_factor_is_the_mean_projected_area_of_a_two_sided_plate() {
+        // Quadrature over the unit sphere of the projected area |n . u| of a plate with unit
+        // normal n = z, for flow directions u: midpoint rule in (polar angle, azimuth). The
+        // integrand does not depend on the azimuth, but the 2-D rule is kept to check the
+        // normalisation by the sphere's 4 pi.
+        let (nb, np) = (4000, 64);
+        let (db, dp) = (
+            std::f64::consts::PI / nb as f64,
+            2.0 * std::f64::consts::PI / np as f64,
+        );
+        let mut sum = 0.0;
+        let mut area = 0.0;
+        for i in 0..nb {
+            let b = (i as f64 + 0.5) * db;
+            for j in 0..np {
+                let phi = (j as f64 + 0.5) * dp;
+                let u = [b.sin() * phi.cos(), b.sin() * phi.sin(), b.cos()];
+                let w = b.sin() * db * dp;
+                sum += u[2].abs() * w;
+                area += w;
+            }
+        }
+        let mean = sum / area;
+        assert!((area / (4.0 * std::f64::consts::PI) - 1.0).abs() < 1e-6);
+        assert!(
+            (mean - TUMBLING_PROJECTED_AREA_FRACTION).abs() < 1e-6,
+            "quadrature {mean}"
+        );
+        assert_eq!(incidence_factor(Attitude::Tumbling, 0.3), 0.5);
     }
 }

@@ -6,6 +6,7 @@
 #![forbid(unsafe_code)]
 #![allow(non_snake_case)]
 
+pub mod aerogel;
 pub mod gas;
 pub mod heating;
 pub mod silicon;
@@ -18,8 +19,9 @@ use aem_solver::rosenbrock::{
 };
 use serde::{Deserialize, Serialize};
 
+pub use aerogel::{AerogelConductivityModel, KnudsenFit};
 pub use gas::{CustomGas, Gas, GasModel, GasProperties, UnknownKeyword};
-pub use heating::FlowRegime;
+pub use heating::{Attitude, FlowRegime};
 
 /// Stefan-Boltzmann constant, W/(m^2 K^4) (CODATA 2018, exact).
 pub const STEFAN_BOLTZMANN: f64 = 5.670374419e-8;
@@ -127,6 +129,22 @@ pub struct ThermalConfig {
     /// gas = custom: Sutton-Graves constant k of q_c = k sqrt(rho/R_n) v^3, kg^0.5/m (> 0;
     /// 0 = unset). CO2 (Mars): 1.898e-4 (Sutton and Graves 1971).
     pub sutton_graves_k: f64,
+    /// Angle between the flow and the plate, rad, in [0, pi/2]; pi/2 = broadside (default).
+    /// The aerodynamic flux per unit plate area scales with its sine (attitude = broadside).
+    pub angle_of_attack_rad: f64,
+    /// Broadside at `angle_of_attack_rad` (default) or tumbling (orientation-averaged
+    /// projected area A/2, on both faces).
+    pub attitude: Attitude,
+    /// Solar irradiance at the chip, W/m^2 (normal to the sun). Default 0 (night side).
+    pub solar_flux_W_m2: f64,
+    /// Solar absorptivity of the sunlit face, -. Default 0.7 (see the README).
+    pub solar_absorptivity: f64,
+    /// Angle between the sun and the normal of the sunlit (leeward, chip) face, rad, in
+    /// [0, pi/2]. Default 0 (the sun normal to the face).
+    pub solar_zenith_angle_rad: f64,
+    /// Aerogel solid + gas conductivity: the constant `aerogel_conductivity_W_mK` (default)
+    /// or the pressure-dependent (Knudsen) fit to the published points at the pressure input.
+    pub aerogel_conductivity_model: AerogelConductivityModel,
 }
 
 impl Default for ThermalConfig {
@@ -161,9 +179,20 @@ impl Default for ThermalConfig {
             gas_viscosity_ref_temperature_K: 0.0,
             gas_sutherland_constant_K: 0.0,
             sutton_graves_k: 0.0,
+            angle_of_attack_rad: std::f64::consts::FRAC_PI_2,
+            attitude: Attitude::Broadside,
+            solar_flux_W_m2: 0.0,
+            solar_absorptivity: 0.7,
+            solar_zenith_angle_rad: 0.0,
+            aerogel_conductivity_model: AerogelConductivityModel::Constant,
         }
     }
 }
+
+/// The largest `solar_flux_W_m2`, W/m^2: ten times the solar constant at Mercury's perihelion
+/// (about 14,500 W/m^2); a bare chip absorbing it at the default absorptivity equilibrates
+/// near 1,660 K, below the melting point.
+pub const MAX_SOLAR_FLUX_W_M2: f64 = 1e5;
 
 /// The thinnest aerogel shield, m: 1 µm (the mean pore size of a silica aerogel is 10-100 nm,
 /// so a thinner layer is no longer a continuum; its elements' time constants, ~1e-13 s, are
@@ -356,7 +385,68 @@ impl ThermalConfig {
                 "0 or such that the aerogel mass per area (aerogel_density_kg_m3 * aerogel_thickness_m = {aerogel_mass} kg/m2) is finite and > 0"
             ),
         )?;
+        self.validate_environment()?;
         self.validate_custom_gas()
+    }
+
+    /// Incidence, attitude, sunlight and the aerogel conductivity model.
+    fn validate_environment(&self) -> Result<(), ThermalError> {
+        use std::f64::consts::FRAC_PI_2;
+        let c = self;
+        require(
+            "angle_of_attack_rad",
+            c.angle_of_attack_rad,
+            (0.0..=FRAC_PI_2).contains(&c.angle_of_attack_rad),
+            "in [0, pi/2] rad ([0, 90] deg; pi/2 = broadside)",
+        )?;
+        if c.attitude == Attitude::Tumbling && c.angle_of_attack_rad != FRAC_PI_2 {
+            return Err(param_err(
+                "angle_of_attack_rad",
+                format!(
+                    "applies only to attitude = broadside (a tumbling plate averages over every orientation), got {} rad with attitude = tumbling",
+                    c.angle_of_attack_rad
+                ),
+            ));
+        }
+        require(
+            "solar_flux_W_m2",
+            c.solar_flux_W_m2,
+            (0.0..=MAX_SOLAR_FLUX_W_M2).contains(&c.solar_flux_W_m2),
+            "in [0, 1e5] W/m2 (Venus above the clouds: about 2600)",
+        )?;
+        require(
+            "solar_absorptivity",
+            c.solar_absorptivity,
+            (0.0..=1.0).contains(&c.solar_absorptivity),
+            "in [0, 1]",
+        )?;
+        require(
+            "solar_zenith_angle_rad",
+            c.solar_zenith_angle_rad,
+            (0.0..=FRAC_PI_2).contains(&c.solar_zenith_angle_rad),
+            "in [0, pi/2] rad ([0, 90] deg; 0 = sun normal to the face)",
+        )?;
+        if c.aerogel_conductivity_model == AerogelConductivityModel::Pressure
+            && c.aerogel_conductivity_W_mK != ThermalConfig::default().aerogel_conductivity_W_mK
+        {
+            return Err(param_err(
+                "aerogel_conductivity_W_mK",
+                format!(
+                    "applies only to aerogel_conductivity_model = constant (the pressure model is the fit to the published points), got {} W/(m K)",
+                    c.aerogel_conductivity_W_mK
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Absorbed solar flux on the sunlit face, W/m^2: alpha_s S cos(zenith) (0 exactly when
+    /// solar_flux = 0).
+    pub fn solar_flux_absorbed_W_m2(&self) -> f64 {
+        if self.solar_flux_W_m2 == 0.0 {
+            return 0.0;
+        }
+        self.solar_absorptivity * self.solar_flux_W_m2 * self.solar_zenith_angle_rad.cos()
     }
 
     /// The custom-gas fields: (name, value, valid, rule) in the order they are checked.
@@ -463,7 +553,8 @@ pub struct ThermalInputs {
     pub velocity_m_s: f64,
     /// Ambient gas temperature, K.
     pub temperature_K: f64,
-    /// Ambient pressure, Pa (validated and recorded; not used by the current correlations).
+    /// Ambient pressure, Pa: the pore gas of the aerogel with aerogel_conductivity_model =
+    /// pressure (else validated and recorded only).
     pub pressure_Pa: f64,
     /// Knudsen number, -.
     pub knudsen: f64,
@@ -504,6 +595,10 @@ pub struct ThermalOutputs {
     pub heat_transfer_coefficient_W_m2K: f64,
     /// [`ThermalModel::flow_regime`] as its [`FlowRegime::code`].
     pub flow_regime: i32,
+    /// [`ThermalModel::solar_flux_absorbed_W_m2`].
+    pub solar_flux_absorbed_W_m2: f64,
+    /// [`ThermalModel::aerogel_solid_gas_conductivity_W_mK`].
+    pub aerogel_solid_gas_conductivity_W_mK: f64,
 }
 
 /// Input rates must be finite.
@@ -572,7 +667,14 @@ impl ThermalInputs {
 /// Boundary drive derived from the inputs (constant over a step).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Drive {
+    /// Absorbed aerodynamic flux per unit plate area (both faces together), W/m^2.
     q_aero_W_m2: f64,
+    /// The share of `q_aero_W_m2` on the windward face (1 broadside, 1/2 tumbling).
+    windward_share: f64,
+    /// Absorbed solar flux on the leeward (chip) face, W/m^2.
+    solar_W_m2: f64,
+    /// Aerogel solid + gas conductivity, W/(m K).
+    k_sg_W_mK: f64,
     h_W_m2K: f64,
     gas_temperature_K: f64,
     sink_temperature_K: f64,
@@ -590,7 +692,6 @@ struct Network {
     chip_mass_area: f64,
     /// Aerogel element length, m (0 for a bare chip).
     dx: f64,
-    k_sg: f64,
     extinction: f64,
     eps_sigma: f64,
 }
@@ -610,7 +711,6 @@ impl Network {
                 cap_const: cap,
                 chip_mass_area,
                 dx,
-                k_sg: c.aerogel_conductivity_W_mK,
                 extinction: c.aerogel_extinction_1_m,
                 eps_sigma: c.emissivity * STEFAN_BOLTZMANN,
             }
@@ -620,15 +720,15 @@ impl Network {
                 cap_const: vec![0.0],
                 chip_mass_area,
                 dx: 0.0,
-                k_sg: c.aerogel_conductivity_W_mK,
                 extinction: c.aerogel_extinction_1_m,
                 eps_sigma: c.emissivity * STEFAN_BOLTZMANN,
             }
         }
     }
 
-    fn aerogel_conductivity(&self, t: f64) -> f64 {
-        self.k_sg + 16.0 * STEFAN_BOLTZMANN * t * t * t / (3.0 * self.extinction)
+    /// Solid + gas (`k_sg`) plus radiative conductivity at temperature t, W/(m K).
+    fn aerogel_conductivity(&self, k_sg: f64, t: f64) -> f64 {
+        k_sg + 16.0 * STEFAN_BOLTZMANN * t * t * t / (3.0 * self.extinction)
     }
 
     /// Heat content of node j at temperature t relative to 0 K (aerogel) / 298.15 K (silicon), J/m^2.
@@ -732,12 +832,22 @@ impl ThermalSystem {
         for v in ydot[..m].iter_mut() {
             *v = 0.0;
         }
-        // Windward face (aerogel surface or bare chip) and leeward face (chip).
-        ydot[0] += d.q_aero_W_m2 + face(y[0]);
-        ydot[m - 1] += face(y[m - 1]);
+        // Windward face (aerogel surface or bare chip) and leeward face (chip). A tumbling
+        // plate shares the flux between its faces; sunlight falls on the leeward face.
+        if d.windward_share == 1.0 {
+            ydot[0] += d.q_aero_W_m2 + face(y[0]);
+            ydot[m - 1] += face(y[m - 1]);
+        } else {
+            let q_windward = d.windward_share * d.q_aero_W_m2;
+            ydot[0] += q_windward + face(y[0]);
+            ydot[m - 1] += (d.q_aero_W_m2 - q_windward) + face(y[m - 1]);
+        }
+        if d.solar_W_m2 != 0.0 {
+            ydot[m - 1] += d.solar_W_m2;
+        }
         // Conduction through the aerogel, k at the element's mean temperature.
         for j in 0..m - 1 {
-            let k = net.aerogel_conductivity(0.5 * (y[j] + y[j + 1]));
+            let k = net.aerogel_conductivity(d.k_sg_W_mK, 0.5 * (y[j] + y[j + 1]));
             let f = k * (y[j] - y[j + 1]) / net.dx;
             ydot[j] -= f;
             ydot[j + 1] += f;
@@ -855,9 +965,12 @@ fn checked_drive(
 }
 
 fn compute_drive(c: &ThermalConfig, gas: &GasModel, i: &ThermalInputs) -> Drive {
+    // Incidence: both limits scale with the projected area (1 exactly broadside), so does
+    // Matting's bridge (homogeneous of degree 1 in (q_fm, q_c)) and the smooth blend.
+    let f = heating::incidence_factor(c.attitude, c.angle_of_attack_rad);
     let q_fm =
-        heating::free_molecular_flux(c.energy_accommodation, i.density_kg_m3, i.velocity_m_s);
-    let q_c = heating::sutton_graves_flux(
+        f * heating::free_molecular_flux(c.energy_accommodation, i.density_kg_m3, i.velocity_m_s);
+    let q_c = f * heating::sutton_graves_flux(
         c.sutton_graves_k(),
         i.density_kg_m3,
         c.nose_radius_m,
@@ -872,8 +985,20 @@ fn compute_drive(c: &ThermalConfig, gas: &GasModel, i: &ThermalInputs) -> Drive 
         SinkMode::Ambient => i.temperature_K,
         SinkMode::Fixed => c.sink_temperature_K,
     };
+    let k_sg = match c.aerogel_conductivity_model {
+        AerogelConductivityModel::Constant => c.aerogel_conductivity_W_mK,
+        AerogelConductivityModel::Pressure => {
+            aerogel::KnudsenFit::published().conductivity_W_mK(i.pressure_Pa)
+        }
+    };
     Drive {
         q_aero_W_m2: q,
+        windward_share: match c.attitude {
+            Attitude::Broadside => 1.0,
+            Attitude::Tumbling => 0.5,
+        },
+        solar_W_m2: c.solar_flux_absorbed_W_m2(),
+        k_sg_W_mK: k_sg,
         h_W_m2K: h,
         gas_temperature_K: i.temperature_K,
         sink_temperature_K: sink,
@@ -1282,9 +1407,29 @@ impl ThermalModel {
         let m = self.n_nodes();
         self.sys.net.total_enthalpy(&self.y[..m]) - self.initial_enthalpy_J_m2
     }
-    /// absorbed - radiated - convected - stored, J/m^2 (0 up to integration error).
+    /// Absorbed solar energy per area since t = 0, J/m^2 (the absorbed solar flux is constant:
+    /// flux times time, exact).
+    pub fn solar_energy_J_m2(&self) -> f64 {
+        self.sys.drive.solar_W_m2 * self.time_s
+    }
+    /// Absorbed solar flux on the leeward (chip) face, W/m^2.
+    pub fn solar_flux_absorbed_W_m2(&self) -> f64 {
+        self.sys.drive.solar_W_m2
+    }
+    /// Aerogel solid + gas conductivity of the current inputs, W/(m K) (the radiative part
+    /// 16 sigma T^3 / (3 E) adds at each element's temperature).
+    pub fn aerogel_solid_gas_conductivity_W_mK(&self) -> f64 {
+        self.sys.drive.k_sg_W_mK
+    }
+    /// absorbed (aerodynamic + solar) - radiated - convected - stored, J/m^2 (0 up to
+    /// integration error).
     pub fn energy_balance_residual_J_m2(&self) -> f64 {
-        self.absorbed_energy_J_m2()
+        let absorbed = if self.sys.drive.solar_W_m2 == 0.0 {
+            self.absorbed_energy_J_m2()
+        } else {
+            self.absorbed_energy_J_m2() + self.solar_energy_J_m2()
+        };
+        absorbed
             - self.radiated_energy_J_m2()
             - self.convected_energy_J_m2()
             - self.stored_energy_J_m2()
@@ -1308,6 +1453,8 @@ impl ThermalModel {
             convective_flux_W_m2: self.convective_flux_W_m2(),
             heat_transfer_coefficient_W_m2K: self.heat_transfer_coefficient_W_m2K(),
             flow_regime: self.flow_regime().code(),
+            solar_flux_absorbed_W_m2: self.solar_flux_absorbed_W_m2(),
+            aerogel_solid_gas_conductivity_W_mK: self.aerogel_solid_gas_conductivity_W_mK(),
         }
     }
     /// Cumulative integrator statistics.

@@ -828,3 +828,283 @@ fn the_minimum_internal_step_does_not_depend_on_the_interval() {
     );
     assert_eq!(m.snapshot(), before);
 }
+
+// ----- incidence, attitude, sunlight, pressure-dependent aerogel (issue 15, section 5) -----
+
+fn with_aoa(deg: f64) -> ThermalConfig {
+    ThermalConfig {
+        angle_of_attack_rad: deg.to_radians(),
+        ..ThermalConfig::default()
+    }
+}
+
+#[test]
+fn incidence_30_deg_halves_the_free_molecular_flux() {
+    // q = 1/2 alpha rho v^3 sin(theta) (Schaaf and Chambre): sin 30 deg = 1/2.
+    let inp = fm_inputs(2.6e-7, 4176.0, 194.0);
+    let flux = |c: ThermalConfig| {
+        let mut m = ThermalModel::new(c).unwrap();
+        m.set_inputs(inp).unwrap();
+        m.heat_flux_W_m2()
+    };
+    let q90 = flux(ThermalConfig::default());
+    let q30 = flux(with_aoa(30.0));
+    assert_eq!(q90, 0.5 * 2.6e-7 * 4176f64.powi(3));
+    assert!((q30 / q90 - 0.5).abs() < 1e-12, "{q30} / {q90}");
+    // pi/2 itself is the default, bit for bit.
+    assert_eq!(
+        flux(ThermalConfig {
+            angle_of_attack_rad: std::f64::consts::FRAC_PI_2,
+            ..ThermalConfig::default()
+        })
+        .to_bits(),
+        q90.to_bits()
+    );
+    // Tumbling: the mean projected area, half the broadside flux, in every regime.
+    let tumbling = ThermalConfig {
+        attitude: Attitude::Tumbling,
+        ..ThermalConfig::default()
+    };
+    assert_eq!(flux(tumbling.clone()), 0.5 * q90);
+    for kn in [50.0, 5.0, 1.0, 0.3, 0.01] {
+        let inp = ThermalInputs {
+            knudsen: kn,
+            ..fm_inputs(1e-4, 2000.0, 200.0)
+        };
+        let f = |c: ThermalConfig| {
+            let mut m = ThermalModel::new(c).unwrap();
+            m.set_inputs(inp).unwrap();
+            m.heat_flux_W_m2()
+        };
+        let (b, a) = (f(ThermalConfig::default()), f(with_aoa(30.0)));
+        // Matting's bridge and the smooth blend are homogeneous of degree 1 in (q_fm, q_c).
+        assert!((a / b - 0.5).abs() < 1e-12, "Kn = {kn}: {a} / {b}");
+        assert!((f(tumbling.clone()) / b - 0.5).abs() < 1e-12, "Kn = {kn}");
+    }
+}
+
+#[test]
+fn a_tumbling_bare_chip_equilibrates_at_half_the_flux_shared_by_its_faces() {
+    // Bare chip, fixed sink: 2 eps sigma (T^4 - Ts^4) = q / 2. With a shield the two faces
+    // take q / 4 each: the chip's own face is heated directly.
+    let q = 2e4;
+    let v = 7000.0;
+    let inp = fm_inputs(q / (0.5 * v * v * v), v, 200.0);
+    let cfg = ThermalConfig {
+        attitude: Attitude::Tumbling,
+        ..bare_fixed_sink(3.0)
+    };
+    let mut m = ThermalModel::new(cfg).unwrap();
+    m.set_inputs(inp).unwrap();
+    m.advance_to(200.0).unwrap();
+    let t_eq = (0.5 * q / (2.0 * 0.8 * STEFAN_BOLTZMANN) + 3f64.powi(4)).powf(0.25);
+    assert!((m.chip_temperature_K() / t_eq - 1.0).abs() < 1e-6);
+    assert!((m.heat_load_J_m2() - 0.5 * q * 200.0).abs() < 1e-9 * q * 200.0);
+    // Shielded: steady state q/2 = eps sigma (T0^4 + Tc^4 - 2 Ts^4). Tumbling, each face
+    // takes q/4: the steady state is symmetric (no conduction through the shield) and both
+    // faces sit at the bare tumbling chip's equilibrium.
+    let shielded = |attitude| {
+        let cfg = ThermalConfig {
+            attitude,
+            aerogel_thickness_m: 1e-3,
+            ..bare_fixed_sink(3.0)
+        };
+        let mut m = ThermalModel::new(cfg).unwrap();
+        m.set_inputs(inp).unwrap();
+        m.advance_to(3000.0).unwrap();
+        let (t0, tc) = (m.surface_temperature_K(), m.chip_temperature_K());
+        let rad = 0.8 * STEFAN_BOLTZMANN * (t0.powi(4) + tc.powi(4) - 2.0 * 3f64.powi(4));
+        let qa = m.heat_flux_W_m2();
+        assert!((rad / qa - 1.0).abs() < 1e-6, "{rad} vs {qa}");
+        assert!(m.energy_balance_residual_J_m2().abs() < 1e-6 * m.heat_load_J_m2());
+        (t0, tc)
+    };
+    let (t0b, tcb) = shielded(Attitude::Broadside);
+    let (t0t, tct) = shielded(Attitude::Tumbling);
+    assert!(t0b > tcb + 50.0, "{t0b} {tcb}");
+    for t in [t0t, tct] {
+        assert!((t / t_eq - 1.0).abs() < 1e-6, "{t} vs {t_eq}");
+    }
+}
+
+#[test]
+fn sunlight_heats_the_chip_to_its_radiative_equilibrium_and_closes_the_energy_balance() {
+    // Vacuum, fixed sink: alpha_s S cos(z) = 2 eps sigma (T^4 - Ts^4).
+    for (s, z_deg) in [(2600.0, 0.0), (2600.0, 60.0), (1361.0, 30.0)] {
+        let cfg = ThermalConfig {
+            solar_flux_W_m2: s,
+            solar_zenith_angle_rad: f64::to_radians(z_deg),
+            ..bare_fixed_sink(3.0)
+        };
+        let mut m = ThermalModel::new(cfg).unwrap();
+        let absorbed = 0.7 * s * f64::to_radians(z_deg).cos();
+        assert!((m.solar_flux_absorbed_W_m2() - absorbed).abs() < 1e-12 * s);
+        m.advance_to(2000.0).unwrap();
+        let t_eq = (absorbed / (2.0 * 0.8 * STEFAN_BOLTZMANN) + 3f64.powi(4)).powf(0.25);
+        let tc = m.chip_temperature_K();
+        assert!(
+            (tc / t_eq - 1.0).abs() < 1e-6,
+            "S = {s}, z = {z_deg}: {tc} vs {t_eq}"
+        );
+        assert!((m.solar_energy_J_m2() - absorbed * 2000.0).abs() < 1e-9 * absorbed * 2000.0);
+        assert_eq!(m.heat_load_J_m2(), 0.0);
+        let r = m.energy_balance_residual_J_m2();
+        assert!(r.abs() < 1e-6 * m.radiated_energy_J_m2(), "residual {r}");
+    }
+    // With a shield the sun falls on the chip's (leeward) face: the chip is hotter than the
+    // shield's surface in vacuum.
+    let cfg = ThermalConfig {
+        solar_flux_W_m2: 2600.0,
+        aerogel_thickness_m: 1e-3,
+        ..bare_fixed_sink(3.0)
+    };
+    let mut m = ThermalModel::new(cfg).unwrap();
+    m.advance_to(5000.0).unwrap();
+    assert!(m.chip_temperature_K() > m.surface_temperature_K() + 1.0);
+    assert!(m.energy_balance_residual_J_m2().abs() < 1e-6 * m.solar_energy_J_m2());
+    // No sun, no effect: absorptivity and zenith angle leave the default bit-identical.
+    let run = |c: ThermalConfig| {
+        let mut m = ThermalModel::new(c).unwrap();
+        m.set_inputs(fm_inputs(1e-7, 6000.0, 200.0)).unwrap();
+        m.advance_to(10.0).unwrap();
+        m.snapshot()
+    };
+    assert_eq!(
+        run(ThermalConfig {
+            solar_absorptivity: 0.3,
+            solar_zenith_angle_rad: 1.0,
+            ..ThermalConfig::default()
+        }),
+        run(ThermalConfig::default())
+    );
+}
+
+#[test]
+fn the_pressure_model_takes_the_aerogel_conductivity_from_the_pressure_input() {
+    let fit = KnudsenFit::published();
+    let cfg = ThermalConfig {
+        aerogel_conductivity_model: AerogelConductivityModel::Pressure,
+        aerogel_thickness_m: 1e-3,
+        aerogel_nodes: 32,
+        rtol: 1e-10,
+        ..bare_fixed_sink(3.0)
+    };
+    for p in [0.0, 1e3, aerogel::ATM_PA] {
+        let mut m = ThermalModel::new(cfg.clone()).unwrap();
+        let v = 7000.0;
+        let q = 1e4;
+        let inp = ThermalInputs {
+            pressure_Pa: p,
+            ..fm_inputs(q / (0.5 * v * v * v), v, 200.0)
+        };
+        m.set_inputs(inp).unwrap();
+        let k = m.aerogel_solid_gas_conductivity_W_mK();
+        assert_eq!(k, fit.conductivity_W_mK(p));
+        if p == aerogel::ATM_PA {
+            assert!((k / 9.3e-3 - 1.0).abs() < 1e-12);
+        }
+        // The steady conduction integral with this k (as for the constant model).
+        m.advance_to(1000.0).unwrap();
+        let (t0, tc) = (m.surface_temperature_K(), m.chip_temperature_K());
+        let es = 0.8 * STEFAN_BOLTZMANN;
+        let f_back = es * (tc.powi(4) - 3f64.powi(4));
+        let k_int = k * (t0 - tc)
+            + 16.0 * STEFAN_BOLTZMANN / (3.0 * 2400.0) * (t0.powi(4) - tc.powi(4)) / 4.0;
+        assert!(
+            (k_int / 1e-3 - f_back).abs() < 1e-3 * f_back,
+            "p = {p}: conduction {} vs back radiation {f_back}",
+            k_int / 1e-3
+        );
+    }
+    // The constant model ignores the pressure.
+    let mut m = ThermalModel::new(shield(1e-3, 8)).unwrap();
+    m.set_inputs(fm_inputs(1e-7, 6000.0, 200.0)).unwrap();
+    assert_eq!(m.aerogel_solid_gas_conductivity_W_mK(), 9.3e-3);
+}
+
+#[test]
+fn bad_environment_parameters_are_refused_by_name() {
+    let refused = |c: ThermalConfig| ThermalModel::new(c).err().unwrap().to_string();
+    assert_eq!(
+        refused(with_aoa(-1.0)),
+        format!("parameter 'angle_of_attack_rad' must be in [0, pi/2] rad ([0, 90] deg; pi/2 = broadside), got {}", f64::to_radians(-1.0))
+    );
+    assert!(
+        refused(with_aoa(91.0)).starts_with("parameter 'angle_of_attack_rad' must be in [0, pi/2]")
+    );
+    assert_eq!(
+        refused(ThermalConfig {
+            attitude: Attitude::Tumbling,
+            ..with_aoa(30.0)
+        }),
+        format!("parameter 'angle_of_attack_rad' applies only to attitude = broadside (a tumbling plate averages over every orientation), got {} rad with attitude = tumbling", f64::to_radians(30.0))
+    );
+    assert_eq!(
+        refused(ThermalConfig {
+            solar_flux_W_m2: -1.0,
+            ..ThermalConfig::default()
+        }),
+        "parameter 'solar_flux_W_m2' must be in [0, 1e5] W/m2 (Venus above the clouds: about 2600), got -1"
+    );
+    assert!(refused(ThermalConfig {
+        solar_flux_W_m2: f64::NAN,
+        ..ThermalConfig::default()
+    })
+    .contains("'solar_flux_W_m2'"));
+    assert_eq!(
+        refused(ThermalConfig {
+            solar_absorptivity: 1.5,
+            ..ThermalConfig::default()
+        }),
+        "parameter 'solar_absorptivity' must be in [0, 1], got 1.5"
+    );
+    assert!(refused(ThermalConfig {
+        solar_zenith_angle_rad: 2.0,
+        ..ThermalConfig::default()
+    })
+    .starts_with("parameter 'solar_zenith_angle_rad' must be in [0, pi/2]"));
+    assert_eq!(
+        refused(ThermalConfig {
+            aerogel_conductivity_model: AerogelConductivityModel::Pressure,
+            aerogel_conductivity_W_mK: 5e-3,
+            ..ThermalConfig::default()
+        }),
+        "parameter 'aerogel_conductivity_W_mK' applies only to aerogel_conductivity_model = constant (the pressure model is the fit to the published points), got 0.005 W/(m K)"
+    );
+    // The ends of the ranges integrate: the largest solar flux at normal incidence, edge-on
+    // flow, the sun at grazing incidence.
+    for c in [
+        ThermalConfig {
+            solar_flux_W_m2: MAX_SOLAR_FLUX_W_M2,
+            solar_absorptivity: 1.0,
+            ..shield(1e-3, 8)
+        },
+        ThermalConfig {
+            solar_flux_W_m2: MAX_SOLAR_FLUX_W_M2,
+            solar_absorptivity: 1.0,
+            ..ThermalConfig::default()
+        },
+        with_aoa(0.0),
+        ThermalConfig {
+            solar_flux_W_m2: 2600.0,
+            solar_zenith_angle_rad: std::f64::consts::FRAC_PI_2,
+            ..ThermalConfig::default()
+        },
+    ] {
+        let mut m = ThermalModel::new(c).unwrap();
+        m.set_inputs(hot_peak()).unwrap();
+        m.advance_to(100.0).unwrap();
+        assert!(m.chip_temperature_K().is_finite());
+    }
+    // Keywords.
+    assert_eq!("Tumbling".parse::<Attitude>(), Ok(Attitude::Tumbling));
+    assert_eq!(
+        "sideways".parse::<Attitude>().unwrap_err().to_string(),
+        r#"must be "broadside" or "tumbling""#
+    );
+    assert_eq!(
+        "pressure".parse::<AerogelConductivityModel>(),
+        Ok(AerogelConductivityModel::Pressure)
+    );
+    assert!("vacuum".parse::<AerogelConductivityModel>().is_err());
+}

@@ -27,6 +27,7 @@ static UNITS: &[UnitDef] = &[
     unit("s", BaseUnit { s: 1, ..ONE }),
     unit("m", BaseUnit { m: 1, ..ONE }).display(&[aem_fmu::KM, aem_fmu::MM, aem_fmu::UM]),
     unit("1/m", BaseUnit { m: -1, ..ONE }),
+    unit("rad", BaseUnit { rad: 1, ..ONE }).display(&[aem_fmu::DEG]),
     unit("K", BaseUnit { k: 1, ..ONE }).display(&[aem_fmu::DEG_C]),
     unit(
         "kg/m3",
@@ -138,6 +139,8 @@ mod deps {
         PLATE_LENGTH,
         MIN_NUSSELT,
         SMOOTH_REGIME_EDGES,
+        ANGLE_OF_ATTACK,
+        ATTITUDE,
         GAS_MOLAR_MASS,
         GAS_HEAT_CAPACITY_RATIO,
         GAS_VISCOSITY_REF,
@@ -169,6 +172,11 @@ mod deps {
         SINK_TEMPERATURE,
         INITIAL_TEMPERATURE,
     ];
+    /// The absorbed sunlight.
+    pub const SOLAR: &[u32] = &[SOLAR_FLUX, SOLAR_ABSORPTIVITY, SOLAR_ZENITH_ANGLE];
+    /// The aerogel's solid + gas conductivity.
+    pub const AEROGEL_K: &[u32] = &[PRESSURE, AEROGEL_CONDUCTIVITY, AEROGEL_CONDUCTIVITY_MODEL];
+    pub const PRESSURE_ONLY: &[u32] = &[PRESSURE];
     /// The inputs that act on the outputs at once (fmi2SetReal in step mode).
     pub const INPUTS: &[u32] = &[DENSITY, VELOCITY, TEMPERATURE, KNUDSEN];
     pub const T0: &[u32] = &[INITIAL_TEMPERATURE];
@@ -263,6 +271,17 @@ aem_fmu::bind! {
             .describe("gas = \"custom\": Sutherland constant S (> 0; CO2 222)"),
         sutton_graves_k => sutton_graves_k = 75: .unit("kg0.5/m").min(0.0)
             .describe("gas = \"custom\": Sutton-Graves k of the continuum heating k sqrt(rho/nose_radius) v^3 (> 0; CO2 1.898e-4)"),
+        // Incidence, sunlight and the aerogel's pressure dependence (issue 15, section 5)
+        angle_of_attack_rad => angle_of_attack = 80: .unit("rad").range(0.0, std::f64::consts::FRAC_PI_2).declared_type("Angle")
+            .describe("Angle between the flow and the plate, in [0, pi/2] (pi/2 = broadside); the aerodynamic flux per plate area scales with its sine (set it as ChipSatEntry's angle_of_attack; attitude = \"broadside\" only)"),
+        attitude => attitude = 81 as keyword: .describe("\"broadside\" (at angle_of_attack, the flux on the windward face) or \"tumbling\" (orientation-averaged projected area: half the broadside flux, shared by both faces)"),
+        solar_flux_W_m2 => solar_flux = 82: .unit("W/m2").range(0.0, aem_thermal::MAX_SOLAR_FLUX_W_M2)
+            .describe("Solar irradiance at the chip, normal to the sun (0 = night; Venus above the clouds about 2600; held at all altitudes)"),
+        solar_absorptivity => solar_absorptivity = 83: .unit("1").range(0.0, 1.0)
+            .describe("Solar absorptivity of the sunlit face (no effect while solar_flux = 0)"),
+        solar_zenith_angle_rad => solar_zenith_angle = 84: .unit("rad").range(0.0, std::f64::consts::FRAC_PI_2).declared_type("Angle")
+            .describe("Angle between the sun and the normal of the sunlit (leeward, chip) face, in [0, pi/2]; absorbed = solar_absorptivity solar_flux cos(solar_zenith_angle)"),
+        aerogel_conductivity_model => aerogel_conductivity_model = 85 as keyword: .describe("Aerogel solid + gas conductivity: \"constant\" (aerogel_conductivity) or \"pressure\" (rarefied pore gas at the pressure input, fitted to 9.3 mW/(m K) at 1 atm and 3.2 at 0.1 atm; aerogel_conductivity must stay at its start value)"),
     }
     // The start values are the Venus entry's conditions at its peak heating, so that a
     // stand-alone run shows the chip heating towards radiative equilibrium.
@@ -274,13 +293,13 @@ aem_fmu::bind! {
         temperature_K => temperature = 3: .unit("K").min(0.0).declared_type("Temperature")
             .describe("Ambient gas temperature (> 0); the radiative sink when sink_mode = \"ambient\""),
         pressure_Pa => pressure = 4: .unit("Pa").min(0.0)
-            .describe("Ambient pressure (validated; not used by the present correlations)"),
+            .describe("Ambient pressure: the gas in the aerogel's pores with aerogel_conductivity_model = \"pressure\" (else validated only)"),
         knudsen => knudsen = 5: .unit("1").min(0.0)
             .describe("Knudsen number (> 0): free molecular above 10, continuum below 0.1"),
     }
     outputs outputs: ThermalOutputs {
         heat_flux_W_m2 => heat_flux = 40: .unit("W/m2").initial_deps(deps::FLUX).output_deps(deps::INPUTS)
-            .describe("Absorbed aerodynamic heat flux on the windward face (held over a step, or following the inputs extrapolated with their derivatives)"),
+            .describe("Absorbed aerodynamic heat flux per unit plate area: on the windward face (broadside) or shared by both faces (tumbling); held over a step, or following the inputs extrapolated with their derivatives"),
         surface_temperature_K => surface_temperature = 41: .unit("K").declared_type("Temperature").initial_deps(deps::T0).output_deps(deps::NONE)
             .describe("Windward surface temperature (= chip temperature for a bare chip)"),
         chip_temperature_K => chip_temperature = 42: .unit("K").declared_type("Temperature").initial_deps(deps::T0).output_deps(deps::NONE)
@@ -311,6 +330,10 @@ aem_fmu::bind! {
             .describe("Convective heat-transfer coefficient on each face"),
         flow_regime => flow_regime = 56: .initial_deps(deps::KN).output_deps(deps::KN)
             .describe("Flow regime of the inputs: 0 free molecular, 1 transitional, 2 continuum"),
+        solar_flux_absorbed_W_m2 => solar_flux_absorbed = 60: .unit("W/m2").initial_deps(deps::SOLAR).output_deps(deps::NONE)
+            .describe("Absorbed solar flux on the sunlit (leeward, chip) face"),
+        aerogel_solid_gas_conductivity_W_mK => aerogel_solid_gas_conductivity = 61: .unit("W/(m.K)").initial_deps(deps::AEROGEL_K).output_deps(deps::PRESSURE_ONLY)
+            .describe("Aerogel solid + gas conductivity at the current pressure (the radiative part 16 sigma T^3/(3 extinction) adds at each element's temperature)"),
     }
     outputs record: Record {
         peak_heat_flux_W_m2 => peak_heat_flux = 52: .unit("W/m2").initial_deps(deps::FLUX).output_deps(deps::INPUTS)
@@ -337,6 +360,7 @@ pub static INFO: LazyLock<ModelInfo> = LazyLock::new(|| ModelInfo {
         aem_fmu::types::LENGTH,
         aem_fmu::types::THICKNESS,
         aem_fmu::types::TEMPERATURE,
+        aem_fmu::types::ANGLE,
     ],
     capabilities: aem_fmu::Capabilities {
         can_interpolate_inputs: true,

@@ -40,6 +40,22 @@ fn shielded() -> Vec<(&'static str, Value)> {
     vec![("aerogel_thickness", Value::Real(1e-3))]
 }
 
+/// The day side of Venus above the clouds.
+fn sunlit() -> Vec<(&'static str, Value)> {
+    vec![("solar_flux", Value::Real(2600.0))]
+}
+
+/// The String parameters of section 5 of issue 15, at their other keyword.
+fn environment_probes() -> [(&'static str, Value); 2] {
+    [
+        ("attitude", Value::String("tumbling".into())),
+        (
+            "aerogel_conductivity_model",
+            Value::String("pressure".into()),
+        ),
+    ]
+}
+
 /// Continuum conditions (Kn = 0.01) in the cloud layer, where convection matters.
 fn continuum() -> Vec<(&'static str, Value)> {
     vec![
@@ -143,11 +159,14 @@ fn declared_ranges_are_the_validation() {
 
 #[test]
 fn model_structure_dependencies_are_sound() {
-    let probes = [
+    let mut probes = vec![
         ("gas", Value::String("earth".into())),
         ("sink_mode", Value::String("fixed".into())),
     ];
-    for config in [DEFAULTS.to_vec(), shielded(), continuum()] {
+    probes.extend(environment_probes());
+    let mut sunlit_shield = sunlit();
+    sunlit_shield.extend(shielded());
+    for config in [DEFAULTS.to_vec(), shielded(), continuum(), sunlit_shield] {
         check_dependencies(&EXPORTS, &config, &probes, &CUSTOM_GAS, 0.1);
     }
     let mut custom = continuum();
@@ -252,6 +271,8 @@ fn the_state_of_every_parameter_is_restored() {
     let shield = shielded();
     let fixed_sink = [("sink_mode", Value::String("fixed".into()))];
     let low_melting = [("melting_temperature", Value::Real(500.0))];
+    // The sun's absorptivity and angle act only in sunlight; the pressure model on a shield.
+    let sun = sunlit();
     let aerogel = [
         "aerogel_nodes",
         "aerogel_density",
@@ -264,6 +285,9 @@ fn the_state_of_every_parameter_is_restored() {
     along.extend(aerogel.iter().map(|n| (*n, &shield[..])));
     along.push(("sink_temperature", &fixed_sink));
     along.push(("melting_temperature", &low_melting));
+    along.push(("solar_absorptivity", &sun));
+    along.push(("solar_zenith_angle", &sun));
+    along.push(("aerogel_conductivity_model", &shield));
     // Transitional flow (Kn = 1), where both limits, their bridge and the convective
     // correlation act: 17.6 kW/m2 heat the bare chip to about 350 K when the state is taken
     // (0.15 s), over temperature_limit at 0.3 s and the low melting point at 0.75 s.
@@ -283,6 +307,8 @@ fn the_state_of_every_parameter_is_restored() {
                 ("sink_mode", Value::String("fixed".into())),
                 // far enough from 398.15 K that chip_over_limit switches in another step
                 ("temperature_limit", Value::Real(420.0)),
+                environment_probes()[0].clone(),
+                environment_probes()[1].clone(),
             ],
             along: &along,
             unprobed: &[],
