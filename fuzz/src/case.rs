@@ -819,6 +819,7 @@ impl<'a> Case<'a> {
             min: None,
             max: None,
             start: None,
+            keywords: Vec::new(),
         }
     }
 
@@ -888,6 +889,8 @@ impl<'a> Case<'a> {
                 .iter()
                 .map(|s| Some(s.as_bytes().to_vec()))
                 .collect();
+                // every keyword the description names, so new options are fuzzed too
+                c.extend(v.keywords.iter().map(|k| Some(k.clone().into_bytes())));
                 c.extend([
                     v.start.clone().map(String::into_bytes),
                     v.start.clone().map(String::into_bytes),

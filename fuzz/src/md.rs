@@ -44,6 +44,19 @@ pub struct Variable {
     pub min: Option<f64>,
     pub max: Option<f64>,
     pub start: Option<String>,
+    /// The words its description quotes (a String parameter's keywords: "venus", "tumbling").
+    pub keywords: Vec<String>,
+}
+
+/// The words between double quotes in a description.
+fn quoted_words(description: &str) -> Vec<String> {
+    description
+        .split('"')
+        .skip(1)
+        .step_by(2)
+        .filter(|w| !w.is_empty() && w.len() <= 40 && !w.contains(' '))
+        .map(str::to_string)
+        .collect()
 }
 
 impl Variable {
@@ -203,6 +216,10 @@ impl ModelDescription {
                             min: num(&a, "min")?.or(declared.and_then(|d| d.0)),
                             max: num(&a, "max")?.or(declared.and_then(|d| d.1)),
                             start: a.get("start").cloned(),
+                            keywords: v
+                                .get("description")
+                                .map(|d| quoted_words(d))
+                                .unwrap_or_default(),
                         });
                     }
                 }
@@ -223,6 +240,15 @@ impl ModelDescription {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn keywords_are_the_quoted_words_of_the_description() {
+        assert_eq!(
+            quoted_words(r#"Attitude: "broadside" (default) or "tumbling"; "a b" is no keyword"#),
+            ["broadside", "tumbling"]
+        );
+        assert!(quoted_words("no quotes").is_empty());
+    }
     #[test]
     fn parses_types_ranges_and_causality() {
         let md = ModelDescription::parse(
