@@ -25,6 +25,23 @@
 //! flight_path_angle_deg = 0.0
 //! ```
 //!
+//! An optional `[wind]` table (none by default, the paper's still atmosphere; see
+//! `aem_model::wind`):
+//!
+//! ```toml
+//! [wind]
+//! model = "venus_zonal_mean"    # "none" | "venus_zonal_mean" (Venus-GRAM's mean zonal wind)
+//! latitude_deg = 0.0            # its latitude factor 1 - (latitude/90)^4
+//! azimuth_deg = 0.0             # flight direction vs the westward flow: along-track |u| cos
+//! horizontal_m_s = 0.0          # a constant wind along the flight direction, added
+//! vertical_m_s = 0.3            # a constant vertical wind (up), added
+//! turbulence_sigma_m_s = 1.0    # Ornstein-Uhlenbeck vertical wind (0: none) ...
+//! turbulence_time_s = 1000.0    # ... its correlation time,
+//! turbulence_low_m = 48e3       # ... its layer
+//! turbulence_high_m = 55e3
+//! seed = 1                      # ... and its seed
+//! ```
+//!
 //! A planet other than Venus and Earth (`name = "mars"`, `"titan"`, ...) has no built-in
 //! constants or atmosphere: `radius_m`, `g0_m_s2` and `atmosphere` are all required (a missing
 //! one is an error naming the key), e.g. `examples/chipsat_mars.toml`.
@@ -33,7 +50,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use aem_model::{
-    Atmosphere, AtmosphereError, BuiltinAtmosphere, EntryConfig, Planet, TransitionalModel, Vehicle,
+    Atmosphere, AtmosphereError, BuiltinAtmosphere, EntryConfig, Planet, TransitionalModel,
+    TurbulenceConfig, Vehicle, WindConfig, WindModel,
 };
 use serde::Deserialize;
 
@@ -52,6 +70,84 @@ pub struct Scenario {
     pub mission: MissionSection,
     #[serde(default)]
     pub solver: SolverSection,
+    #[serde(default)]
+    pub wind: WindSection,
+}
+
+/// The `[wind]` table (every key optional; the defaults are no wind).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindSection {
+    #[serde(default)]
+    pub model: WindModel,
+    #[serde(default)]
+    pub latitude_deg: f64,
+    #[serde(default)]
+    pub azimuth_deg: f64,
+    #[serde(default)]
+    pub horizontal_m_s: f64,
+    #[serde(default)]
+    pub vertical_m_s: f64,
+    #[serde(default)]
+    pub turbulence_sigma_m_s: f64,
+    #[serde(default = "turbulence_time")]
+    pub turbulence_time_s: f64,
+    #[serde(default = "turbulence_low")]
+    pub turbulence_low_m: f64,
+    #[serde(default = "turbulence_high")]
+    pub turbulence_high_m: f64,
+    #[serde(default = "seed")]
+    pub seed: u32,
+}
+
+fn turbulence_time() -> f64 {
+    TurbulenceConfig::default().time_s
+}
+fn turbulence_low() -> f64 {
+    TurbulenceConfig::default().low_m
+}
+fn turbulence_high() -> f64 {
+    TurbulenceConfig::default().high_m
+}
+fn seed() -> u32 {
+    TurbulenceConfig::default().seed as u32
+}
+
+impl Default for WindSection {
+    fn default() -> Self {
+        WindSection {
+            model: WindModel::None,
+            latitude_deg: 0.0,
+            azimuth_deg: 0.0,
+            horizontal_m_s: 0.0,
+            vertical_m_s: 0.0,
+            turbulence_sigma_m_s: 0.0,
+            turbulence_time_s: turbulence_time(),
+            turbulence_low_m: turbulence_low(),
+            turbulence_high_m: turbulence_high(),
+            seed: seed(),
+        }
+    }
+}
+
+impl WindSection {
+    /// The model's wind (angles converted to rad).
+    fn config(&self) -> WindConfig {
+        WindConfig {
+            model: self.model,
+            latitude_rad: self.latitude_deg.to_radians(),
+            azimuth_rad: self.azimuth_deg.to_radians(),
+            horizontal_m_s: self.horizontal_m_s,
+            vertical_m_s: self.vertical_m_s,
+            turbulence: TurbulenceConfig {
+                sigma_m_s: self.turbulence_sigma_m_s,
+                time_s: self.turbulence_time_s,
+                low_m: self.turbulence_low_m,
+                high_m: self.turbulence_high_m,
+                seed: u64::from(self.seed),
+            },
+        }
+    }
 }
 
 #[derive(Debug, Deserialize)]
@@ -620,6 +716,23 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, ScenarioError> {
         fpa.abs() <= 90.0,
         "in [-90, 90]",
     )?;
+    let wind = &scenario.wind;
+    check_degrees(
+        text,
+        origin,
+        "wind.latitude_deg",
+        wind.latitude_deg,
+        wind.latitude_deg.abs() <= 90.0,
+        "in [-90, 90]",
+    )?;
+    check_degrees(
+        text,
+        origin,
+        "wind.azimuth_deg",
+        wind.azimuth_deg,
+        wind.azimuth_deg.abs() <= 180.0,
+        "in [-180, 180]",
+    )?;
     let solver = &scenario.solver;
     if !(solver.t_max_s.is_finite() && solver.t_max_s > 0.0) {
         return Err(invalid(
@@ -652,6 +765,7 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, ScenarioError> {
         rtol: scenario.solver.rtol,
         event_altitudes_m: scenario.mission.event_altitudes_m.clone(),
         event_speeds_m_s: scenario.mission.event_speeds_m_s.clone(),
+        wind: scenario.wind.config(),
     };
     config.validate().map_err(|e| match e {
         aem_model::ModelError::InvalidParameter { name, reason } => {
@@ -701,6 +815,14 @@ pub fn scenario_key(parameter: &str) -> &str {
         "rtol" => "solver.rtol",
         "t_max" => "solver.t_max_s",
         "output_step" => "solver.output_step_s",
+        "wind_horizontal" => "wind.horizontal_m_s",
+        "wind_vertical" => "wind.vertical_m_s",
+        "latitude" => "wind.latitude_deg",
+        "wind_azimuth" => "wind.azimuth_deg",
+        "turbulence_sigma" => "wind.turbulence_sigma_m_s",
+        "turbulence_time" => "wind.turbulence_time_s",
+        "turbulence_low" => "wind.turbulence_low_m",
+        "turbulence_high" => "wind.turbulence_high_m",
         other => other,
     }
 }

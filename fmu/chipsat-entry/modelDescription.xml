@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{dbbd5f20-8b4a-e1e8-540c-b7936f00f83e}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{d896d82f-ced0-f2fa-4a96-294215bb95a1}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -152,22 +152,52 @@
     <ScalarVariable name="surface_gravity" valueReference="51" description="Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (&gt; 0) for planet = &quot;custom&quot; (Mars: 3.71); 0 = the built-in planet's, &gt; 0 overrides it" causality="parameter" variability="fixed">
       <Real start="0.0" unit="m/s2" min="0.0"/>
     </ScalarVariable>
+    <ScalarVariable name="wind_model" valueReference="60" description="Built-in mean wind, added to the inputs: &quot;none&quot; or &quot;venus_zonal_mean&quot; (Venus-GRAM's westward zonal wind: 1 + 99 h/80 m/s below 80 km (h in km), linear to 0 at 110 km, 0 above, times 1 - (latitude/90 deg)^4; relative to the rotating surface; only its component along the flight direction, cos(wind_azimuth), is modelled)" causality="parameter" variability="fixed">
+      <String start="none"/>
+    </ScalarVariable>
+    <ScalarVariable name="latitude" valueReference="61" description="wind_model = &quot;venus_zonal_mean&quot;: latitude of the latitude factor, in [-pi/2, pi/2]" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" start="0.0" unit="rad" displayUnit="deg" min="-1.5707963267948966" max="1.5707963267948966"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind_azimuth" valueReference="62" description="wind_model = &quot;venus_zonal_mean&quot;: angle between the flight direction and the westward zonal flow, in [-pi, pi] (0: the chip flies west, with the wind); the along-track wind is |u| cos(wind_azimuth), the cross-track part is not modelled" causality="parameter" variability="fixed">
+      <Real declaredType="Angle" start="0.0" unit="rad" displayUnit="deg" min="-3.141592653589793" max="3.141592653589793"/>
+    </ScalarVariable>
+    <ScalarVariable name="turbulence_sigma" valueReference="63" description="Vertical turbulence: standard deviation of an Ornstein-Uhlenbeck vertical wind inside [turbulence_low, turbulence_high] (0 = none), sampled exactly every turbulence_time/50 from the start time and interpolated linearly: independent of the communication step, reproducible from seed" causality="parameter" variability="fixed">
+      <Real start="0.0" unit="m/s" min="0.0" max="100.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="turbulence_time" valueReference="64" description="Vertical turbulence: correlation time tau of the Ornstein-Uhlenbeck process (&gt;= 10 s)" causality="parameter" variability="fixed">
+      <Real start="1000.0" unit="s" min="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="turbulence_low" valueReference="65" description="Vertical turbulence: lower edge of its layer (&gt;= 0; the convective cloud layer of Venus starts at 48 km); faded in over 250 m" causality="parameter" variability="fixed">
+      <Real declaredType="Altitude" start="48000.0" unit="m" displayUnit="km" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="turbulence_high" valueReference="66" description="Vertical turbulence: upper edge of its layer (&gt; turbulence_low; 55 km at Venus); faded out over 250 m" causality="parameter" variability="fixed">
+      <Real declaredType="Altitude" start="55000.0" unit="m" displayUnit="km" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="seed" valueReference="67" description="Vertical turbulence: seed of its random numbers (any integer; the same seed, the same wind)" causality="parameter" variability="fixed">
+      <Integer start="1"/>
+    </ScalarVariable>
     <ScalarVariable name="density_scale" valueReference="40" description="Factor on the tabulated density (&gt; 0; also scales pressure, divides the mean free path); a change applies from the current communication point" causality="input" variability="continuous">
       <Real start="1.0" unit="1" min="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind_horizontal" valueReference="41" description="Horizontal wind along the flight direction, positive towards increasing downrange, relative to the rotating surface; added to wind_model's; held over a step, a change applies from the current communication point" causality="input" variability="continuous">
+      <Real start="0.0" unit="m/s" min="-300.0" max="300.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind_vertical" valueReference="42" description="Vertical wind, positive up; added to the turbulence; held over a step, a change applies from the current communication point" causality="input" variability="continuous">
+      <Real start="0.0" unit="m/s" min="-300.0" max="300.0"/>
     </ScalarVariable>
     <ScalarVariable name="altitude" valueReference="100" description="Altitude above the reference radius" causality="output" variability="continuous">
       <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
-    <ScalarVariable name="velocity" valueReference="101" description="Speed" causality="output" variability="continuous">
+    <ScalarVariable name="velocity" valueReference="101" description="Ground speed (relative to the rotating surface; the airspeed is airspeed)" causality="output" variability="continuous">
       <Real unit="m/s"/>
     </ScalarVariable>
-    <ScalarVariable name="flight_path_angle" valueReference="102" description="Flight-path angle, positive below the horizontal" causality="output" variability="continuous">
+    <ScalarVariable name="flight_path_angle" valueReference="102" description="Flight-path angle of the ground velocity, positive below the horizontal (with wind it may leave [-pi/2, pi/2]: pi = flying backwards, carried by a headwind)" causality="output" variability="continuous">
       <Real declaredType="Angle" unit="rad" displayUnit="deg"/>
     </ScalarVariable>
-    <ScalarVariable name="downrange" valueReference="103" description="Ground track at the reference radius" causality="output" variability="continuous">
+    <ScalarVariable name="downrange" valueReference="103" description="Ground track at the reference radius, over the rotating surface" causality="output" variability="continuous">
       <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
-    <ScalarVariable name="mach" valueReference="104" description="Mach number" causality="output" variability="continuous">
+    <ScalarVariable name="mach" valueReference="104" description="Mach number of the airspeed" causality="output" variability="continuous">
       <Real unit="1"/>
     </ScalarVariable>
     <ScalarVariable name="knudsen" valueReference="105" description="Knudsen number (mean free path / characteristic length)" causality="output" variability="continuous">
@@ -188,7 +218,7 @@
     <ScalarVariable name="acceleration_load" valueReference="110" description="Aerodynamic acceleration |D + L| / m in units of the planet's g0" causality="output" variability="continuous">
       <Real unit="1"/>
     </ScalarVariable>
-    <ScalarVariable name="dynamic_pressure" valueReference="111" description="rho v^2 / 2" causality="output" variability="continuous">
+    <ScalarVariable name="dynamic_pressure" valueReference="111" description="rho V^2 / 2, V the airspeed" causality="output" variability="continuous">
       <Real unit="Pa"/>
     </ScalarVariable>
     <ScalarVariable name="density" valueReference="112" description="Atmospheric density (scaled)" causality="output" variability="continuous">
@@ -199,6 +229,15 @@
     </ScalarVariable>
     <ScalarVariable name="pressure" valueReference="114" description="Atmospheric pressure (scaled)" causality="output" variability="continuous">
       <Real unit="Pa"/>
+    </ScalarVariable>
+    <ScalarVariable name="airspeed" valueReference="130" description="Speed relative to the air (velocity minus the wind): what the aerodynamics and heating use (connect it to ChipSatThermal's velocity when there is wind; equal to velocity without wind)" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind_horizontal_total" valueReference="131" description="Total horizontal wind applied (input + wind_model), along the flight direction" causality="output" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="wind_vertical_total" valueReference="132" description="Total vertical wind applied (input + turbulence), positive up" causality="output" variability="continuous">
+      <Real unit="m/s"/>
     </ScalarVariable>
     <ScalarVariable name="time_in_band" valueReference="115" description="Time spent in [band_low, band_high] so far (the paper's useful time)" causality="output" variability="continuous">
       <Real unit="s"/>
@@ -242,16 +281,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="29" dependencies=""/>
-      <Unknown index="30" dependencies=""/>
-      <Unknown index="31" dependencies=""/>
-      <Unknown index="32" dependencies=""/>
-      <Unknown index="33" dependencies=""/>
-      <Unknown index="34" dependencies=""/>
-      <Unknown index="35" dependencies=""/>
-      <Unknown index="36" dependencies=""/>
-      <Unknown index="37" dependencies=""/>
-      <Unknown index="38" dependencies=""/>
       <Unknown index="39" dependencies=""/>
       <Unknown index="40" dependencies=""/>
       <Unknown index="41" dependencies=""/>
@@ -268,36 +297,52 @@
       <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
+      <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="29" dependencies="20"/>
-      <Unknown index="30" dependencies="21"/>
-      <Unknown index="31" dependencies="22"/>
-      <Unknown index="32" dependencies=""/>
-      <Unknown index="33" dependencies="2 3 4 20 21"/>
-      <Unknown index="34" dependencies="2 3 4 5 7 17 20 28"/>
-      <Unknown index="35" dependencies="2 3 4 5 7 17 20 28"/>
-      <Unknown index="36" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 28"/>
-      <Unknown index="37" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 28"/>
-      <Unknown index="38" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="39" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="40" dependencies="2 3 4 20 21 28"/>
-      <Unknown index="41" dependencies="2 3 4 20 28"/>
-      <Unknown index="42" dependencies="2 3 4 20"/>
-      <Unknown index="43" dependencies="2 3 4 20 28"/>
-      <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies="20 23 24"/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="48" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="49" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="50" dependencies=""/>
-      <Unknown index="51" dependencies=""/>
-      <Unknown index="52" dependencies=""/>
-      <Unknown index="53" dependencies=""/>
-      <Unknown index="54" dependencies="2 3 4 20 21 22 26 27"/>
-      <Unknown index="55" dependencies="5 7 8 9 14 15 16"/>
-      <Unknown index="56" dependencies="5 7 17"/>
+      <Unknown index="39" dependencies="20"/>
+      <Unknown index="40" dependencies="21"/>
+      <Unknown index="41" dependencies="22"/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies="2 3 4 20 21 22 28 29 30 31 32 33 34 35 37 38"/>
+      <Unknown index="44" dependencies="2 3 4 5 7 17 20 36"/>
+      <Unknown index="45" dependencies="2 3 4 5 7 17 20 36"/>
+      <Unknown index="46" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 22 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="47" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 22 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="48" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 27 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="49" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 27 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="50" dependencies="2 3 4 20 21 22 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="51" dependencies="2 3 4 20 36"/>
+      <Unknown index="52" dependencies="2 3 4 20"/>
+      <Unknown index="53" dependencies="2 3 4 20 36"/>
+      <Unknown index="54" dependencies="20 21 22 28 29 30 31 32 33 34 35 37 38"/>
+      <Unknown index="55" dependencies="20 28 29 30 31 32 33 34 35 37 38"/>
+      <Unknown index="56" dependencies="20 28 29 30 31 32 33 34 35 37 38"/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies="20 23 24"/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 27 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="61" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 27 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="62" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 27 28 29 30 31 32 33 34 35 36 37 38"/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
+      <Unknown index="65" dependencies=""/>
+      <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies="2 3 4 20 21 22 26 27"/>
+      <Unknown index="68" dependencies="5 7 8 9 14 15 16"/>
+      <Unknown index="69" dependencies="5 7 17"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

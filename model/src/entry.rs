@@ -11,6 +11,29 @@
 //! dx/dt = v cos γ · R0 / R,        R = R0 + h,  g = g0 R0² / R²
 //! ```
 //!
+//! # Wind
+//! With a wind ([`crate::wind`]: the inputs, the mean profile, turbulence; none by default)
+//! the aerodynamics use the velocity relative to the air. With the ground velocity
+//! (v cos γ, −v sin γ) (downrange, up) and the wind (W_h, W_v), the air-relative velocity is
+//! (u_a, w_a) = (v cos γ − W_h, −v sin γ − W_v), the airspeed V_a = |(u_a, w_a)|, and drag
+//! (along −(u_a, w_a)) and lift (perpendicular to it, upwards for C_L > 0) projected on the
+//! ground-relative directions give, with K = ρ V_a A / (2m), p = u_a cos γ − w_a sin γ and
+//! r = u_a sin γ + w_a cos γ:
+//!
+//! ```text
+//! dv/dt = −K (C_D p + C_L r) + g sin γ
+//! dγ/dt = (g cos γ + K (C_D r − C_L p)) v / (v² + ε²) − v cos γ / R,   ε = 1e-6 m/s
+//! ```
+//!
+//! (without wind p = v, r = 0: the equations above). C_D, C_L (Storch's speed ratio), Mach,
+//! the dynamic pressure ½ρV_a² and the acceleration load use the airspeed. The state stays
+//! ground-relative; v may turn negative (a chip carried upwards by an updraft faster than its
+//! fall, at γ near 90°, moves backwards along its own heading), and the γ equation is
+//! regularized at v → 0 (the direction of a velocity smaller than ε is not followed), so a
+//! hovering chip does not divide by zero. The outputs report the ground speed |v| and the
+//! heading of the ground velocity in (−π, π]. Without any wind the right-hand side is
+//! evaluated by the paper's formulas above, bit for bit.
+//!
 //! The flow regime is a discrete state switched at the Kn = 10 and Kn = 0.1 roots (so that the
 //! right-hand side never switches formula inside a step); at the Kn = 10 crossing the Storch
 //! coefficients are frozen for the paper's linear-in-altitude transitional rule. If the start is
@@ -64,6 +87,9 @@ use crate::aero::{
 };
 use crate::atmosphere::{AtmState, Atmosphere, AtmosphereError, Local};
 use crate::planet::Planet;
+use crate::wind::{
+    Wind, WindConfig, WindModel, MAX_TURBULENCE_SIGMA_M_S, MAX_WIND_M_S, MIN_TURBULENCE_TIME_S,
+};
 
 /// The vehicle.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -154,6 +180,8 @@ pub struct EntryConfig {
     pub event_altitudes_m: Vec<f64>,
     /// Speeds at which to record the first decreasing crossing (time and altitude).
     pub event_speeds_m_s: Vec<f64>,
+    /// The wind (default: none, the paper's still atmosphere).
+    pub wind: WindConfig,
 }
 
 impl EntryConfig {
@@ -185,6 +213,7 @@ impl EntryConfig {
             rtol: 1e-8,
             event_altitudes_m: vec![100e3],
             event_speeds_m_s: vec![1.0],
+            wind: WindConfig::default(),
         }
     }
 
@@ -359,9 +388,66 @@ impl EntryConfig {
         for &v in &self.event_speeds_m_s {
             positive("event_speeds", v, "m/s")?;
         }
-        Ok(())
+        self.validate_wind(&check)
+    }
+
+    /// The wind's parameters (see [`EntryConfig::validate`]).
+    fn validate_wind(&self, check: &CheckFn) -> Result<(), ModelError> {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        let w = &self.wind;
+        let speed = |name, v: f64| {
+            check(
+                name,
+                v,
+                v.abs() <= MAX_WIND_M_S,
+                &format!("in [-{MAX_WIND_M_S}, {MAX_WIND_M_S}] m/s"),
+                "m/s",
+            )
+        };
+        speed("wind_horizontal", w.horizontal_m_s)?;
+        speed("wind_vertical", w.vertical_m_s)?;
+        check(
+            "latitude",
+            w.latitude_rad,
+            w.latitude_rad.abs() <= FRAC_PI_2,
+            "in [-pi/2, pi/2] rad",
+            "rad",
+        )?;
+        check(
+            "wind_azimuth",
+            w.azimuth_rad,
+            w.azimuth_rad.abs() <= PI,
+            "in [-pi, pi] rad",
+            "rad",
+        )?;
+        let t = &w.turbulence;
+        check(
+            "turbulence_sigma",
+            t.sigma_m_s,
+            (0.0..=MAX_TURBULENCE_SIGMA_M_S).contains(&t.sigma_m_s),
+            &format!("in [0, {MAX_TURBULENCE_SIGMA_M_S}] m/s"),
+            "m/s",
+        )?;
+        check(
+            "turbulence_time",
+            t.time_s,
+            t.time_s >= MIN_TURBULENCE_TIME_S,
+            &format!(">= {MIN_TURBULENCE_TIME_S} s"),
+            "s",
+        )?;
+        check("turbulence_low", t.low_m, t.low_m >= 0.0, ">= 0 m", "m")?;
+        check(
+            "turbulence_high",
+            t.high_m,
+            t.high_m > t.low_m,
+            &format!("> turbulence_low ({} m)", t.low_m),
+            "m",
+        )
     }
 }
+
+/// A parameter check of [`EntryConfig::validate`]: (name, value, ok, rule, unit).
+type CheckFn = dyn Fn(&'static str, f64, bool, &str, &str) -> Result<(), ModelError>;
 
 /// Planet radii above the surface beyond which a climbing chip has escaped (see the module
 /// documentation).
@@ -577,11 +663,20 @@ pub struct EntryOutputs {
     pub time_in_band_s: f64,
     pub in_band: bool,
     pub impact: bool,
+    /// Speed relative to the air (the velocity without wind) [m/s].
+    #[serde(default)]
+    pub airspeed_m_s: f64,
+    /// The total wind applied: inputs, profile and turbulence; horizontal along the flight
+    /// direction, vertical up [m/s].
+    #[serde(default)]
+    pub wind_horizontal_total_m_s: f64,
+    #[serde(default)]
+    pub wind_vertical_total_m_s: f64,
 }
 
 impl EntryOutputs {
     /// The continuous Real fields, in declaration order (time and time in band excluded).
-    fn reals(&self) -> [f64; 14] {
+    fn reals(&self) -> [f64; 17] {
         [
             self.altitude_m,
             self.velocity_m_s,
@@ -597,10 +692,13 @@ impl EntryOutputs {
             self.density_kg_m3,
             self.temperature_K,
             self.pressure_Pa,
+            self.airspeed_m_s,
+            self.wind_horizontal_total_m_s,
+            self.wind_vertical_total_m_s,
         ]
     }
 
-    fn reals_mut(&mut self) -> [&mut f64; 14] {
+    fn reals_mut(&mut self) -> [&mut f64; 17] {
         [
             &mut self.altitude_m,
             &mut self.velocity_m_s,
@@ -616,6 +714,9 @@ impl EntryOutputs {
             &mut self.density_kg_m3,
             &mut self.temperature_K,
             &mut self.pressure_Pa,
+            &mut self.airspeed_m_s,
+            &mut self.wind_horizontal_total_m_s,
+            &mut self.wind_vertical_total_m_s,
         ]
     }
 }
@@ -675,6 +776,29 @@ struct EntryRhs {
     mode: Regime,
     frozen_cd: f64,
     frozen_cl: f64,
+    /// The wind (the inputs in force are part of the discrete state).
+    wind: Wind,
+    /// Whether any wind can blow: false runs the paper's right-hand side.
+    windy: bool,
+}
+
+/// The regularization speed ε of the γ equation with wind [m/s] (see the module
+/// documentation).
+const GAMMA_REGULARIZATION_M_S: f64 = 1e-6;
+
+/// The flow relative to the air at one point.
+#[derive(Debug, Clone, Copy)]
+struct Air {
+    /// Total wind, horizontal (along the flight direction) and vertical (up) [m/s].
+    wind_h: f64,
+    wind_v: f64,
+    /// Air-relative velocity, horizontal and vertical [m/s].
+    u: f64,
+    w: f64,
+    /// Airspeed [m/s].
+    speed: f64,
+    /// The paper's still air (the wind is zero and the speed positive).
+    still: bool,
 }
 
 /// Aerodynamic evaluation at one point.
@@ -685,6 +809,38 @@ struct Aerodynamics {
 }
 
 impl EntryRhs {
+    /// The flow relative to the air at time `t` and state `y`.
+    #[inline]
+    fn air(&self, t: f64, y: &[f64]) -> Air {
+        let (h, v, gamma) = (y[0], y[1], y[2]);
+        let (wind_h, wind_v) = if self.windy {
+            self.wind.at(t, h)
+        } else {
+            (0.0, 0.0)
+        };
+        if wind_h == 0.0 && wind_v == 0.0 && v > 0.0 {
+            return Air {
+                wind_h,
+                wind_v,
+                u: 0.0,
+                w: 0.0,
+                speed: v,
+                still: true,
+            };
+        }
+        let (sg, cg) = gamma.sin_cos();
+        let u = v * cg - wind_h;
+        let w = -v * sg - wind_v;
+        Air {
+            wind_h,
+            wind_v,
+            u,
+            w,
+            speed: u.hypot(w),
+            still: false,
+        }
+    }
+
     fn set_density_scale(&mut self, s: f64) {
         self.density_scale = s;
         // Kn = λ / (s L): Kn = K  ⇔  ln λ = ln(K s L).
@@ -754,6 +910,15 @@ impl EntryRhs {
         }
     }
 
+    /// Whether any part of the wind can be nonzero.
+    fn wind_can_blow(&self) -> bool {
+        let w = &self.wind;
+        w.model != WindModel::None
+            || w.turbulence.is_some()
+            || w.horizontal_input_m_s != 0.0
+            || w.vertical_input_m_s != 0.0
+    }
+
     fn regime_at(&self, h: f64) -> Result<Regime, AtmosphereError> {
         let lam = self.atm.ln_mean_free_path(h)?.exp();
         Ok(Regime::from_knudsen(
@@ -761,7 +926,8 @@ impl EntryRhs {
         ))
     }
 
-    /// Sets the discrete mode for a start (or restart after a scale change) at (h, v).
+    /// Sets the discrete mode for a start (or restart after a scale change) at altitude `h`
+    /// and airspeed `v`.
     fn start_mode(&mut self, h: f64, v: f64) -> Result<(), AtmosphereError> {
         let new_mode = self.regime_at(h)?;
         if new_mode == Regime::Transitional && self.mode != Regime::Transitional {
@@ -777,16 +943,29 @@ impl EntryRhs {
 
 impl OdeSystem for EntryRhs {
     #[inline]
-    fn rhs(&mut self, _t: f64, y: &[f64], yd: &mut [f64]) -> RhsResult {
+    fn rhs(&mut self, t: f64, y: &[f64], yd: &mut [f64]) -> RhsResult {
         let (h, v, gamma) = (y[0], y[1], y[2]);
-        let a = self.aerodynamics(h, v);
-        let q_over_m = 0.5 * a.rho * v * v * self.area / self.mass;
+        if self.windy {
+            self.wind.prepare(t);
+        }
+        let air = self.air(t, y);
+        let a = self.aerodynamics(h, air.speed);
         let r = self.r0 + h;
         let g = self.g0 * self.r0 * self.r0 / (r * r);
         let (sg, cg) = gamma.sin_cos();
         yd[0] = -v * sg;
-        yd[1] = -q_over_m * a.cd + g * sg;
-        yd[2] = (g * cg - q_over_m * a.cl - v * v * cg / r) / v.max(1e-9);
+        if air.still {
+            let q_over_m = 0.5 * a.rho * v * v * self.area / self.mass;
+            yd[1] = -q_over_m * a.cd + g * sg;
+            yd[2] = (g * cg - q_over_m * a.cl - v * v * cg / r) / v.max(1e-9);
+        } else {
+            let k = 0.5 * a.rho * air.speed * self.area / self.mass;
+            let p = air.u * cg - air.w * sg;
+            let q = air.u * sg + air.w * cg;
+            let eps = GAMMA_REGULARIZATION_M_S;
+            yd[1] = -k * (a.cd * p + a.cl * q) + g * sg;
+            yd[2] = (g * cg + k * (a.cd * q - a.cl * p)) * v / (v * v + eps * eps) - v * cg / r;
+        }
         yd[3] = v * cg * self.r0 / r;
         if yd.iter().all(|d| d.is_finite()) {
             RhsResult::Ok
@@ -799,8 +978,12 @@ impl OdeSystem for EntryRhs {
         self.roots.len()
     }
 
-    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) -> RhsResult {
+    fn roots(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> RhsResult {
         let (h, v) = (y[0], y[1]);
+        if self.windy {
+            self.wind.prepare(t);
+        }
+        let airspeed = self.air(t, y).speed;
         let l = self.atm.local(h.max(0.0));
         let ln_lam = l.ln_mean_free_path();
         for (gi, kind) in g.iter_mut().zip(&self.roots) {
@@ -810,7 +993,7 @@ impl OdeSystem for EntryRhs {
                 RootKind::BandLow => h - self.band_low,
                 RootKind::Kn10 => ln_lam - self.ln_lam_kn10,
                 RootKind::Kn01 => ln_lam - self.ln_lam_kn01,
-                RootKind::Mach1 => v / l.sound_speed_m_s() - 1.0,
+                RootKind::Mach1 => airspeed / l.sound_speed_m_s() - 1.0,
                 RootKind::Altitude(i) => h - self.event_altitudes[i],
                 RootKind::Speed(i) => v - self.event_speeds[i],
                 RootKind::Top if self.top_disarmed != 0.0 => self.top_disarmed,
@@ -950,6 +1133,12 @@ pub struct EntrySnapshot {
     top_disarmed: f64,
     peak: PeakTracker,
     pub metrics: Metrics,
+    /// The wind inputs in force [m/s] (the turbulence is a function of the parameters and
+    /// the time: nothing of it to save).
+    #[serde(default)]
+    pub wind_horizontal_input_m_s: f64,
+    #[serde(default)]
+    pub wind_vertical_input_m_s: f64,
 }
 
 /// Result of advancing the simulation.
@@ -1067,10 +1256,15 @@ impl EntrySim {
             mode: Regime::FreeMolecular,
             frozen_cd: 0.0,
             frozen_cl: 0.0,
+            wind: Wind::new(&cfg.wind, cfg.t0_s),
+            windy: false,
         };
+        rhs.windy = rhs.wind_can_blow();
         rhs.set_density_scale(cfg.density_scale);
-        rhs.start_mode(cfg.h0_m, cfg.v0_m_s)?;
         let y0 = [cfg.h0_m, cfg.v0_m_s, cfg.gamma0_rad, 0.0];
+        rhs.wind.prepare(cfg.t0_s);
+        let airspeed0 = rhs.air(cfg.t0_s, &y0).speed;
+        rhs.start_mode(cfg.h0_m, airspeed0)?;
         let mut opts = CvodeOptions::new(4, cfg.rtol, 0.0);
         // Absolute tolerances: 1 m of altitude and downrange, 1 mm/s of speed, 1 µrad of angle,
         // each times rtol.
@@ -1129,13 +1323,14 @@ impl EntrySim {
     }
 
     fn sample(&self, t: f64, y: &[f64]) -> (f64, f64, f64) {
-        (t, self.load(y), y[0])
+        (t, self.load(t, y), y[0])
     }
 
-    fn load(&self, y: &[f64]) -> f64 {
+    fn load(&self, t: f64, y: &[f64]) -> f64 {
         let rhs = self.cv.system();
-        let a = rhs.aerodynamics(y[0], y[1]);
-        let q = 0.5 * a.rho * y[1] * y[1];
+        let airspeed = rhs.air(t, y).speed;
+        let a = rhs.aerodynamics(y[0], airspeed);
+        let q = 0.5 * a.rho * airspeed * airspeed;
         q * rhs.area * a.cd.hypot(a.cl) / (rhs.mass * rhs.g0)
     }
 
@@ -1291,6 +1486,7 @@ impl EntrySim {
         let info: Vec<i32> = self.cv.root_info().to_vec();
         let y: [f64; 4] = self.cv.state().try_into().expect("4 states");
         let (h, v) = (y[0], y[1]);
+        let airspeed = self.cv.system().air(tr, &y).speed;
         let mut escape = None;
         let mut reinit = false;
         for (i, dir) in info.iter().enumerate() {
@@ -1323,7 +1519,7 @@ impl EntrySim {
                     if down && rhs.mode == Regime::FreeMolecular {
                         if let Aero::Plate(plate) = rhs.aero {
                             let atm = rhs.atm.at(h.max(0.0))?;
-                            (rhs.frozen_cd, rhs.frozen_cl) = rhs.storch(&plate, v, &atm);
+                            (rhs.frozen_cd, rhs.frozen_cl) = rhs.storch(&plate, airspeed, &atm);
                         }
                         rhs.mode = Regime::Transitional;
                         reinit = true;
@@ -1493,16 +1689,53 @@ impl EntrySim {
         if scale == self.density_scale() || self.impact || self.escaped {
             return Ok(());
         }
-        let (h, v) = (self.y[0], self.y[1]);
+        let (t, y) = (self.t, self.y);
         let rhs = self.cv.system_mut();
         rhs.set_density_scale(scale);
-        rhs.start_mode(h, v)?;
+        let airspeed = rhs.air(t, &y).speed;
+        rhs.start_mode(y[0], airspeed)?;
+        self.restart_integrator(false)
+    }
+
+    /// The wind inputs in force (horizontal along the flight direction, vertical up) [m/s].
+    pub fn wind_inputs(&self) -> (f64, f64) {
+        let w = &self.cv.system().wind;
+        (w.horizontal_input_m_s, w.vertical_input_m_s)
+    }
+
+    /// Changes the wind inputs at the current time (held until the next change). The
+    /// integrator restarts from the current state (its history belongs to the old wind).
+    pub fn set_wind_inputs(
+        &mut self,
+        horizontal_m_s: f64,
+        vertical_m_s: f64,
+    ) -> Result<(), ModelError> {
+        for (name, x) in [
+            ("wind_horizontal", horizontal_m_s),
+            ("wind_vertical", vertical_m_s),
+        ] {
+            if !(x.is_finite() && x.abs() <= MAX_WIND_M_S) {
+                return Err(ModelError::InvalidParameter {
+                    name,
+                    reason: format!(
+                        "must be in [-{MAX_WIND_M_S}, {MAX_WIND_M_S}] m/s, got {x} m/s"
+                    ),
+                });
+            }
+        }
+        if (horizontal_m_s, vertical_m_s) == self.wind_inputs() || self.impact || self.escaped {
+            return Ok(());
+        }
+        let rhs = self.cv.system_mut();
+        rhs.wind.horizontal_input_m_s = horizontal_m_s;
+        rhs.wind.vertical_input_m_s = vertical_m_s;
+        rhs.windy = rhs.wind_can_blow();
         self.restart_integrator(false)
     }
 
     /// The outputs at the current time.
     pub fn outputs(&self) -> EntryOutputs {
-        self.outputs_at(&self.y)
+        self.outputs_at(self.t, &self.y)
     }
 
     /// The time derivative of the state (h, v, gamma, downrange) at the current time, from the
@@ -1525,8 +1758,8 @@ impl EntrySim {
     /// the band and 0 outside; the discrete fields are those of [`EntrySim::outputs`].
     pub fn output_rates(&mut self) -> EntryOutputs {
         let yd = self.state_rate();
-        let y = self.y;
-        let mut now = self.outputs_at(&y);
+        let (t, y) = (self.t, self.y);
+        let mut now = self.outputs_at(t, &y);
         if self.impact {
             // At rest on the ground.
             let mut z = now;
@@ -1549,13 +1782,22 @@ impl EntrySim {
             }
             z
         };
-        let (plus, minus) = (self.outputs_at(&at(1.0)), self.outputs_at(&at(-1.0)));
+        let (plus, minus) = (
+            self.outputs_at(t + tau, &at(1.0)),
+            self.outputs_at(t - tau, &at(-1.0)),
+        );
         let (p, m) = (plus.reals(), minus.reals());
         for (f, (a, b)) in now.reals_mut().into_iter().zip(p.iter().zip(&m)) {
             *f = (a - b) / (2.0 * tau);
         }
         now.altitude_m = yd[0];
-        now.velocity_m_s = yd[1];
+        // The ground speed |v| (v < 0: carried backwards along the heading, see the module
+        // documentation).
+        now.velocity_m_s = if y[1] < 0.0 { -yd[1] } else { yd[1] };
+        if self.cv.system().air(t, &y).still {
+            // In still air the airspeed is the speed: the same rate, from the interpolant.
+            now.airspeed_m_s = now.velocity_m_s;
+        }
         now.flight_path_angle_rad = yd[2];
         now.downrange_m = yd[3];
         now.time_s = 1.0;
@@ -1563,21 +1805,30 @@ impl EntrySim {
         now
     }
 
-    /// The outputs at the current time and discrete state with the continuous state `y`.
-    fn outputs_at(&self, y: &[f64; 4]) -> EntryOutputs {
+    /// The outputs at time `t` and the current discrete state with the continuous state `y`.
+    fn outputs_at(&self, t: f64, y: &[f64; 4]) -> EntryOutputs {
         let rhs = self.cv.system();
         // One table lookup for every derived quantity (this runs once per communication step).
         let l = rhs.atm.local(y[0].max(0.0));
-        let (cd, cl) = rhs.coefficients(&l, y[0], y[1]);
+        let air = rhs.air(t, y);
+        let (cd, cl) = rhs.coefficients(&l, y[0], air.speed);
         let rho = l.density_kg_m3() * rhs.density_scale;
-        let q = 0.5 * rho * y[1] * y[1];
+        let q = 0.5 * rho * air.speed * air.speed;
+        // The ground velocity as a speed >= 0 and its heading in (-pi, pi] (the state's v may
+        // be negative with wind; without it this is the state itself).
+        let (speed, heading) = if y[1] < 0.0 || y[2].abs() > std::f64::consts::PI {
+            let (u, w) = (y[1] * y[2].cos(), -y[1] * y[2].sin());
+            (y[1].abs(), (-w).atan2(u))
+        } else {
+            (y[1], y[2])
+        };
         EntryOutputs {
-            time_s: self.t,
+            time_s: t,
             altitude_m: y[0],
-            velocity_m_s: y[1],
-            flight_path_angle_rad: y[2],
+            velocity_m_s: speed,
+            flight_path_angle_rad: heading,
             downrange_m: y[3],
-            mach: y[1] / l.sound_speed_m_s(),
+            mach: air.speed / l.sound_speed_m_s(),
             knudsen: l.mean_free_path_m() / (rhs.density_scale * rhs.length),
             regime: rhs.mode,
             drag_coefficient: cd,
@@ -1591,6 +1842,9 @@ impl EntrySim {
             time_in_band_s: self.time_in_band_s(),
             in_band: self.in_band,
             impact: self.impact,
+            airspeed_m_s: air.speed,
+            wind_horizontal_total_m_s: air.wind_h,
+            wind_vertical_total_m_s: air.wind_v,
         }
     }
 
@@ -1617,6 +1871,8 @@ impl EntrySim {
             top_disarmed: rhs.top_disarmed,
             peak: self.peak,
             metrics: self.metrics.clone(),
+            wind_horizontal_input_m_s: rhs.wind.horizontal_input_m_s,
+            wind_vertical_input_m_s: rhs.wind.vertical_input_m_s,
         })
     }
 
@@ -1626,9 +1882,12 @@ impl EntrySim {
             || s.y.iter().any(|v| !v.is_finite())
             || s.density_scale.is_nan()
             || s.density_scale <= 0.0
+            || [s.wind_horizontal_input_m_s, s.wind_vertical_input_m_s]
+                .iter()
+                .any(|w| !w.is_finite() || w.abs() > MAX_WIND_M_S)
         {
             return Err(ModelError::BadSnapshot(
-                "non-finite time, state or density scale".into(),
+                "non-finite time, state, density scale or wind input".into(),
             ));
         }
         if s.metrics.altitude_crossings.len() != self.metrics.altitude_crossings.len()
@@ -1644,6 +1903,9 @@ impl EntrySim {
         rhs.frozen_cd = s.frozen_cd;
         rhs.frozen_cl = s.frozen_cl;
         rhs.top_disarmed = s.top_disarmed;
+        rhs.wind.horizontal_input_m_s = s.wind_horizontal_input_m_s;
+        rhs.wind.vertical_input_m_s = s.wind_vertical_input_m_s;
+        rhs.windy = rhs.wind_can_blow();
         self.t = s.t_s;
         self.y = s.y;
         self.in_band = s.in_band;

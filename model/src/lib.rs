@@ -2,7 +2,7 @@
 //!
 //! Pure physics, no FMI: tabulated atmospheres ([`atmosphere`]), rarefied-flow aerodynamics
 //! ([`aero`]), planet constants ([`planet`]), planar point-mass entry dynamics with events and
-//! mission metrics ([`entry`]), all integrated by SUNDIALS CVODE through the safe wrapper
+//! mission metrics ([`entry`]), winds and turbulence ([`wind`]), all integrated by SUNDIALS CVODE through the safe wrapper
 //! [`aem_solver::cvode`] (the solver crate holds the `unsafe` code; this one forbids it).
 //!
 //! The model follows Vivenzio, Fries and Welch, "Feasibility Analysis and Preliminary Design of
@@ -14,6 +14,7 @@ pub mod atmosphere;
 pub mod entry;
 pub mod parameters;
 pub mod planet;
+pub mod wind;
 
 pub use aero::{Regime, TransitionalModel};
 pub use atmosphere::{AtmState, Atmosphere, AtmosphereError, BuiltinAtmosphere};
@@ -23,3 +24,4 @@ pub use entry::{
 };
 pub use parameters::EntryParameters;
 pub use planet::Planet;
+pub use wind::{TurbulenceConfig, WindConfig, WindModel};

@@ -13,6 +13,7 @@ use crate::aero::TransitionalModel;
 use crate::atmosphere::{Atmosphere, BuiltinAtmosphere};
 use crate::entry::{EntryConfig, ModelError, Vehicle};
 use crate::planet::Planet;
+use crate::wind::{TurbulenceConfig, WindConfig, WindModel};
 
 /// A keyword enum: its keywords, parsed case-insensitively (surrounding blanks ignored).
 macro_rules! keywords {
@@ -80,6 +81,20 @@ keywords! {
     TransitionalRule { LinearAltitude = "linear_altitude", SineSquaredBridge = "sine_squared_bridge" }
 }
 
+keywords! {
+    /// [`WindModel`] by keyword: the built-in mean wind profile.
+    WindProfile { None = "none", VenusZonalMean = "venus_zonal_mean" }
+}
+
+impl From<WindProfile> for WindModel {
+    fn from(p: WindProfile) -> WindModel {
+        match p {
+            WindProfile::None => WindModel::None,
+            WindProfile::VenusZonalMean => WindModel::VenusZonalMean,
+        }
+    }
+}
+
 impl From<TransitionalRule> for TransitionalModel {
     fn from(r: TransitionalRule) -> TransitionalModel {
         match r {
@@ -123,6 +138,18 @@ pub struct EntryParameters {
     pub planet_radius_m: f64,
     /// g0; 0: the built-in planet's (required > 0 for a custom planet).
     pub surface_gravity_m_s2: f64,
+    /// The built-in mean wind profile ([`crate::wind`]).
+    pub wind_model: WindProfile,
+    /// Latitude of the profile's latitude factor.
+    pub latitude_rad: f64,
+    /// Angle between the flight direction and the westward zonal flow.
+    pub wind_azimuth_rad: f64,
+    /// Vertical turbulence: standard deviation (0: none), correlation time, layer, seed.
+    pub turbulence_sigma_m_s: f64,
+    pub turbulence_time_s: f64,
+    pub turbulence_low_m: f64,
+    pub turbulence_high_m: f64,
+    pub seed: i32,
 }
 
 impl Default for EntryParameters {
@@ -179,6 +206,14 @@ impl Default for EntryParameters {
             rtol: venus.rtol,
             planet_radius_m: 0.0,
             surface_gravity_m_s2: 0.0,
+            wind_model: WindProfile::None,
+            latitude_rad: venus.wind.latitude_rad,
+            wind_azimuth_rad: venus.wind.azimuth_rad,
+            turbulence_sigma_m_s: venus.wind.turbulence.sigma_m_s,
+            turbulence_time_s: venus.wind.turbulence.time_s,
+            turbulence_low_m: venus.wind.turbulence.low_m,
+            turbulence_high_m: venus.wind.turbulence.high_m,
+            seed: venus.wind.turbulence.seed as i32,
         }
     }
 }
@@ -292,6 +327,26 @@ impl EntryParameters {
         }
     }
 
+    /// The wind of the case, with wind inputs 0 at the start (a caller with inputs sets
+    /// [`WindConfig::horizontal_m_s`] and [`WindConfig::vertical_m_s`]). The seed's 32 bits
+    /// are the generator's key (a negative seed as its two's complement).
+    pub fn wind(&self) -> WindConfig {
+        WindConfig {
+            model: self.wind_model.into(),
+            latitude_rad: self.latitude_rad,
+            azimuth_rad: self.wind_azimuth_rad,
+            horizontal_m_s: 0.0,
+            vertical_m_s: 0.0,
+            turbulence: TurbulenceConfig {
+                sigma_m_s: self.turbulence_sigma_m_s,
+                time_s: self.turbulence_time_s,
+                low_m: self.turbulence_low_m,
+                high_m: self.turbulence_high_m,
+                seed: u64::from(self.seed as u32),
+            },
+        }
+    }
+
     /// The model configuration, starting at `t0_s` with the relative tolerance `rtol` (which
     /// may be a master's rather than [`EntryParameters::rtol`]) and the density scale factor.
     /// Does not validate the physical ranges ([`EntryConfig::validate`] does).
@@ -317,6 +372,7 @@ impl EntryParameters {
             band_high_m: self.band_high_m,
             density_scale,
             rtol,
+            wind: self.wind(),
             ..EntryConfig::chipsat_venus()
         })
     }

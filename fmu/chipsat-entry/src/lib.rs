@@ -143,14 +143,31 @@ mod deps {
     use aem_fmu::join;
     /// The atmosphere table at the initial altitude.
     const ATM_A: [u32; 4] = [PLANET, ATMOSPHERE_FILE, UPPER_ATMOSPHERE, H0];
-    const STATE_ATM_A: [u32; 5] = join(ATM_A, [V0]);
+    /// The total wind at the start (the turbulence only if the start is in its layer).
+    const WIND_A: [u32; 10] = [
+        WIND_MODEL,
+        LATITUDE,
+        WIND_AZIMUTH,
+        TURBULENCE_SIGMA,
+        TURBULENCE_TIME,
+        TURBULENCE_LOW,
+        TURBULENCE_HIGH,
+        SEED,
+        WIND_HORIZONTAL,
+        WIND_VERTICAL,
+    ];
+    /// The airspeed: the ground velocity and the wind.
+    const AIR_A: [u32; 12] = join(WIND_A, [V0, GAMMA0]);
+    const STATE_ATM_A: [u32; 16] = join(ATM_A, AIR_A);
+    const WIND_AT_A: [u32; 11] = join(WIND_A, [H0]);
+    const AIR_AT_A: [u32; 13] = join(AIR_A, [H0]);
     const SCALED_ATM_A: [u32; 5] = join(ATM_A, [DENSITY_SCALE]);
-    const Q_A: [u32; 6] = join(STATE_ATM_A, [DENSITY_SCALE]);
+    const Q_A: [u32; 17] = join(STATE_ATM_A, [DENSITY_SCALE]);
     /// The vehicle's length (the Knudsen number's) and area.
     const GEOMETRY: [u32; 3] = [SHAPE, SIDE_LENGTH, REFERENCE_AREA];
     const KN_A: [u32; 8] = join(SCALED_ATM_A, GEOMETRY);
-    const AERO_A: [u32; 16] = join(
-        join::<6, 3, 9>(Q_A, GEOMETRY),
+    const AERO_A: [u32; 27] = join(
+        join::<17, 3, 20>(Q_A, GEOMETRY),
         [
             TRANSITIONAL_MODEL,
             ANGLE_OF_ATTACK,
@@ -170,9 +187,13 @@ mod deps {
         MASS,
     ];
     const MASS_A: [u32; 7] = join([SHAPE, SIDE_LENGTH], MASS_PARTS);
-    const LOAD_A: [u32; 22] = join(join::<16, 5, 21>(AERO_A, MASS_PARTS), [SURFACE_GRAVITY]);
+    const LOAD_A: [u32; 33] = join(join::<27, 5, 32>(AERO_A, MASS_PARTS), [SURFACE_GRAVITY]);
 
     pub const ATM: &[u32] = &ATM_A;
+    /// The total wind at the start (the profile and the turbulence at h0).
+    pub const WIND: &[u32] = &WIND_AT_A;
+    /// The airspeed at the start.
+    pub const AIR: &[u32] = &AIR_AT_A;
     pub const STATE_ATM: &[u32] = &STATE_ATM_A;
     pub const SCALED_ATM: &[u32] = &SCALED_ATM_A;
     pub const Q: &[u32] = &Q_A;
@@ -188,7 +209,7 @@ mod deps {
     pub const LOAD: &[u32] = &LOAD_A;
     pub const BAND: &[u32] = &[H0, BAND_LOW, BAND_HIGH];
     /// An escape at the start: the initial state, the planet and the table's top.
-    const ESCAPE_A: [u32; 8] = join(STATE_ATM_A, [GAMMA0, PLANET_RADIUS, SURFACE_GRAVITY]);
+    const ESCAPE_A: [u32; 8] = join(ATM_A, [V0, GAMMA0, PLANET_RADIUS, SURFACE_GRAVITY]);
     pub const ESCAPE: &[u32] = &ESCAPE_A;
     pub const NONE: &[u32] = &[];
 }
@@ -196,11 +217,14 @@ mod deps {
 /// Value of an output that does not exist yet (crossing not reached, no impact).
 pub const NOT_YET: f64 = -1.0;
 
-/// The input.
+/// The inputs.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inputs {
     /// Factor on the tabulated density.
     pub density_scale: f64,
+    /// The wind inputs (along the flight direction, and up).
+    pub wind_horizontal_m_s: f64,
+    pub wind_vertical_m_s: f64,
 }
 
 /// The mission metrics as outputs: [`NOT_YET`] for what has not happened.
@@ -292,10 +316,28 @@ aem_fmu::bind! {
             .describe("Reference radius R0 of the planet (altitude 0 of the atmosphere table); required (> 0) for planet = \"custom\" (Mars: 3389.5e3); 0 = the built-in planet's, > 0 overrides it"),
         surface_gravity_m_s2 => surface_gravity = 51: .unit("m/s2").min(0.0)
             .describe("Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (> 0) for planet = \"custom\" (Mars: 3.71); 0 = the built-in planet's, > 0 overrides it"),
+        wind_model => wind_model = 60 as keyword: .describe("Built-in mean wind, added to the inputs: \"none\" or \"venus_zonal_mean\" (Venus-GRAM's westward zonal wind: 1 + 99 h/80 m/s below 80 km (h in km), linear to 0 at 110 km, 0 above, times 1 - (latitude/90 deg)^4; relative to the rotating surface; only its component along the flight direction, cos(wind_azimuth), is modelled)"),
+        latitude_rad => latitude = 61: .unit("rad").range(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2).declared_type("Angle")
+            .describe("wind_model = \"venus_zonal_mean\": latitude of the latitude factor, in [-pi/2, pi/2]"),
+        wind_azimuth_rad => wind_azimuth = 62: .unit("rad").range(-std::f64::consts::PI, std::f64::consts::PI).declared_type("Angle")
+            .describe("wind_model = \"venus_zonal_mean\": angle between the flight direction and the westward zonal flow, in [-pi, pi] (0: the chip flies west, with the wind); the along-track wind is |u| cos(wind_azimuth), the cross-track part is not modelled"),
+        turbulence_sigma_m_s => turbulence_sigma = 63: .unit("m/s").range(0.0, aem_model::wind::MAX_TURBULENCE_SIGMA_M_S)
+            .describe("Vertical turbulence: standard deviation of an Ornstein-Uhlenbeck vertical wind inside [turbulence_low, turbulence_high] (0 = none), sampled exactly every turbulence_time/50 from the start time and interpolated linearly: independent of the communication step, reproducible from seed"),
+        turbulence_time_s => turbulence_time = 64: .unit("s").min(aem_model::wind::MIN_TURBULENCE_TIME_S)
+            .describe("Vertical turbulence: correlation time tau of the Ornstein-Uhlenbeck process (>= 10 s)"),
+        turbulence_low_m => turbulence_low = 65: .unit("m").min(0.0).declared_type("Altitude")
+            .describe("Vertical turbulence: lower edge of its layer (>= 0; the convective cloud layer of Venus starts at 48 km); faded in over 250 m"),
+        turbulence_high_m => turbulence_high = 66: .unit("m").min(0.0).declared_type("Altitude")
+            .describe("Vertical turbulence: upper edge of its layer (> turbulence_low; 55 km at Venus); faded out over 250 m"),
+        seed => seed = 67: .describe("Vertical turbulence: seed of its random numbers (any integer; the same seed, the same wind)"),
     }
-    inputs inputs: Inputs = { Inputs { density_scale: 1.0 } } {
+    inputs inputs: Inputs = { Inputs { density_scale: 1.0, wind_horizontal_m_s: 0.0, wind_vertical_m_s: 0.0 } } {
         density_scale => density_scale = 40: .unit("1").min(0.0)
             .describe("Factor on the tabulated density (> 0; also scales pressure, divides the mean free path); a change applies from the current communication point"),
+        wind_horizontal_m_s => wind_horizontal = 41: .unit("m/s").range(-aem_model::wind::MAX_WIND_M_S, aem_model::wind::MAX_WIND_M_S)
+            .describe("Horizontal wind along the flight direction, positive towards increasing downrange, relative to the rotating surface; added to wind_model's; held over a step, a change applies from the current communication point"),
+        wind_vertical_m_s => wind_vertical = 42: .unit("m/s").range(-aem_model::wind::MAX_WIND_M_S, aem_model::wind::MAX_WIND_M_S)
+            .describe("Vertical wind, positive up; added to the turbulence; held over a step, a change applies from the current communication point"),
     }
     // Initial dependencies as declared; no output depends directly on the input (a new
     // density_scale acts from the next step).
@@ -303,12 +345,12 @@ aem_fmu::bind! {
         .. time_s;
         altitude_m => altitude = 100: .unit("m").declared_type("Altitude").initial_deps(&[vr::H0]).output_deps(deps::NONE)
             .describe("Altitude above the reference radius"),
-        velocity_m_s => velocity = 101: .unit("m/s").initial_deps(&[vr::V0]).output_deps(deps::NONE).describe("Speed"),
+        velocity_m_s => velocity = 101: .unit("m/s").initial_deps(&[vr::V0]).output_deps(deps::NONE).describe("Ground speed (relative to the rotating surface; the airspeed is airspeed)"),
         flight_path_angle_rad => flight_path_angle = 102: .unit("rad").declared_type("Angle").initial_deps(&[vr::GAMMA0]).output_deps(deps::NONE)
-            .describe("Flight-path angle, positive below the horizontal"),
+            .describe("Flight-path angle of the ground velocity, positive below the horizontal (with wind it may leave [-pi/2, pi/2]: pi = flying backwards, carried by a headwind)"),
         downrange_m => downrange = 103: .unit("m").declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE)
-            .describe("Ground track at the reference radius"),
-        mach => mach = 104: .unit("1").initial_deps(deps::STATE_ATM).output_deps(deps::NONE).describe("Mach number"),
+            .describe("Ground track at the reference radius, over the rotating surface"),
+        mach => mach = 104: .unit("1").initial_deps(deps::STATE_ATM).output_deps(deps::NONE).describe("Mach number of the airspeed"),
         knudsen => knudsen = 105: .unit("1").initial_deps(deps::KN).output_deps(deps::NONE)
             .describe("Knudsen number (mean free path / characteristic length)"),
         regime => regime = 106 as code: .initial_deps(deps::KN).output_deps(deps::NONE)
@@ -319,13 +361,19 @@ aem_fmu::bind! {
             .describe("m / (C_D A)"),
         acceleration_load => acceleration_load = 110: .unit("1").initial_deps(deps::LOAD).output_deps(deps::NONE)
             .describe("Aerodynamic acceleration |D + L| / m in units of the planet's g0"),
-        dynamic_pressure_Pa => dynamic_pressure = 111: .unit("Pa").initial_deps(deps::Q).output_deps(deps::NONE).describe("rho v^2 / 2"),
+        dynamic_pressure_Pa => dynamic_pressure = 111: .unit("Pa").initial_deps(deps::Q).output_deps(deps::NONE).describe("rho V^2 / 2, V the airspeed"),
         density_kg_m3 => density = 112: .unit("kg/m3").initial_deps(deps::SCALED_ATM).output_deps(deps::NONE)
             .describe("Atmospheric density (scaled)"),
         temperature_K => temperature = 113: .unit("K").declared_type("Temperature").initial_deps(deps::ATM).output_deps(deps::NONE)
             .describe("Atmospheric temperature"),
         pressure_Pa => pressure = 114: .unit("Pa").initial_deps(deps::SCALED_ATM).output_deps(deps::NONE)
             .describe("Atmospheric pressure (scaled)"),
+        airspeed_m_s => airspeed = 130: .unit("m/s").initial_deps(deps::AIR).output_deps(deps::NONE)
+            .describe("Speed relative to the air (velocity minus the wind): what the aerodynamics and heating use (connect it to ChipSatThermal's velocity when there is wind; equal to velocity without wind)"),
+        wind_horizontal_total_m_s => wind_horizontal_total = 131: .unit("m/s").initial_deps(deps::WIND).output_deps(deps::NONE)
+            .describe("Total horizontal wind applied (input + wind_model), along the flight direction"),
+        wind_vertical_total_m_s => wind_vertical_total = 132: .unit("m/s").initial_deps(deps::WIND).output_deps(deps::NONE)
+            .describe("Total vertical wind applied (input + turbulence), positive up"),
         time_in_band_s => time_in_band = 115: .unit("s").initial_deps(deps::NONE).output_deps(deps::NONE)
             .describe("Time spent in [band_low, band_high] so far (the paper's useful time)"),
         in_band => in_band = 116: .initial_deps(deps::BAND).output_deps(deps::NONE)
@@ -427,9 +475,12 @@ fn effective_rtol(setup: &Setup, s: &Values, log: Option<&mut Logger>) -> f64 {
 /// with the relative tolerance `rtol`. Errors name the offending variable. Does not validate
 /// the physical ranges ([`EntryConfig::validate`] does).
 pub fn config_from_values(s: &Values, t0: f64, rtol: f64) -> Result<EntryConfig, ModelError> {
-    config::read(s)?
+    let mut cfg = config::read(s)?
         .config(t0, rtol, s.real(vr::DENSITY_SCALE))
-        .map_err(model_error)
+        .map_err(model_error)?;
+    cfg.wind.horizontal_m_s = s.real(vr::WIND_HORIZONTAL);
+    cfg.wind.vertical_m_s = s.real(vr::WIND_VERTICAL);
+    Ok(cfg)
 }
 
 /// What identifies a running simulation: every parameter, the start time and the effective
@@ -482,7 +533,8 @@ struct Saved {
 }
 
 /// Format version of [`Saved`].
-const STATE_VERSION: u32 = 2;
+/// 3: the snapshot holds the wind inputs in force.
+const STATE_VERSION: u32 = 3;
 
 /// The running simulation and what it was built from.
 struct Running {
@@ -585,10 +637,16 @@ impl Model for Entry {
             return Err(ModelError::error("the model is not initialized"));
         };
         let sim = &mut run.sim;
-        let scale = inputs::read(s)?.density_scale;
+        let input = inputs::read(s)?;
+        let scale = input.density_scale;
         if scale != sim.density_scale() {
             sim.set_density_scale(scale).map_err(model_error)?;
             log.event(&format!("density_scale = {scale} from t = {t} s"));
+        }
+        let wind = (input.wind_horizontal_m_s, input.wind_vertical_m_s);
+        if wind != sim.wind_inputs() {
+            // Held over the step, like density_scale: the integrator restarts here.
+            sim.set_wind_inputs(wind.0, wind.1).map_err(model_error)?;
         }
         let target = (t + h).max(sim.time_s());
         let outcome = sim.advance_to(target);
@@ -626,6 +684,17 @@ impl Model for Entry {
     }
 
     fn on_set(&mut self, vrs: &[u32], s: &mut Values, _log: &mut Logger) -> Result<(), ModelError> {
+        for (v, name) in [
+            (vr::WIND_HORIZONTAL, "wind_horizontal"),
+            (vr::WIND_VERTICAL, "wind_vertical"),
+        ] {
+            let x = s.real(v);
+            if vrs.contains(&v) && !(x.is_finite() && x.abs() <= aem_model::wind::MAX_WIND_M_S) {
+                return Err(ModelError::error(format!(
+                    "input '{name}' must be in [-300, 300] m/s, got {x} m/s"
+                )));
+            }
+        }
         if vrs.contains(&vr::DENSITY_SCALE) {
             let x = s.real(vr::DENSITY_SCALE);
             if !(x.is_finite() && x > 0.0) {

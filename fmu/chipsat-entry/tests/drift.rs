@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{dbbd5f20-8b4a-e1e8-540c-b7936f00f83e}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{d896d82f-ced0-f2fa-4a96-294215bb95a1}");
 }
 
 #[test]

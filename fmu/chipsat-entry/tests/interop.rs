@@ -78,9 +78,20 @@ fn an_invalid_parameter_in_initialization_mode_is_an_error_naming_it() {
 #[test]
 fn declared_ranges_are_the_validation() {
     let fixed = fixed_coefficients();
-    // band_high must exceed band_low; h0 must not be more than 3 scale heights above the
-    // atmosphere table's top (aem_model::EXTRAPOLATION_LIMIT_SCALE_HEIGHTS).
-    check_declared_ranges(&EXPORTS, &[FIXED, &fixed], &["band_low", "band_high", "h0"]);
+    // band_high must exceed band_low (and turbulence_high turbulence_low); h0 must not be
+    // more than 3 scale heights above the atmosphere table's top
+    // (aem_model::EXTRAPOLATION_LIMIT_SCALE_HEIGHTS).
+    check_declared_ranges(
+        &EXPORTS,
+        &[FIXED, &fixed],
+        &[
+            "band_low",
+            "band_high",
+            "h0",
+            "turbulence_low",
+            "turbulence_high",
+        ],
+    );
 }
 
 #[test]
