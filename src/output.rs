@@ -25,11 +25,14 @@ pub const TRAJECTORY_COLUMNS: &[&str] = &[
     "time_in_band_s",
     "in_band",
     "impact",
+    "airspeed_m_s",
+    "wind_horizontal_total_m_s",
+    "wind_vertical_total_m_s",
 ];
 
 /// The fields of one trajectory row, formatted (17 significant digits for the state and
 /// time, 11 for the derived quantities).
-pub fn row(o: &EntryOutputs) -> [String; 19] {
+pub fn row(o: &EntryOutputs) -> [String; 22] {
     let state = |x: f64| format!("{x:.17e}");
     let derived = |x: f64| format!("{x:.10e}");
     [
@@ -52,6 +55,9 @@ pub fn row(o: &EntryOutputs) -> [String; 19] {
         state(o.time_in_band_s),
         (o.in_band as i32).to_string(),
         (o.impact as i32).to_string(),
+        derived(o.airspeed_m_s),
+        derived(o.wind_horizontal_total_m_s),
+        derived(o.wind_vertical_total_m_s),
     ]
 }
 

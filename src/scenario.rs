@@ -826,3 +826,75 @@ pub fn scenario_key(parameter: &str) -> &str {
         other => other,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const VENUS: &str = r#"
+[planet]
+name = "venus"
+[vehicle]
+shape = "flat_plate"
+side_length_m = 0.01
+thickness_m = 25e-6
+material_density_kg_m3 = 2330.0
+[initial]
+altitude_m = 150e3
+velocity_m_s = 7237.0
+"#;
+
+    fn parsed(wind: &str) -> Result<Loaded, ScenarioError> {
+        parse(&format!("{VENUS}{wind}"), Path::new("s.toml"))
+    }
+
+    fn error(wind: &str) -> String {
+        match parsed(wind) {
+            Ok(_) => panic!("{wind}: accepted"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn the_wind_table_maps_onto_the_models_wind() {
+        // No [wind]: none, the paper's still atmosphere.
+        assert_eq!(parsed("").unwrap().config.wind, WindConfig::default());
+        let w = parsed(
+            "[wind]\nmodel = \"venus_zonal_mean\"\nlatitude_deg = 30.0\nazimuth_deg = -90.0\nvertical_m_s = 0.3\nturbulence_sigma_m_s = 1.0\nturbulence_time_s = 500.0\nseed = 4\n",
+        )
+        .unwrap()
+        .config
+        .wind;
+        assert_eq!(w.model, WindModel::VenusZonalMean);
+        assert_eq!(w.latitude_rad, 30f64.to_radians());
+        assert_eq!(w.azimuth_rad, (-90f64).to_radians());
+        assert_eq!((w.horizontal_m_s, w.vertical_m_s), (0.0, 0.3));
+        let t = w.turbulence;
+        assert_eq!(
+            (t.sigma_m_s, t.time_s, t.low_m, t.high_m, t.seed),
+            (1.0, 500.0, 48e3, 55e3, 4)
+        );
+    }
+
+    #[test]
+    fn bad_wind_keys_are_errors_at_their_line() {
+        let line = VENUS.lines().count() + 2;
+        let e = error("[wind]\nlatitude_deg = 95.0\n");
+        assert_eq!(
+            e,
+            format!(
+                "s.toml:{line}:1: key 'wind.latitude_deg' must be in [-90, 90] deg, got 95 deg"
+            )
+        );
+        let e = error("[wind]\nturbulence_time_s = 1.0\n");
+        assert_eq!(
+            e,
+            format!("s.toml:{line}:1: key 'wind.turbulence_time_s' must be >= 10 s, got 1 s")
+        );
+        let e = error("[wind]\nmodel = \"jet\"\n");
+        assert!(e.contains("none") && e.contains("venus_zonal_mean"), "{e}");
+        let e = error("[wind]\nspeed = 1.0\n");
+        assert!(e.contains("unknown key 'wind.speed'"), "{e}");
+        assert!(e.contains("turbulence_sigma_m_s"), "{e}");
+    }
+}
