@@ -1906,6 +1906,7 @@ impl EntrySim {
         rhs.wind.horizontal_input_m_s = s.wind_horizontal_input_m_s;
         rhs.wind.vertical_input_m_s = s.wind_vertical_input_m_s;
         rhs.windy = rhs.wind_can_blow();
+        rhs.wind.prepare(s.t_s);
         self.t = s.t_s;
         self.y = s.y;
         self.in_band = s.in_band;
