@@ -63,6 +63,16 @@ fn new_handle() -> usize {
     NEXT_HANDLE.fetch_add(1, Ordering::Relaxed) << 4
 }
 
+/// `x` for a message, exactly (shortest round trip): in exponent form when it is tiny or huge
+/// (5e-324, not 324 zeros), else plain (0.001, 7237).
+pub(crate) fn num(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e16).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Why `x` is no value of `v` a master may set: not finite, or outside `min`/`max`.
 fn range_error(v: &Variable, x: f64) -> Option<String> {
     if !x.is_finite() {
@@ -70,10 +80,11 @@ fn range_error(v: &Variable, x: f64) -> Option<String> {
     }
     if v.min.is_some_and(|lo| x < lo) || v.max.is_some_and(|hi| x > hi) {
         return Some(format!(
-            "{} = {x} is outside [{}, {}]",
+            "{} = {} is outside [{}, {}]",
             var_id(v),
-            v.min.map_or("-inf".into(), |m| m.to_string()),
-            v.max.map_or("inf".into(), |m| m.to_string())
+            num(x),
+            v.min.map_or("-inf".into(), num),
+            v.max.map_or("inf".into(), num)
         ));
     }
     None
@@ -473,8 +484,40 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
+    /// A value that is not finite (left by a failed call: the instance is then in the Error
+    /// state, where gets stay allowed for diagnosis) is still written, but the call returns
+    /// fmi2Error naming it: fmi2OK always means finite values.
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Status {
-        self.get_common("fmi2GetReal", VarType::Real, vrs, out, |s, p| s.reals[p])
+        const F: &str = "fmi2GetReal";
+        let st = self.get_common(F, VarType::Real, vrs, out, |s, p| s.reals[p]);
+        if st != Status::Ok {
+            return st;
+        }
+        self.refuse_non_finite(F, vrs, out, "")
+    }
+
+    /// `fmi2Error` naming the first of `values` that is not finite, else `fmi2OK`; `what`
+    /// qualifies the name (e.g. "d/dt ").
+    fn refuse_non_finite(
+        &mut self,
+        fname: &str,
+        vrs: &[u32],
+        values: &[f64],
+        what: &str,
+    ) -> Status {
+        let Some((vr, x)) = vrs.iter().zip(values).find(|(_, x)| !x.is_finite()) else {
+            return Status::Ok;
+        };
+        let name = match self.store.lookup(*vr) {
+            Some((v, _)) => var_id(v),
+            None => format!("vr={vr}"),
+        };
+        let why = if self.state == State::Error {
+            " (the instance is in the Error state after a failed call: restore a state with fmi2SetFMUstate, or fmi2Reset)"
+        } else {
+            ""
+        };
+        self.error(&format!("{fname}: {what}{name} = {x} is not finite{why}"))
     }
     pub fn get_integer(&mut self, vrs: &[u32], out: &mut [i32]) -> Status {
         self.get_common("fmi2GetInteger", VarType::Integer, vrs, out, |s, p| {
@@ -738,7 +781,7 @@ impl<M: Model> Instance<M> {
             }
         }
         match self.model.output_derivatives(vrs, orders, &self.store, out) {
-            Ok(()) => Status::Ok,
+            Ok(()) => self.refuse_non_finite(F, vrs, out, "the derivative of "),
             Err(e) => {
                 let msg = format!("{F}: {}", e.message);
                 self.log.error(&msg);
