@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{02d1abbd-ccee-db88-d2bc-d9516d0f7b0b}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{8a2a051f-4f79-8069-e579-32673d8958e9}");
 }
 
 #[test]
