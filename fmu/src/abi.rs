@@ -317,10 +317,19 @@ pub unsafe fn fmi2Instantiate<M: Model>(
         let Some(name) = name else {
             return fail("fmi2Instantiate: argument instanceName must not be NULL");
         };
+        let co_simulation = match fmu_type {
+            sys::fmi2Type_fmi2CoSimulation => true,
+            sys::fmi2Type_fmi2ModelExchange => false,
+            t => {
+                return fail(&format!(
+                    "fmi2Instantiate: fmuType {t} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+                ))
+            }
+        };
         let built = crate::quiet_panic::catching(|| {
             Instance::<M>::new(
                 name,
-                fmu_type == sys::fmi2Type_fmi2CoSimulation,
+                co_simulation,
                 guid,
                 location,
                 make_sink().map(|s| Box::new(s) as Box<dyn LogSink>),
@@ -917,6 +926,162 @@ pub unsafe fn fmi2GetStringStatus<M: Model>(
     unsafe {
         with::<M>(c, "fmi2GetStringStatus", |i| {
             i.get_string_status(status_kind(s))
+        })
+    }
+}
+
+// ----- Model Exchange (FMI 2.0.4 chapter 3) -----
+
+/// `fmi2SetTime`: the time of the next evaluation.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
+pub unsafe fn fmi2SetTime<M: Model>(c: C, time: f64) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
+    unsafe { with::<M>(c, "fmi2SetTime", |i| i.me_set_time(time)) }
+}
+
+/// `fmi2SetContinuousStates`: the `nx` continuous states from `x`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for `x` (`nx` readable elements).
+pub unsafe fn fmi2SetContinuousStates<M: Model>(c: C, x: *const sys::fmi2Real, nx: usize) -> S {
+    const F: &str = "fmi2SetContinuousStates";
+    // SAFETY: rules 1-3 (# Safety): `c` for `with`, `x` readable for nx elements for `slice`.
+    unsafe {
+        with::<M>(c, F, |i| {
+            let Some(x) = slice(x, nx) else {
+                return null_arg(i, F, "x");
+            };
+            i.set_continuous_states(x)
+        })
+    }
+}
+
+macro_rules! me_getter {
+    ($name:ident, $arg:literal, $method:ident) => {
+        #[doc = concat!("`", stringify!($name), "`: `n` values into `", $arg, "`.")]
+        ///
+        /// # Safety
+        ///
+        /// The [module](self#safety)'s rules 1 and 2 for `c`, 3 for the array (`n` writable
+        /// elements).
+        pub unsafe fn $name<M: Model>(c: C, out: *mut sys::fmi2Real, n: usize) -> S {
+            const F: &str = stringify!($name);
+            // SAFETY: rules 1-3 (# Safety): `c` for `with`, `out` writable for n elements for
+            // `slice_mut`.
+            unsafe {
+                with::<M>(c, F, |i| {
+                    let Some(out) = slice_mut(out, n) else {
+                        return null_arg(i, F, $arg);
+                    };
+                    i.$method(out)
+                })
+            }
+        }
+    };
+}
+
+me_getter!(fmi2GetDerivatives, "derivatives", get_derivatives);
+me_getter!(
+    fmi2GetEventIndicators,
+    "eventIndicators",
+    get_event_indicators
+);
+me_getter!(fmi2GetContinuousStates, "x", get_continuous_states);
+me_getter!(fmi2GetNominalsOfContinuousStates, "x_nominal", get_nominals);
+
+/// `fmi2EnterEventMode`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
+pub unsafe fn fmi2EnterEventMode<M: Model>(c: C) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
+    unsafe { with::<M>(c, "fmi2EnterEventMode", |i| i.enter_event_mode()) }
+}
+
+/// `fmi2NewDiscreteStates`: one event iteration, its result into `*event_info`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `event_info`.
+pub unsafe fn fmi2NewDiscreteStates<M: Model>(c: C, event_info: *mut sys::fmi2EventInfo) -> S {
+    const F: &str = "fmi2NewDiscreteStates";
+    // SAFETY: rules 1, 2 and 5 (# Safety): `c` for `with`, `event_info` NULL or valid for
+    // `as_mut`.
+    unsafe {
+        with::<M>(c, F, |i| {
+            let Some(out) = event_info.as_mut() else {
+                return null_arg(i, F, "fmi2eventInfo");
+            };
+            match i.new_discrete_states() {
+                Ok(u) => {
+                    *out = sys::fmi2EventInfo {
+                        newDiscreteStatesNeeded: u.new_discrete_states_needed as sys::fmi2Boolean,
+                        terminateSimulation: u.terminate_simulation as sys::fmi2Boolean,
+                        nominalsOfContinuousStatesChanged: 0,
+                        valuesOfContinuousStatesChanged: u.values_of_continuous_states_changed
+                            as sys::fmi2Boolean,
+                        nextEventTimeDefined: u.next_event_time.is_some() as sys::fmi2Boolean,
+                        nextEventTime: u.next_event_time.unwrap_or(0.0),
+                    };
+                    Status::Ok
+                }
+                Err(st) => st,
+            }
+        })
+    }
+}
+
+/// `fmi2EnterContinuousTimeMode`.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`.
+pub unsafe fn fmi2EnterContinuousTimeMode<M: Model>(c: C) -> S {
+    // SAFETY: rules 1 and 2 (# Safety), what `with` needs.
+    unsafe {
+        with::<M>(c, "fmi2EnterContinuousTimeMode", |i| {
+            i.enter_continuous_time_mode()
+        })
+    }
+}
+
+/// `fmi2CompletedIntegratorStep`: whether to enter Event Mode or terminate, into the two
+/// out-parameters.
+///
+/// # Safety
+///
+/// The [module](self#safety)'s rules 1 and 2 for `c`, 5 for `enter_event_mode` and
+/// `terminate_simulation`.
+pub unsafe fn fmi2CompletedIntegratorStep<M: Model>(
+    c: C,
+    _no_set_fmu_state_prior: sys::fmi2Boolean,
+    enter_event_mode: *mut sys::fmi2Boolean,
+    terminate_simulation: *mut sys::fmi2Boolean,
+) -> S {
+    const F: &str = "fmi2CompletedIntegratorStep";
+    // SAFETY: rules 1, 2 and 5 (# Safety): `c` for `with`, the out-parameters NULL or valid for
+    // `as_mut`.
+    unsafe {
+        with::<M>(c, F, |i| {
+            let Some(enter) = enter_event_mode.as_mut() else {
+                return null_arg(i, F, "enterEventMode");
+            };
+            let Some(term) = terminate_simulation.as_mut() else {
+                return null_arg(i, F, "terminateSimulation");
+            };
+            match i.completed_integrator_step() {
+                Ok((e, t)) => {
+                    *enter = e as sys::fmi2Boolean;
+                    *term = t as sys::fmi2Boolean;
+                    Status::Ok
+                }
+                Err(st) => st,
+            }
         })
     }
 }

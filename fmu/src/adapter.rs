@@ -10,7 +10,7 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use crate::log::Logger;
-use crate::model::{Model, ModelError, Setup, StepOutcome};
+use crate::model::{Model, ModelError, ModelExchange, Setup, StepOutcome};
 use crate::saved;
 use crate::store::Values;
 use crate::variable::ModelInfo;
@@ -49,6 +49,12 @@ pub trait OneStepPhysics: Sized + 'static {
 
     /// A simulation from the store's parameters and a saved state (validated).
     fn restore(store: &Values, saved: Self::Saved) -> Result<Self, ModelError>;
+
+    /// Its Model Exchange interface, if the table declares continuous states (see
+    /// [`Model::model_exchange`]).
+    fn model_exchange(&mut self) -> Option<&mut dyn ModelExchange> {
+        None
+    }
 }
 
 /// The FMU model of a [`OneStepPhysics`]: the simulation exists from
@@ -111,6 +117,10 @@ impl<P: OneStepPhysics> Model for OneStep<P> {
             p.write_outputs(store);
         }
         Ok(())
+    }
+
+    fn model_exchange(&mut self) -> Option<&mut dyn ModelExchange> {
+        self.0.as_mut().and_then(P::model_exchange)
     }
 
     fn save_state(&mut self) -> Vec<u8> {

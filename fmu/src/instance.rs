@@ -3,7 +3,7 @@
 
 use crate::guid::guid;
 use crate::log::{LogSink, Logger};
-use crate::model::{Model, ModelError, Setup, Severity, StepOutcome};
+use crate::model::{EventUpdate, Model, ModelError, Setup, Severity, StepOutcome};
 use crate::snapshot::{Experiment, FmuState, Held};
 use crate::state::{check, mask, State};
 use crate::status::Status;
@@ -52,6 +52,11 @@ pub struct Instance<M: Model> {
     /// The Real outputs and calculated parameters (store position, variable): finite after
     /// every call that returns `fmi2OK`.
     checked: Vec<(usize, &'static Variable)>,
+    /// Instantiated as `fmi2ModelExchange` (else Co-Simulation).
+    model_exchange: bool,
+    /// Model Exchange: time, states or inputs changed since the model last evaluated the
+    /// outputs, derivatives and event indicators.
+    me_dirty: bool,
 }
 
 /// The next FMU-state handle: unique in the process, so that a handle of another instance (or
@@ -129,9 +134,9 @@ impl<M: Model> Instance<M> {
         if let Err(e) = info.validate() {
             return Err(format!("fmi2Instantiate: {e}"));
         }
-        if !co_simulation {
+        if !co_simulation && !info.is_model_exchange() {
             return Err(format!(
-                "fmi2Instantiate: {} supports only fmi2CoSimulation, not fmi2ModelExchange",
+                "fmi2Instantiate: {} supports only fmi2CoSimulation, not fmi2ModelExchange (its description has no <ModelExchange>)",
                 info.model_identifier
             ));
         }
@@ -175,6 +180,8 @@ impl<M: Model> Instance<M> {
             init_dirty: true,
             states: HashMap::new(),
             checked: Vec::new(),
+            model_exchange: !co_simulation,
+            me_dirty: true,
         };
         inst.checked = info
             .variables
@@ -361,7 +368,13 @@ impl<M: Model> Instance<M> {
                     self.init_dirty = true;
                     return self.model_error(F, ModelError::error(msg), false);
                 }
-                self.state = State::StepComplete;
+                // FMI 2.0.4 §3.2.3: a Model Exchange instance goes to Event Mode
+                self.state = if self.model_exchange {
+                    State::EventMode
+                } else {
+                    State::StepComplete
+                };
+                self.me_dirty = true;
                 self.last_successful_time = self.time;
                 self.log
                     .event(&format!("{F}: initialized at t={}", self.time));
@@ -393,6 +406,7 @@ impl<M: Model> Instance<M> {
         self.last_successful_time = 0.0;
         self.last_step_status = Status::Ok;
         self.init_dirty = true;
+        self.me_dirty = true;
         self.set_time(0.0);
         Status::Ok
     }
@@ -464,6 +478,11 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.compute_initial_values(fname) {
             return s;
         }
+        if self.in_me_mode() {
+            if let Err(s) = self.me_refresh(fname) {
+                return s;
+            }
+        }
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             match self.resolve(fname, *vr, ty) {
                 Ok((_, pos)) => *o = read(&self.store, pos),
@@ -498,7 +517,11 @@ impl<M: Model> Instance<M> {
     fn settable(&mut self, fname: &str, v: &Variable) -> Result<(), Status> {
         let ok = match self.state {
             State::Instantiated | State::InitializationMode => v.settable_before_init(),
-            State::StepComplete => v.settable_after_init(),
+            State::StepComplete | State::EventMode => v.settable_after_init(),
+            // §3.2.3: in Continuous-Time Mode only continuous inputs
+            State::ContinuousTimeMode => {
+                v.causality == Causality::Input && v.variability == Variability::Continuous
+            }
             _ => false,
         };
         if ok {
@@ -506,6 +529,7 @@ impl<M: Model> Instance<M> {
         }
         let when = match self.state {
             State::Instantiated | State::InitializationMode => "before initialization is complete",
+            State::ContinuousTimeMode => "in Continuous-Time Mode (only continuous inputs)",
             _ => "after initialization",
         };
         Err(self.error(&format!(
@@ -567,7 +591,12 @@ impl<M: Model> Instance<M> {
             }
         }
         if !step_mode {
-            self.init_dirty = true;
+            if self.in_me_mode() {
+                // Model Exchange: the model reads the inputs at its next evaluation
+                self.me_dirty = true;
+            } else {
+                self.init_dirty = true;
+            }
             return Status::Ok;
         }
         let refused = match self.model.on_set(vrs, &mut self.store, &mut self.log) {
@@ -948,6 +977,27 @@ impl<M: Model> Instance<M> {
                 s.guid, self.guid
             ));
         }
+        let me_state = matches!(s.state, State::EventMode | State::ContinuousTimeMode);
+        let cs_state = matches!(
+            s.state,
+            State::StepComplete | State::StepFailed | State::StepCanceled
+        );
+        if (me_state && !self.model_exchange) || (cs_state && self.model_exchange) {
+            return Some(format!(
+                "the FMU state is of a {} instance (state {:?}), this instance is {}",
+                if me_state {
+                    "Model Exchange"
+                } else {
+                    "Co-Simulation"
+                },
+                s.state,
+                if self.model_exchange {
+                    "Model Exchange"
+                } else {
+                    "Co-Simulation"
+                }
+            ));
+        }
         invalid_setting(&s.values).map(|e| format!("the FMU state holds an invalid value: {e}"))
     }
 
@@ -989,6 +1039,7 @@ impl<M: Model> Instance<M> {
         self.setup.stop_time = s.experiment.stop_time;
         self.setup.tolerance = s.experiment.tolerance;
         self.init_dirty = true;
+        self.me_dirty = true;
         Status::Ok
     }
 
@@ -1059,6 +1110,305 @@ impl<M: Model> Instance<M> {
         let h = new_handle();
         self.states.insert(h, Held::new(s));
         Ok(h)
+    }
+
+    // ----- Model Exchange (FMI 2.0.4 chapter 3) -----
+
+    /// In Event Mode or Continuous-Time Mode (an initialized Model Exchange instance)?
+    fn in_me_mode(&self) -> bool {
+        matches!(self.state, State::EventMode | State::ContinuousTimeMode)
+    }
+
+    /// Instantiated as `fmi2ModelExchange`?
+    pub fn is_model_exchange(&self) -> bool {
+        self.model_exchange
+    }
+
+    /// `Err` with a log line unless the instance is a Model Exchange one in a state of `m`.
+    fn check_me(&mut self, m: u32, fname: &str) -> Result<(), Status> {
+        if !self.model_exchange {
+            return Err(self.error(&format!(
+                "{fname}: a Model Exchange function, but the instance was instantiated as fmi2CoSimulation"
+            )));
+        }
+        self.check(m, fname)
+    }
+
+    /// `Err` with a log line unless `n` is the number of continuous states (or of event
+    /// indicators, `what`).
+    fn check_len(&mut self, fname: &str, arg: &str, n: usize, want: usize) -> Result<(), Status> {
+        if n == want {
+            Ok(())
+        } else {
+            Err(self.error(&format!(
+                "{fname}: {arg} = {n}, but {} has {want}",
+                M::info().model_identifier
+            )))
+        }
+    }
+
+    /// Run `f` on the model's Model Exchange interface (with the store, the logger and the
+    /// time); a model without one, or an error of `f`, is `fmi2Error` with a log line (a fatal
+    /// error makes the instance Fatal). The instance keeps its state otherwise: the model
+    /// validates before it changes.
+    fn with_me<R>(
+        &mut self,
+        fname: &str,
+        f: impl FnOnce(
+            &mut dyn crate::model::ModelExchange,
+            &mut Values,
+            &mut Logger,
+            f64,
+        ) -> Result<R, ModelError>,
+    ) -> Result<R, Status> {
+        let t = self.time;
+        let r = match self.model.model_exchange() {
+            None => Err(ModelError::error(format!(
+                "{} declares continuous states but its model does not implement Model Exchange (or is not initialized)",
+                M::info().model_identifier
+            ))),
+            Some(me) => f(me, &mut self.store, &mut self.log, t),
+        };
+        r.map_err(|e| match e.severity {
+            Severity::Fatal => self.model_error(fname, e, false),
+            _ => self.error(&format!("{fname}: {}", e.message)),
+        })
+    }
+
+    /// Evaluate the model at the current time, states and inputs if anything changed since
+    /// the last evaluation: the outputs, then the derivatives and event indicators into their
+    /// variables. Every Real output, derivative and indicator must be finite.
+    fn me_refresh(&mut self, fname: &str) -> Result<(), Status> {
+        if !self.me_dirty {
+            return Ok(());
+        }
+        let info = M::info();
+        let derivatives = info.derivatives();
+        let indicators = info.event_indicators();
+        let (dx, z) = self.with_me(fname, |me, store, _, t| {
+            me.write_outputs(t, store)?;
+            let mut dx = vec![0.0; derivatives.len()];
+            me.derivatives(t, store, &mut dx)?;
+            let mut z = vec![0.0; indicators.len()];
+            me.event_indicators(t, store, &mut z)?;
+            Ok((dx, z))
+        })?;
+        for (v, x) in derivatives.iter().zip(&dx).chain(indicators.iter().zip(&z)) {
+            if !x.is_finite() {
+                return Err(self.error(&format!(
+                    "{fname}: at t={} the model gave {} = {x}, which is not finite",
+                    self.time,
+                    var_id(v)
+                )));
+            }
+            self.store.set_real(v.vr, *x);
+        }
+        self.check_finite(fname)?;
+        self.me_dirty = false;
+        Ok(())
+    }
+
+    /// `fmi2SetTime`.
+    pub fn me_set_time(&mut self, t: f64) -> Status {
+        const F: &str = "fmi2SetTime";
+        if let Err(s) = self.check_me(mask::SET_TIME, F) {
+            return s;
+        }
+        if !t.is_finite() {
+            return self.error(&format!("{F}: time must be finite, got {t}"));
+        }
+        if t < self.setup.start_time {
+            return self.error(&format!(
+                "{F}: time {t} is before the start time {}",
+                self.setup.start_time
+            ));
+        }
+        if t != self.time {
+            self.set_time(t);
+            self.me_dirty = true;
+        }
+        Status::Ok
+    }
+
+    /// `fmi2SetContinuousStates`: checked (length, finite, the state variables' ranges), then
+    /// the model's own checks; a refused vector changes nothing.
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Status {
+        const F: &str = "fmi2SetContinuousStates";
+        if let Err(s) = self.check_me(mask::SET_CONTINUOUS_STATES, F) {
+            return s;
+        }
+        let states = M::info().states();
+        if let Err(s) = self.check_len(F, "nx", x.len(), states.len()) {
+            return s;
+        }
+        for (i, (v, xi)) in states.iter().zip(x).enumerate() {
+            let Some(v) = v else { continue };
+            if !xi.is_finite() {
+                return self.error(&format!(
+                    "{F}: x[{i}] ({}) must be finite, got {xi}",
+                    var_id(v)
+                ));
+            }
+            if v.min.is_some_and(|lo| *xi < lo) || v.max.is_some_and(|hi| *xi > hi) {
+                return self.error(&format!(
+                    "{F}: x[{i}] ({}) = {xi} {} is outside its range [{}, {}]",
+                    var_id(v),
+                    v.unit.unwrap_or(""),
+                    v.min.map_or("-inf".into(), |m| m.to_string()),
+                    v.max.map_or("inf".into(), |m| m.to_string())
+                ));
+            }
+        }
+        if let Err(s) = self.with_me(F, |me, store, _, _| me.set_states(x, store)) {
+            return s;
+        }
+        self.me_dirty = true;
+        Status::Ok
+    }
+
+    /// `fmi2GetContinuousStates`.
+    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetContinuousStates";
+        if let Err(s) = self.check_me(mask::GET_CONTINUOUS_STATES, F) {
+            return s;
+        }
+        let n = M::info().derivatives().len();
+        if let Err(s) = self.check_len(F, "nx", out.len(), n) {
+            return s;
+        }
+        if let Err(s) = self.compute_initial_values(F) {
+            return s;
+        }
+        match self.with_me(F, |me, _, _, _| {
+            me.get_states(out);
+            Ok(())
+        }) {
+            Ok(()) => Status::Ok,
+            Err(s) => s,
+        }
+    }
+
+    /// `fmi2GetDerivatives`: the model's right-hand side at the current time, states and inputs.
+    pub fn get_derivatives(&mut self, out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetDerivatives";
+        if let Err(s) = self.check_me(mask::GET_DERIVATIVES, F) {
+            return s;
+        }
+        let derivatives = M::info().derivatives();
+        if let Err(s) = self.check_len(F, "nx", out.len(), derivatives.len()) {
+            return s;
+        }
+        if let Err(s) = self.me_refresh(F) {
+            return s;
+        }
+        for (o, v) in out.iter_mut().zip(&derivatives) {
+            *o = self.store.real(v.vr);
+        }
+        Status::Ok
+    }
+
+    /// `fmi2GetEventIndicators`.
+    pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetEventIndicators";
+        if let Err(s) = self.check_me(mask::GET_EVENT_INDICATORS, F) {
+            return s;
+        }
+        let indicators = M::info().event_indicators();
+        if let Err(s) = self.check_len(F, "ni", out.len(), indicators.len()) {
+            return s;
+        }
+        if let Err(s) = self.compute_initial_values(F) {
+            return s;
+        }
+        if let Err(s) = self.me_refresh(F) {
+            return s;
+        }
+        for (o, v) in out.iter_mut().zip(&indicators) {
+            *o = self.store.real(v.vr);
+        }
+        Status::Ok
+    }
+
+    /// `fmi2GetNominalsOfContinuousStates`: the state variables' `nominal` (1 if none).
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetNominalsOfContinuousStates";
+        if let Err(s) = self.check_me(mask::GET_NOMINALS_OF_CONTINUOUS_STATES, F) {
+            return s;
+        }
+        let states = M::info().states();
+        if let Err(s) = self.check_len(F, "nx", out.len(), states.len()) {
+            return s;
+        }
+        for (o, v) in out.iter_mut().zip(&states) {
+            *o = v.and_then(|v| v.nominal).unwrap_or(1.0);
+        }
+        Status::Ok
+    }
+
+    /// `fmi2EnterEventMode`.
+    pub fn enter_event_mode(&mut self) -> Status {
+        if let Err(s) = self.check_me(mask::ENTER_EVENT_MODE, "fmi2EnterEventMode") {
+            return s;
+        }
+        self.state = State::EventMode;
+        Status::Ok
+    }
+
+    /// `fmi2NewDiscreteStates`: one event iteration of the model.
+    pub fn new_discrete_states(&mut self) -> Result<EventUpdate, Status> {
+        const F: &str = "fmi2NewDiscreteStates";
+        self.check_me(mask::NEW_DISCRETE_STATES, F)?;
+        if self.terminated {
+            // the model ended the simulation: nothing changes any more
+            return Ok(EventUpdate {
+                terminate_simulation: true,
+                ..EventUpdate::default()
+            });
+        }
+        let update = self.with_me(F, |me, store, log, t| me.event_update(t, store, log))?;
+        if let Some(te) = update.next_event_time {
+            if !(te.is_finite() && te >= self.time) {
+                return Err(self.error(&format!(
+                    "{F}: the model's next event time {te} is not finite or before t={}",
+                    self.time
+                )));
+            }
+        }
+        self.me_dirty = true;
+        if update.terminate_simulation {
+            self.terminated = true;
+            self.last_successful_time = self.time;
+            self.log.event(&format!(
+                "{F}: the model terminated the simulation at t={}",
+                self.time
+            ));
+        }
+        Ok(update)
+    }
+
+    /// `fmi2EnterContinuousTimeMode`.
+    pub fn enter_continuous_time_mode(&mut self) -> Status {
+        const F: &str = "fmi2EnterContinuousTimeMode";
+        if let Err(s) = self.check_me(mask::ENTER_CONTINUOUS_TIME_MODE, F) {
+            return s;
+        }
+        if self.terminated {
+            return self.error(&format!(
+                "{F}: the model terminated the simulation at t={}; call fmi2Terminate or fmi2Reset",
+                self.last_successful_time
+            ));
+        }
+        self.state = State::ContinuousTimeMode;
+        Status::Ok
+    }
+
+    /// `fmi2CompletedIntegratorStep`: (enterEventMode, terminateSimulation). The model's
+    /// events are all state or time events (`completedIntegratorStepNotNeeded`), so neither.
+    pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
+        const F: &str = "fmi2CompletedIntegratorStep";
+        self.check_me(mask::COMPLETED_INTEGRATOR_STEP, F)?;
+        self.last_successful_time = self.time;
+        Ok((false, false))
     }
 
     /// Log an error coming from argument checking in `abi`.

@@ -39,7 +39,7 @@ pub use error::PackageError;
 pub use guid::guid;
 pub use instance::{Instance, StatusKind, TIME_EPSILON};
 pub use log::{Category, LogSink, Logger};
-pub use model::{Model, ModelError, Setup, Severity, StepOutcome};
+pub use model::{EventUpdate, Model, ModelError, ModelExchange, Setup, Severity, StepOutcome};
 pub use package::package_fmu;
 pub use snapshot::FmuState;
 pub use status::Status;
@@ -94,7 +94,7 @@ macro_rules! __aem_fmu_items {
     ($($i:item)*) => { $( $i )* };
 }
 
-/// Export the complete FMI 2.0 Co-Simulation C API for a [`Model`] type.
+/// Export the complete FMI 2.0 C API (Co-Simulation and Model Exchange) for a [`Model`] type.
 ///
 /// ```ignore
 /// aem_fmu::export_fmu!(MyModel);
@@ -109,7 +109,8 @@ macro_rules! __aem_fmu_items {
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
-        /// The FMI 2.0 Co-Simulation functions of this FMU.
+        /// The FMI 2.0 functions of this FMU (Co-Simulation and Model Exchange; the Model
+        /// Exchange ones refuse unless the model declares continuous states).
         #[allow(non_snake_case)]
         pub mod fmi2_exports {
             use super::*;
@@ -219,10 +220,50 @@ macro_rules! export_fmu {
                 /// # Safety
                 /// `value` is writable.
                 pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status { unsafe { $crate::abi::fmi2GetStringStatus::<M>(c, s, value) } }
+                /// # Safety
+                /// `c` from fmi2Instantiate.
+                pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status { unsafe { $crate::abi::fmi2SetTime::<M>(c, time) } }
+                /// # Safety
+                /// `x` holds `nx` elements.
+                pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status { unsafe { $crate::abi::fmi2SetContinuousStates::<M>(c, x, nx) } }
+                /// # Safety
+                /// `derivatives` holds `nx` writable elements.
+                pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status { unsafe { $crate::abi::fmi2GetDerivatives::<M>(c, derivatives, nx) } }
+                /// # Safety
+                /// `z` holds `ni` writable elements.
+                pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, z: *mut fmi2Real, ni: usize) -> fmi2Status { unsafe { $crate::abi::fmi2GetEventIndicators::<M>(c, z, ni) } }
+                /// # Safety
+                /// `x` holds `nx` writable elements.
+                pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status { unsafe { $crate::abi::fmi2GetContinuousStates::<M>(c, x, nx) } }
+                /// # Safety
+                /// `x` holds `nx` writable elements.
+                pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status { unsafe { $crate::abi::fmi2GetNominalsOfContinuousStates::<M>(c, x, nx) } }
+                /// # Safety
+                /// `c` from fmi2Instantiate.
+                pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status { unsafe { $crate::abi::fmi2EnterEventMode::<M>(c) } }
+                /// # Safety
+                /// `info` is writable.
+                pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status { unsafe { $crate::abi::fmi2NewDiscreteStates::<M>(c, info) } }
+                /// # Safety
+                /// `c` from fmi2Instantiate.
+                pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status { unsafe { $crate::abi::fmi2EnterContinuousTimeMode::<M>(c) } }
+                /// # Safety
+                /// `enter` and `term` are writable.
+                pub unsafe extern "C" fn fmi2CompletedIntegratorStep(c: fmi2Component, no_set_prior: fmi2Boolean, enter: *mut fmi2Boolean, term: *mut fmi2Boolean) -> fmi2Status { unsafe { $crate::abi::fmi2CompletedIntegratorStep::<M>(c, no_set_prior, enter, term) } }
             }
 
             // Compile-time check of every signature against the FMI headers.
             const _: fmi2GetTypesPlatformTYPE = Some(fmi2GetTypesPlatform);
+            const _: fmi2SetTimeTYPE = Some(fmi2SetTime);
+            const _: fmi2SetContinuousStatesTYPE = Some(fmi2SetContinuousStates);
+            const _: fmi2GetDerivativesTYPE = Some(fmi2GetDerivatives);
+            const _: fmi2GetEventIndicatorsTYPE = Some(fmi2GetEventIndicators);
+            const _: fmi2GetContinuousStatesTYPE = Some(fmi2GetContinuousStates);
+            const _: fmi2GetNominalsOfContinuousStatesTYPE = Some(fmi2GetNominalsOfContinuousStates);
+            const _: fmi2EnterEventModeTYPE = Some(fmi2EnterEventMode);
+            const _: fmi2NewDiscreteStatesTYPE = Some(fmi2NewDiscreteStates);
+            const _: fmi2EnterContinuousTimeModeTYPE = Some(fmi2EnterContinuousTimeMode);
+            const _: fmi2CompletedIntegratorStepTYPE = Some(fmi2CompletedIntegratorStep);
             const _: fmi2GetVersionTYPE = Some(fmi2GetVersion);
             const _: fmi2SetDebugLoggingTYPE = Some(fmi2SetDebugLogging);
             const _: fmi2InstantiateTYPE = Some(fmi2Instantiate);

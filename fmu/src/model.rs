@@ -67,6 +67,69 @@ pub enum StepOutcome {
     Terminated { last_successful_time: f64 },
 }
 
+/// What an event iteration (`fmi2NewDiscreteStates`) did: the fields of `fmi2EventInfo`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct EventUpdate {
+    /// Another iteration is needed (a discrete change triggered another one at the same time).
+    pub new_discrete_states_needed: bool,
+    /// The model ends the simulation here (e.g. the ChipSat landed).
+    pub terminate_simulation: bool,
+    /// The continuous states changed (a reinit): the master reads them again.
+    pub values_of_continuous_states_changed: bool,
+    /// The next time event, if the model has one.
+    pub next_event_time: Option<f64>,
+}
+
+/// The Model Exchange interface of a model (FMI 2.0 chapter 3): the master integrates the
+/// continuous states the table declares ([`crate::Variable::derivative_of`]), in the order of
+/// their derivative variables.
+///
+/// **The right-hand side is the one the Co-Simulation driver integrates**: a model implements
+/// [`ModelExchange::derivatives`] by calling the same physics function its `do_step` solver
+/// calls, so only the driver differs. The layer owns the calling sequence (the Model Exchange
+/// masks of [`crate::state::mask`]), checks every state vector a master sets (its length,
+/// finite values, the state variables' `min`/`max`) before the model sees it, writes the
+/// derivatives and event indicators into their variables (so `fmi2GetReal` sees them too) and
+/// evaluates lazily: once per change of time, states or inputs.
+pub trait ModelExchange {
+    /// The continuous states now, into `x` (the table's number of states).
+    fn get_states(&self, x: &mut [f64]);
+
+    /// `fmi2SetContinuousStates`: `x` is finite, of the right length and within the state
+    /// variables' declared ranges (checked by the layer). A state the model cannot evaluate
+    /// (out of its domain) is an error naming the state; the model must then be unchanged.
+    fn set_states(&mut self, x: &[f64], store: &Values) -> Result<(), ModelError>;
+
+    /// The time derivatives of the states at time `t` with the current states and the inputs
+    /// in `store`, into `dx`: the model's right-hand side.
+    fn derivatives(&mut self, t: f64, store: &Values, dx: &mut [f64]) -> Result<(), ModelError>;
+
+    /// The event indicators at `t` (the table's event indicator variables, in table order),
+    /// into `z`; a sign change between two evaluations is a state event.
+    fn event_indicators(
+        &mut self,
+        _t: f64,
+        _store: &Values,
+        _z: &mut [f64],
+    ) -> Result<(), ModelError> {
+        Ok(())
+    }
+
+    /// Every output (and calculated local) at `t` with the current states and inputs, into the
+    /// store.
+    fn write_outputs(&mut self, t: f64, store: &mut Values) -> Result<(), ModelError>;
+
+    /// `fmi2NewDiscreteStates` at time `t` (Event Mode): apply the discrete changes the
+    /// current states and inputs demand (mode switches, a reinit, terminating) and say what
+    /// changed.
+    fn event_update(
+        &mut self,
+        t: f64,
+        store: &mut Values,
+        log: &mut Logger,
+    ) -> Result<EventUpdate, ModelError>;
+}
+
 /// Experiment settings given by the master (`fmi2Instantiate` /
 /// `fmi2SetupExperiment`), available when initialization ends.
 #[derive(Debug, Clone, PartialEq)]
@@ -161,6 +224,14 @@ pub trait Model: Sized + 'static {
     /// forged state must leave `self` unchanged). `fmi2DeSerializeFMUstate` runs it on a
     /// fresh [`Model::new`] to validate a state before handing it out.
     fn restore_state(&mut self, bytes: &[u8], store: &Values) -> Result<(), ModelError>;
+
+    /// The model's Model Exchange interface, if it has one (and once it is built: the layer
+    /// calls it from the end of initialization on). A model whose table declares continuous
+    /// states implements [`ModelExchange`] and returns `Some(self)` here; the default, `None`,
+    /// makes every Model Exchange function refuse with a message.
+    fn model_exchange(&mut self) -> Option<&mut dyn ModelExchange> {
+        None
+    }
 
     /// `fmi2Reset`: back to the freshly instantiated state. The layer resets
     /// the store to the start values itself.

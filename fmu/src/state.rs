@@ -1,5 +1,9 @@
-//! The FMI 2.0 Co-Simulation state machine as a bitmask, with one mask of
-//! allowed states per `fmi2*` function (FMI 2.0.4 §4.2.4; see [`mask`]).
+//! The FMI 2.0 state machine of both interfaces as a bitmask, with one mask of allowed states
+//! per `fmi2*` function (FMI 2.0.4 §4.2.4 for Co-Simulation, §3.2.3 for Model Exchange; see
+//! [`mask`]). A Co-Simulation instance lives in the Step* states, a Model Exchange instance in
+//! EventMode and ContinuousTimeMode; the states before and after (Instantiated,
+//! InitializationMode, Terminated, Error, Fatal) are shared, so one mask per function serves
+//! both.
 
 /// One state of an instance (a single bit).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,6 +19,11 @@ pub enum State {
     Terminated = 1 << 7,
     Error = 1 << 8,
     Fatal = 1 << 9,
+    /// Model Exchange (§3.2.3): discrete states may change (after fmi2ExitInitializationMode,
+    /// fmi2EnterEventMode).
+    EventMode = 1 << 10,
+    /// Model Exchange (§3.2.3): the master integrates the continuous states.
+    ContinuousTimeMode = 1 << 11,
 }
 
 impl State {
@@ -37,6 +46,8 @@ impl State {
             Terminated,
             Error,
             Fatal,
+            EventMode,
+            ContinuousTimeMode,
         ]
         .get(b as usize)
         .copied()
@@ -52,6 +63,10 @@ const STEP_FAILED: u32 = State::StepFailed as u32;
 const STEP_CANCELED: u32 = State::StepCanceled as u32;
 const TERMINATED: u32 = State::Terminated as u32;
 const ERROR: u32 = State::Error as u32;
+const EVENT: u32 = State::EventMode as u32;
+const CONTINUOUS: u32 = State::ContinuousTimeMode as u32;
+/// The two states of an initialized Model Exchange instance.
+const ME: u32 = EVENT | CONTINUOUS;
 
 /// One mask of allowed states per function, checked against the table of FMI 2.0.4 §4.2.4
 /// ("State Machine of Calling Sequence from Master to Slave": one row per function, one column
@@ -65,6 +80,7 @@ pub mod mask {
     pub const GET_TYPES_PLATFORM: u32 = START_AND_END
         | INSTANTIATED
         | INIT
+        | ME
         | STEP_COMPLETE
         | STEP_IN_PROGRESS
         | STEP_FAILED
@@ -76,6 +92,7 @@ pub mod mask {
     /// §4.2.4: every state of an instance but Fatal (Error included, to log more).
     pub const SET_DEBUG_LOGGING: u32 = INSTANTIATED
         | INIT
+        | ME
         | STEP_COMPLETE
         | STEP_IN_PROGRESS
         | STEP_FAILED
@@ -89,6 +106,7 @@ pub mod mask {
     /// master does then, so this layer also frees in Fatal (it does not leak).
     pub const FREE_INSTANCE: u32 = INSTANTIATED
         | INIT
+        | ME
         | STEP_COMPLETE
         | STEP_FAILED
         | STEP_CANCELED
@@ -101,23 +119,28 @@ pub mod mask {
     pub const ENTER_INITIALIZATION_MODE: u32 = INSTANTIATED;
     /// §4.2.4: Initialization Mode only.
     pub const EXIT_INITIALIZATION_MODE: u32 = INIT;
-    /// §4.2.4: StepComplete and StepFailed (not after fmi2Error: §2.1.3).
-    pub const TERMINATE: u32 = STEP_COMPLETE | STEP_FAILED;
+    /// §4.2.4: StepComplete and StepFailed (not after fmi2Error: §2.1.3); §3.2.3: EventMode
+    /// and ContinuousTimeMode.
+    pub const TERMINATE: u32 = STEP_COMPLETE | STEP_FAILED | ME;
     /// §4.2.4 and §2.1.3: every state of an instance but StepInProgress and Fatal (Error
     /// included: reset is the way out of it).
     pub const RESET: u32 =
-        INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+        INSTANTIATED | INIT | ME | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
     /// §4.2.4 (fmi2GetReal/Integer/Boolean/String): from Initialization Mode on, Error
-    /// included (a master may read what the instance holds after an error).
-    pub const GET: u32 = INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    /// included (a master may read what the instance holds after an error); §3.2.3: also
+    /// EventMode and ContinuousTimeMode.
+    pub const GET: u32 =
+        INIT | ME | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
     /// §4.2.4 (fmi2SetReal/Integer/Boolean/String): Instantiated, Initialization Mode and
     /// StepComplete; which variables may be set in which of them is causality's and
-    /// variability's (§2.2.7), checked per variable.
-    pub const SET: u32 = INSTANTIATED | INIT | STEP_COMPLETE;
+    /// variability's (§2.2.7), checked per variable; §3.2.3: also EventMode (inputs and
+    /// tunable parameters) and ContinuousTimeMode (continuous inputs only).
+    pub const SET: u32 = INSTANTIATED | INIT | ME | STEP_COMPLETE;
     /// §4.2.4 and §2.1.3: every state of an instance but StepInProgress and Fatal, Error
     /// included: a master may keep the state it failed in (for a look at it).
+    /// §3.2.3: also EventMode and ContinuousTimeMode.
     pub const GET_FMU_STATE: u32 =
-        INSTANTIATED | INIT | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+        INSTANTIATED | INIT | ME | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
     /// §2.1.3: "If one of the functions returns fmi2Error, it can be tried to restart the
     /// simulation from a formerly stored FMU state by calling fmi2SetFMUstate"; §4.2.4: as
     /// fmi2GetFMUstate, Error included.
@@ -132,8 +155,8 @@ pub mod mask {
     pub const DESERIALIZE_FMU_STATE: u32 = GET_FMU_STATE;
     /// §4.2.4: as the get functions.
     pub const GET_DIRECTIONAL_DERIVATIVE: u32 = GET;
-    /// §4.2.4: as the set functions.
-    pub const SET_REAL_INPUT_DERIVATIVES: u32 = SET;
+    /// §4.2.4: Instantiated, Initialization Mode and StepComplete (Co-Simulation only).
+    pub const SET_REAL_INPUT_DERIVATIVES: u32 = INSTANTIATED | INIT | STEP_COMPLETE;
     /// §4.2.4: after initialization, Error included.
     pub const GET_REAL_OUTPUT_DERIVATIVES: u32 =
         STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
@@ -144,6 +167,32 @@ pub mod mask {
     /// §4.2.4 (fmi2GetStatus, fmi2Get{Real,Integer,Boolean,String}Status): StepComplete,
     /// StepInProgress, StepFailed and Terminated.
     pub const GET_STATUS: u32 = STEP_COMPLETE | STEP_IN_PROGRESS | STEP_FAILED | TERMINATED;
+
+    // ----- Model Exchange: FMI 2.0.4 §3.2.3 (the state table of the ME calling sequence),
+    // equal to the Reference FMUs' `MASK_fmi2*` of the Model Exchange functions -----
+
+    /// §3.2.3: EventMode and ContinuousTimeMode (in EventMode: a time event or a state event
+    /// the master found, again).
+    pub const ENTER_EVENT_MODE: u32 = ME;
+    /// §3.2.3: EventMode only.
+    pub const NEW_DISCRETE_STATES: u32 = EVENT;
+    /// §3.2.3: EventMode only.
+    pub const ENTER_CONTINUOUS_TIME_MODE: u32 = EVENT;
+    /// §3.2.3: ContinuousTimeMode only.
+    pub const COMPLETED_INTEGRATOR_STEP: u32 = CONTINUOUS;
+    /// §3.2.3: EventMode and ContinuousTimeMode.
+    pub const SET_TIME: u32 = ME;
+    /// §3.2.3: ContinuousTimeMode only (in EventMode a state changes through
+    /// fmi2NewDiscreteStates).
+    pub const SET_CONTINUOUS_STATES: u32 = CONTINUOUS;
+    /// §3.2.3: Initialization Mode, EventMode, ContinuousTimeMode, Terminated and Error.
+    pub const GET_EVENT_INDICATORS: u32 = INIT | ME | TERMINATED | ERROR;
+    /// §3.2.3: as fmi2GetEventIndicators.
+    pub const GET_CONTINUOUS_STATES: u32 = GET_EVENT_INDICATORS;
+    /// §3.2.3: EventMode, ContinuousTimeMode, Terminated and Error.
+    pub const GET_DERIVATIVES: u32 = ME | TERMINATED | ERROR;
+    /// §3.2.3: Instantiated, EventMode, ContinuousTimeMode, Terminated and Error.
+    pub const GET_NOMINALS_OF_CONTINUOUS_STATES: u32 = INSTANTIATED | ME | TERMINATED | ERROR;
 }
 
 /// `Err("<fname>: illegal call sequence")` unless `state` is in `mask`.
@@ -163,9 +212,27 @@ mod tests {
         assert!(check(State::StepComplete, mask::DO_STEP, "fmi2DoStep").is_ok());
         let e = check(State::Instantiated, mask::DO_STEP, "fmi2DoStep").unwrap_err();
         assert!(e.starts_with("fmi2DoStep: illegal call sequence"));
-        for b in 0..10 {
+        for b in 0..12 {
             assert_eq!(State::from_u8(b).unwrap().to_u8(), b);
         }
-        assert!(State::from_u8(10).is_none());
+        assert!(State::from_u8(12).is_none());
+        // a Co-Simulation function is illegal in the Model Exchange states, and back
+        for st in [State::EventMode, State::ContinuousTimeMode] {
+            assert!(check(st, mask::DO_STEP, "fmi2DoStep").is_err());
+            assert!(check(st, mask::GET_STATUS, "fmi2GetStatus").is_err());
+            assert!(check(st, mask::GET, "fmi2GetReal").is_ok());
+        }
+        for m in [
+            mask::ENTER_EVENT_MODE,
+            mask::NEW_DISCRETE_STATES,
+            mask::COMPLETED_INTEGRATOR_STEP,
+            mask::SET_TIME,
+            mask::SET_CONTINUOUS_STATES,
+            mask::GET_DERIVATIVES,
+        ] {
+            assert!(check(State::StepComplete, m, "f").is_err());
+        }
+        assert!(check(State::EventMode, mask::SET_CONTINUOUS_STATES, "f").is_err());
+        assert!(check(State::ContinuousTimeMode, mask::NEW_DISCRETE_STATES, "f").is_err());
     }
 }

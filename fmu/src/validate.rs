@@ -16,6 +16,7 @@ pub(crate) fn errors(info: &ModelInfo) -> Vec<String> {
     types(info, &mut errs);
     variables(info, &mut errs);
     dependencies(info, &mut errs);
+    model_exchange(info, &mut errs);
     if info.capabilities.max_output_derivative_order > 1 {
         errs.push("maxOutputDerivativeOrder > 1 is not supported by the layer".into());
     }
@@ -283,6 +284,69 @@ fn bounds(v: &Variable, id: &str, errs: &mut Vec<String>) {
     }
 }
 
+/// Model Exchange: each derivative names a continuous Real state of the table, no state has
+/// two derivatives; derivatives and event indicators are continuous Reals that are not set by
+/// the master (local or output); nominals are finite and > 0.
+fn model_exchange(info: &ModelInfo, errs: &mut Vec<String>) {
+    let mut states = HashSet::new();
+    for v in info.variables {
+        let id = format!("variable {:?} (vr={})", v.name, v.vr);
+        let computed = v.ty == VarType::Real
+            && v.variability == V::Continuous
+            && matches!(v.causality, C::Local | C::Output);
+        if let Some(s) = v.derivative_of {
+            if !computed {
+                errs.push(format!(
+                    "{id}: a derivative must be a continuous Real local or output"
+                ));
+            }
+            if !states.insert(s) {
+                errs.push(format!("{id}: state vr={s} has two derivatives"));
+            }
+            match info.variables.iter().find(|k| k.vr == s) {
+                None => errs.push(format!("{id}: derivative of vr={s}, which does not exist")),
+                Some(k) => {
+                    if !(k.ty == VarType::Real
+                        && k.variability == V::Continuous
+                        && matches!(k.causality, C::Local | C::Output))
+                    {
+                        errs.push(format!(
+                            "{id}: the state {:?} must be a continuous Real local or output",
+                            k.name
+                        ));
+                    }
+                    if k.derivative_of.is_some() {
+                        errs.push(format!(
+                            "{id}: the state {:?} is itself a derivative (second-order states are not supported)",
+                            k.name
+                        ));
+                    }
+                }
+            }
+        }
+        if v.event_indicator && !computed {
+            errs.push(format!(
+                "{id}: an event indicator must be a continuous Real local or output"
+            ));
+        }
+        if v.event_indicator && !info.is_model_exchange() {
+            errs.push(format!(
+                "{id}: an event indicator needs Model Exchange (a continuous state)"
+            ));
+        }
+        if let Some(n) = v.nominal {
+            if v.ty != VarType::Real || !(n.is_finite() && n > 0.0) {
+                errs.push(format!("{id}: nominal {n} must be a finite Real > 0"));
+            }
+        }
+    }
+}
+
+/// Is `k` a continuous state of `info` (the target of a derivative)?
+fn is_state(info: &ModelInfo, k: &Variable) -> bool {
+    info.variables.iter().any(|d| d.derivative_of == Some(k.vr))
+}
+
 /// Dependencies: knowns only, each at most once.
 fn dependencies(info: &ModelInfo, errs: &mut Vec<String>) {
     for v in info.variables {
@@ -301,7 +365,9 @@ fn dependencies(info: &ModelInfo, errs: &mut Vec<String>) {
                 match info.variables.iter().find(|k| k.vr == *d) {
                     None => errs.push(format!("{id}: {what} dependency vr={d} does not exist")),
                     Some(k) => {
+                        // continuous states are knowns of outputs and derivatives (ME)
                         let known = k.causality == C::Input
+                            || (!params_ok && is_state(info, k))
                             || (params_ok
                                 && k.causality == C::Parameter
                                 && k.effective_initial() == Some(Initial::Exact));
@@ -312,7 +378,7 @@ fn dependencies(info: &ModelInfo, errs: &mut Vec<String>) {
                                 if params_ok {
                                     "an input or an exact parameter"
                                 } else {
-                                    "an input"
+                                    "an input or a continuous state"
                                 }
                             ));
                         }
@@ -320,7 +386,8 @@ fn dependencies(info: &ModelInfo, errs: &mut Vec<String>) {
                 }
             }
         }
-        if v.output_dependencies.is_some() && v.causality != C::Output {
+        if v.output_dependencies.is_some() && v.causality != C::Output && v.derivative_of.is_none()
+        {
             errs.push(format!(
                 "{id}: output dependencies on a variable that is not an output"
             ));

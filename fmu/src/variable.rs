@@ -143,6 +143,17 @@ pub struct Variable {
     /// changes the output before the next `fmi2DoStep`. `None`: not declared
     /// (a master must assume all inputs).
     pub output_dependencies: Option<&'static [u32]>,
+    /// Model Exchange: this variable is the time derivative of the continuous state with this
+    /// value reference (`derivative=` in the XML; [`Variable::derivative_of`]). The states
+    /// are the variables named so, in the order of their derivatives in the table.
+    pub derivative_of: Option<u32>,
+    /// Model Exchange: this variable is an event indicator (a Real local or output whose sign
+    /// change is an event; [`Variable::event_indicator`]). `numberOfEventIndicators` is their
+    /// number; `fmi2GetEventIndicators` returns them in table order.
+    pub event_indicator: bool,
+    /// `nominal` (Real only): the magnitude of a continuous state, returned by
+    /// `fmi2GetNominalsOfContinuousStates` (1 when not declared).
+    pub nominal: Option<f64>,
 }
 
 impl Variable {
@@ -167,6 +178,9 @@ impl Variable {
             declared_type: None,
             initial_dependencies: None,
             output_dependencies: None,
+            derivative_of: None,
+            event_indicator: false,
+            nominal: None,
         }
     }
     pub const fn real(name: &'static str, vr: u32) -> Self {
@@ -305,6 +319,23 @@ impl Variable {
     /// communication point (`&[]`: none, the output changes only in `fmi2DoStep`).
     pub const fn output_deps(mut self, vrs: &'static [u32]) -> Self {
         self.output_dependencies = Some(vrs);
+        self
+    }
+    /// Model Exchange: this variable is the time derivative of the continuous state `vr`
+    /// (which makes `vr` a continuous state). Its `output_deps` are then the states and inputs
+    /// the derivative depends on (`<Derivatives>` in `ModelStructure`).
+    pub const fn derivative_of(mut self, vr: u32) -> Self {
+        self.derivative_of = Some(vr);
+        self
+    }
+    /// Model Exchange: this variable is an event indicator (its sign change is a state event).
+    pub const fn event_indicator(mut self) -> Self {
+        self.event_indicator = true;
+        self
+    }
+    /// The `nominal` magnitude of a Real (a continuous state's, for the master's error control).
+    pub const fn nominal(mut self, x: f64) -> Self {
+        self.nominal = Some(x);
         self
     }
     /// Both dependency lists at once (an output whose value at a
@@ -568,6 +599,44 @@ impl ModelInfo {
     /// Look a variable up by name.
     pub fn variable(&self, name: &str) -> Option<&'static Variable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The derivative variables, in table order (Model Exchange; empty for a Co-Simulation-only
+    /// model).
+    pub fn derivatives(&self) -> Vec<&'static Variable> {
+        self.variables
+            .iter()
+            .filter(|v| v.derivative_of.is_some())
+            .collect()
+    }
+
+    /// The continuous states: for each derivative variable (in table order) the variable it
+    /// is the derivative of. `None` in place of a state that is not in the table (an invalid
+    /// table, see [`ModelInfo::validate`]).
+    pub fn states(&self) -> Vec<Option<&'static Variable>> {
+        self.derivatives()
+            .iter()
+            .map(|d| {
+                self.variables
+                    .iter()
+                    .find(|v| Some(v.vr) == d.derivative_of)
+            })
+            .collect()
+    }
+
+    /// The event indicator variables, in table order.
+    pub fn event_indicators(&self) -> Vec<&'static Variable> {
+        self.variables
+            .iter()
+            .filter(|v| v.event_indicator)
+            .collect()
+    }
+
+    /// Does the model declare Model Exchange (at least one continuous state)? Then the
+    /// description has a `<ModelExchange>` element beside `<CoSimulation>` and
+    /// `fmi2Instantiate` accepts `fmi2ModelExchange`.
+    pub fn is_model_exchange(&self) -> bool {
+        self.variables.iter().any(|v| v.derivative_of.is_some())
     }
 
     /// Check the table against the FMI 2.0 rules. Called by the XML writer,

@@ -37,7 +37,9 @@ struct Fmd {
     #[serde(rename = "@variableNamingConvention")]
     naming: &'static str,
     #[serde(rename = "@numberOfEventIndicators")]
-    n_event_indicators: u32,
+    n_event_indicators: usize,
+    #[serde(rename = "ModelExchange", skip_serializing_if = "Option::is_none")]
+    model_exchange: Option<ModelEx>,
     #[serde(rename = "CoSimulation")]
     co_simulation: CoSim,
     #[serde(rename = "UnitDefinitions", skip_serializing_if = "Option::is_none")]
@@ -70,6 +72,28 @@ struct CoSim {
     max_output_derivative_order: u32,
     #[serde(rename = "@canRunAsynchronuously")]
     asynchronous: bool,
+    #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
+    once_per_process: bool,
+    #[serde(rename = "@canNotUseMemoryManagementFunctions")]
+    no_memory_functions: bool,
+    #[serde(rename = "@canGetAndSetFMUstate")]
+    get_set_state: bool,
+    #[serde(rename = "@canSerializeFMUstate")]
+    serialize_state: bool,
+    #[serde(rename = "@providesDirectionalDerivative")]
+    directional_derivative: bool,
+}
+
+/// `<ModelExchange>`: the same binary (`modelIdentifier`) and the same capabilities as
+/// `<CoSimulation>`; `fmi2CompletedIntegratorStep` is not needed (it never asks for an event).
+#[derive(Serialize)]
+struct ModelEx {
+    #[serde(rename = "@modelIdentifier")]
+    model_identifier: &'static str,
+    #[serde(rename = "@needsExecutionTool")]
+    needs_execution_tool: bool,
+    #[serde(rename = "@completedIntegratorStepNotNeeded")]
+    completed_integrator_step_not_needed: bool,
     #[serde(rename = "@canBeInstantiatedOnlyOncePerProcess")]
     once_per_process: bool,
     #[serde(rename = "@canNotUseMemoryManagementFunctions")]
@@ -260,6 +284,8 @@ struct RealAttrs {
     declared_type: Option<&'static str>,
     #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
     start: Option<R>,
+    #[serde(rename = "@derivative", skip_serializing_if = "Option::is_none")]
+    derivative: Option<usize>,
     #[serde(rename = "@unit", skip_serializing_if = "Option::is_none")]
     unit: Option<&'static str>,
     #[serde(rename = "@displayUnit", skip_serializing_if = "Option::is_none")]
@@ -268,6 +294,8 @@ struct RealAttrs {
     min: Option<R>,
     #[serde(rename = "@max", skip_serializing_if = "Option::is_none")]
     max: Option<R>,
+    #[serde(rename = "@nominal", skip_serializing_if = "Option::is_none")]
+    nominal: Option<R>,
 }
 
 #[derive(Serialize)]
@@ -292,6 +320,8 @@ struct Plain<T> {
 struct Structure {
     #[serde(rename = "Outputs", skip_serializing_if = "Option::is_none")]
     outputs: Option<Unknowns>,
+    #[serde(rename = "Derivatives", skip_serializing_if = "Option::is_none")]
+    derivatives: Option<Unknowns>,
     #[serde(rename = "InitialUnknowns", skip_serializing_if = "Option::is_none")]
     initial_unknowns: Option<Unknowns>,
 }
@@ -439,6 +469,10 @@ fn scalar_variable(info: &ModelInfo, v: &Variable) -> ScalarVariable {
                 Some(Start::Real(x)) => Some(R(x)),
                 _ => None,
             },
+            derivative: v
+                .derivative_of
+                .and_then(|s| info.variables.iter().position(|k| k.vr == s))
+                .map(|i| i + 1),
             unit: v.unit,
             display_unit: v
                 .declared_type
@@ -446,6 +480,7 @@ fn scalar_variable(info: &ModelInfo, v: &Variable) -> ScalarVariable {
                 .and_then(|d| d.display_unit),
             min: smin.map(R),
             max: smax.map(R),
+            nominal: v.nominal.map(R),
         }),
         VarType::Integer => Typed::Integer(Num {
             start: match v.start {
@@ -544,15 +579,30 @@ fn model_structure(info: &ModelInfo) -> Structure {
             dependencies: dependency_indices(info, v.output_dependencies),
         })
         .collect();
-    // FMI 2.0 CS InitialUnknowns: outputs with initial approx/calculated and
-    // calculated parameters (there are no continuous states exposed).
+    // Model Exchange: every derivative, with the states and inputs it depends on.
+    let derivatives: Vec<Unknown> = info
+        .variables
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.derivative_of.is_some())
+        .map(|(i, v)| Unknown {
+            index: i + 1,
+            dependencies: dependency_indices(info, v.output_dependencies),
+        })
+        .collect();
+    let is_state = |v: &Variable| info.variables.iter().any(|d| d.derivative_of == Some(v.vr));
+    // FMI 2.0 §2.2.8 InitialUnknowns: outputs with initial approx/calculated, calculated
+    // parameters, and (Model Exchange) continuous states and derivatives with initial
+    // approx/calculated, in index order.
     let initial_unknowns: Vec<Unknown> = info
         .variables
         .iter()
         .enumerate()
         .filter(|(_, v)| {
-            (v.causality == Causality::Output && v.effective_initial() != Some(Initial::Exact))
+            let not_exact = v.effective_initial() != Some(Initial::Exact);
+            (v.causality == Causality::Output && not_exact)
                 || v.causality == Causality::CalculatedParameter
+                || ((v.derivative_of.is_some() || is_state(v)) && not_exact)
         })
         .map(|(i, v)| Unknown {
             index: i + 1,
@@ -561,6 +611,7 @@ fn model_structure(info: &ModelInfo) -> Structure {
         .collect();
     Structure {
         outputs: unknowns(outputs),
+        derivatives: unknowns(derivatives),
         initial_unknowns: unknowns(initial_unknowns),
     }
 }
@@ -593,7 +644,17 @@ pub(crate) fn model_description_with_guid(
         generation_tool: crate::GENERATION_TOOL,
         generation_date_and_time: date.map(str::to_owned),
         naming: "structured",
-        n_event_indicators: 0,
+        n_event_indicators: info.event_indicators().len(),
+        model_exchange: info.is_model_exchange().then_some(ModelEx {
+            model_identifier: info.model_identifier,
+            needs_execution_tool: false,
+            completed_integrator_step_not_needed: true,
+            once_per_process: false,
+            no_memory_functions: true,
+            get_set_state: true,
+            serialize_state: true,
+            directional_derivative: false,
+        }),
         co_simulation: CoSim {
             model_identifier: info.model_identifier,
             needs_execution_tool: false,

@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AemDahlquist" guid="{e6ee1644-d541-5624-6ba5-b276c7a88b19}" description="Dahlquist test equation x' = -k x + u (test FMU of aem-fmu)" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="AemDahlquist" guid="{6be5011b-c80c-fc2b-71b5-432b501f46c9}" description="Dahlquist test equation x' = -k x + u (test FMU of aem-fmu)" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
+  <ModelExchange modelIdentifier="AemDahlquist" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="AemDahlquist" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -34,8 +35,8 @@
     <ScalarVariable name="u" valueReference="3" description="Additive input" causality="input" variability="continuous">
       <Real start="0.0" unit="1/s"/>
     </ScalarVariable>
-    <ScalarVariable name="x" valueReference="4" description="State x" causality="output" variability="continuous">
-      <Real unit="1"/>
+    <ScalarVariable name="x" valueReference="4" description="State x (the model's domain: |x| &lt;= 1e15)" causality="output" variability="continuous">
+      <Real unit="1" min="-1000000000000000.0" max="1000000000000000.0"/>
     </ScalarVariable>
     <ScalarVariable name="steps" valueReference="5" description="Number of completed steps" causality="output" variability="discrete">
       <Integer/>
@@ -52,8 +53,11 @@
     <ScalarVariable name="fault" valueReference="9" description="Test hook: 1 panic, 2 error, 3 discard in the next doStep" causality="parameter" variability="tunable">
       <Integer start="0" min="0" max="3"/>
     </ScalarVariable>
-    <ScalarVariable name="der_x" valueReference="10" description="Derivative of x at the last communication point" causality="local" variability="continuous">
-      <Real unit="1/s"/>
+    <ScalarVariable name="der_x" valueReference="10" description="Derivative of x (Model Exchange: of the state x)" causality="local" variability="continuous">
+      <Real derivative="5" unit="1/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="x_margin" valueReference="11" description="x - x_min: the event indicator of the termination (x &lt; x_min)" causality="local" variability="continuous">
+      <Real unit="1"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -61,9 +65,13 @@
       <Unknown index="5"/>
       <Unknown index="6"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="11" dependencies="4 5"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="5"/>
       <Unknown index="6"/>
+      <Unknown index="11"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -104,6 +104,16 @@ pub struct Exports {
     pub get_boolean_status: sys::fmi2GetBooleanStatusTYPE,
     pub set_real_input_derivatives: sys::fmi2SetRealInputDerivativesTYPE,
     pub get_real_output_derivatives: sys::fmi2GetRealOutputDerivativesTYPE,
+    pub set_time: sys::fmi2SetTimeTYPE,
+    pub set_continuous_states: sys::fmi2SetContinuousStatesTYPE,
+    pub get_derivatives: sys::fmi2GetDerivativesTYPE,
+    pub get_event_indicators: sys::fmi2GetEventIndicatorsTYPE,
+    pub get_continuous_states: sys::fmi2GetContinuousStatesTYPE,
+    pub get_nominals: sys::fmi2GetNominalsOfContinuousStatesTYPE,
+    pub enter_event_mode: sys::fmi2EnterEventModeTYPE,
+    pub new_discrete_states: sys::fmi2NewDiscreteStatesTYPE,
+    pub enter_continuous_time_mode: sys::fmi2EnterContinuousTimeModeTYPE,
+    pub completed_integrator_step: sys::fmi2CompletedIntegratorStepTYPE,
 }
 
 /// `exports!(my_fmu_crate)`: the [`Exports`] of a crate that used `aem_fmu::export_fmu!` and
@@ -141,6 +151,16 @@ macro_rules! exports {
             get_boolean_status: Some(f::fmi2GetBooleanStatus),
             set_real_input_derivatives: Some(f::fmi2SetRealInputDerivatives),
             get_real_output_derivatives: Some(f::fmi2GetRealOutputDerivatives),
+            set_time: Some(f::fmi2SetTime),
+            set_continuous_states: Some(f::fmi2SetContinuousStates),
+            get_derivatives: Some(f::fmi2GetDerivatives),
+            get_event_indicators: Some(f::fmi2GetEventIndicators),
+            get_continuous_states: Some(f::fmi2GetContinuousStates),
+            get_nominals: Some(f::fmi2GetNominalsOfContinuousStates),
+            enter_event_mode: Some(f::fmi2EnterEventMode),
+            new_discrete_states: Some(f::fmi2NewDiscreteStates),
+            enter_continuous_time_mode: Some(f::fmi2EnterContinuousTimeMode),
+            completed_integrator_step: Some(f::fmi2CompletedIntegratorStep),
         }
     }};
 }
@@ -209,6 +229,89 @@ impl Fmu {
             )
         };
         (!c.is_null()).then_some(Fmu { x, c, _cb: cb })
+    }
+
+    /// Instantiates a Model Exchange instance with logging on.
+    pub fn instantiate_me(x: &'static Exports) -> Fmu {
+        Self::try_instantiate(
+            x,
+            x.guid().as_c_str(),
+            sys::fmi2Type_fmi2ModelExchange,
+            true,
+        )
+        .expect("instantiate as fmi2ModelExchange")
+    }
+
+    // ----- Model Exchange -----
+
+    pub fn set_time(&self, t: f64) -> u32 {
+        call!(self.set_time(t))
+    }
+    /// fmi2SetContinuousStates(x, x.len())
+    pub fn set_states(&self, x: &[f64]) -> u32 {
+        call!(self.set_continuous_states(x.as_ptr(), x.len()))
+    }
+    /// fmi2GetContinuousStates of `n` states.
+    pub fn states(&self, n: usize) -> (u32, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let st = call!(self.get_continuous_states(x.as_mut_ptr(), n));
+        (st, x)
+    }
+    /// fmi2GetDerivatives of `n` states.
+    pub fn derivatives(&self, n: usize) -> (u32, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let st = call!(self.get_derivatives(x.as_mut_ptr(), n));
+        (st, x)
+    }
+    /// fmi2GetEventIndicators, `n` of them.
+    pub fn event_indicators(&self, n: usize) -> (u32, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let st = call!(self.get_event_indicators(x.as_mut_ptr(), n));
+        (st, x)
+    }
+    /// fmi2GetNominalsOfContinuousStates of `n` states.
+    pub fn nominals(&self, n: usize) -> (u32, Vec<f64>) {
+        let mut x = vec![f64::NAN; n];
+        let st = call!(self.get_nominals(x.as_mut_ptr(), n));
+        (st, x)
+    }
+    pub fn enter_event_mode(&self) -> u32 {
+        call!(self.enter_event_mode())
+    }
+    /// fmi2NewDiscreteStates: the status and the event info.
+    pub fn new_discrete_states(&self) -> (u32, sys::fmi2EventInfo) {
+        let mut e = sys::fmi2EventInfo {
+            newDiscreteStatesNeeded: 0,
+            terminateSimulation: 0,
+            nominalsOfContinuousStatesChanged: 0,
+            valuesOfContinuousStatesChanged: 0,
+            nextEventTimeDefined: 0,
+            nextEventTime: 0.0,
+        };
+        let st = call!(self.new_discrete_states(&mut e));
+        (st, e)
+    }
+    pub fn enter_continuous_time_mode(&self) -> u32 {
+        call!(self.enter_continuous_time_mode())
+    }
+    /// fmi2CompletedIntegratorStep: (status, enterEventMode, terminateSimulation).
+    pub fn completed_integrator_step(&self) -> (u32, bool, bool) {
+        let (mut e, mut t) = (0, 0);
+        let st = call!(self.completed_integrator_step(1, &mut e, &mut t));
+        (st, e != 0, t != 0)
+    }
+    /// Model Exchange initialization: setup (0 to 10 s), enter, exit (Event Mode), event
+    /// iterations until none is needed, then Continuous-Time Mode.
+    pub fn init_me(&self) {
+        self.init();
+        loop {
+            let (st, e) = self.new_discrete_states();
+            assert_eq!(st, OK);
+            if e.newDiscreteStatesNeeded == 0 {
+                break;
+            }
+        }
+        assert_eq!(self.enter_continuous_time_mode(), OK);
     }
 
     pub fn setup(&self, t0: f64, stop: f64) -> u32 {
@@ -565,6 +668,9 @@ macro_rules! harness {
             }
             pub fn instantiate_quiet() -> Fmu {
                 Fmu($crate::Fmu::instantiate_quiet(&EXPORTS))
+            }
+            pub fn instantiate_me() -> Fmu {
+                Fmu($crate::Fmu::instantiate_me(&EXPORTS))
             }
             pub fn try_instantiate(
                 guid: &std::ffi::CStr,

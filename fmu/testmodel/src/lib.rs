@@ -4,6 +4,10 @@
 //! constant over a step), so with `u = 0` the output is `x0 * exp(-k t)`.
 //! Test hooks: `fault` (1 = panic, 2 = error, 3 = discard in the next step)
 //! and `x_min` (the model terminates the simulation when x drops below it).
+//!
+//! It is a Model Exchange FMU too: the state `x` with its derivative `der_x` (the same
+//! right-hand side, [`Dahlquist::rhs`], that the exact step integrates), and one event
+//! indicator, `x_margin = x - x_min`, whose sign change terminates the simulation.
 
 use aem_fmu::{
     BaseUnit, DefaultExperiment, Logger, Model, ModelError, ModelInfo, Setup, StepOutcome, UnitDef,
@@ -22,6 +26,7 @@ pub mod vr {
     pub const X_MIN: u32 = 8;
     pub const FAULT: u32 = 9;
     pub const DXDT: u32 = 10;
+    pub const X_MARGIN: u32 = 11;
 }
 
 static UNITS: &[UnitDef] = &[
@@ -73,7 +78,8 @@ static VARIABLES: &[Variable] = &[
         .output()
         .continuous()
         .unit("1")
-        .describe("State x"),
+        .range(-1e15, 1e15)
+        .describe("State x (the model's domain: |x| <= 1e15)"),
     Variable::integer("steps", vr::STEPS)
         .output()
         .discrete()
@@ -105,7 +111,15 @@ static VARIABLES: &[Variable] = &[
         .local()
         .continuous()
         .unit("1/s")
-        .describe("Derivative of x at the last communication point"),
+        .derivative_of(vr::X)
+        .output_deps(&[vr::X, vr::U])
+        .describe("Derivative of x (Model Exchange: of the state x)"),
+    Variable::real("x_margin", vr::X_MARGIN)
+        .local()
+        .continuous()
+        .unit("1")
+        .event_indicator()
+        .describe("x - x_min: the event indicator of the termination (x < x_min)"),
 ];
 
 pub static INFO: ModelInfo = ModelInfo {
@@ -136,10 +150,79 @@ pub struct Dahlquist {
 }
 
 impl Dahlquist {
+    /// The right-hand side `x' = -k x + u` (0 when frozen): what the exact step of
+    /// `do_step` integrates and what Model Exchange hands to the master.
+    pub fn rhs(x: f64, s: &Values) -> f64 {
+        if s.boolean(vr::FROZEN) {
+            0.0
+        } else {
+            -s.real(vr::K) * x + s.real(vr::U)
+        }
+    }
+
     fn write_outputs(&self, s: &mut Values) {
         s.set_real(vr::X, self.x);
         s.set_integer(vr::STEPS, self.steps);
-        s.set_real(vr::DXDT, -s.real(vr::K) * self.x + s.real(vr::U));
+        s.set_real(vr::DXDT, Self::rhs(self.x, s));
+        s.set_real(vr::X_MARGIN, self.x - s.real(vr::X_MIN));
+    }
+
+    /// The fault hooks in Model Exchange (1 panic, 2 and 3 an error).
+    fn me_fault(t: f64, s: &Values) -> Result<(), ModelError> {
+        match s.integer(vr::FAULT) {
+            1 => panic!("fault injection: panic at t={t}"),
+            2 | 3 => Err(ModelError::error(format!(
+                "fault injection: error at t={t}"
+            ))),
+            _ => Ok(()),
+        }
+    }
+}
+
+impl aem_fmu::ModelExchange for Dahlquist {
+    fn get_states(&self, x: &mut [f64]) {
+        x[0] = self.x;
+    }
+
+    fn set_states(&mut self, x: &[f64], _s: &Values) -> Result<(), ModelError> {
+        self.x = x[0];
+        Ok(())
+    }
+
+    fn derivatives(&mut self, t: f64, s: &Values, dx: &mut [f64]) -> Result<(), ModelError> {
+        Self::me_fault(t, s)?;
+        dx[0] = Self::rhs(self.x, s);
+        Ok(())
+    }
+
+    fn event_indicators(&mut self, _t: f64, s: &Values, z: &mut [f64]) -> Result<(), ModelError> {
+        z[0] = self.x - s.real(vr::X_MIN);
+        Ok(())
+    }
+
+    fn write_outputs(&mut self, _t: f64, s: &mut Values) -> Result<(), ModelError> {
+        Dahlquist::write_outputs(self, s);
+        Ok(())
+    }
+
+    fn event_update(
+        &mut self,
+        t: f64,
+        s: &mut Values,
+        log: &mut Logger,
+    ) -> Result<aem_fmu::EventUpdate, ModelError> {
+        let terminate = self.x < s.real(vr::X_MIN);
+        if terminate {
+            log.event(&format!(
+                "x = {} dropped below x_min = {} at t={t}",
+                self.x,
+                s.real(vr::X_MIN)
+            ));
+        }
+        Ok(aem_fmu::EventUpdate {
+            terminate_simulation: terminate,
+            ..Default::default()
+        })
     }
 }
 
@@ -214,6 +297,10 @@ impl Model for Dahlquist {
             });
         }
         Ok(StepOutcome::Complete)
+    }
+
+    fn model_exchange(&mut self) -> Option<&mut dyn aem_fmu::ModelExchange> {
+        Some(self)
     }
 
     fn save_state(&mut self) -> Vec<u8> {

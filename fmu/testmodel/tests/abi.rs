@@ -103,8 +103,9 @@ fn instantiate_rejections_are_logged() {
         "wrong GUID",
         "{00000000-0000-0000-0000-000000000000}",
     ]);
-    assert!(Fmu::try_instantiate(&guid(), sys::fmi2Type_fmi2ModelExchange).is_none());
-    assert_logged(&["fmi2Instantiate", "fmi2CoSimulation"]);
+    // the test model is a Model Exchange FMU too (tests/me.rs); an unknown type is refused
+    assert!(Fmu::try_instantiate(&guid(), 7).is_none());
+    assert_logged(&["fmi2Instantiate", "fmuType 7"]);
     let cb = callbacks();
     // SAFETY: the strings are NUL-terminated literals, a live CString or NULL, the callbacks (or
     // NULL) outlive the call; a NULL result is asserted.

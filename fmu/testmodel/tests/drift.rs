@@ -15,6 +15,6 @@ fn table_is_valid() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(
         &aem_testmodel::INFO,
-        "{e6ee1644-d541-5624-6ba5-b276c7a88b19}",
+        "{6be5011b-c80c-fc2b-71b5-432b501f46c9}",
     );
 }
