@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{c804330b-eaff-b025-db28-813bd94f0e81}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{88e1cdba-67b6-55d3-fca5-9bf780475479}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
+  <ModelExchange modelIdentifier="ChipSatPower" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ChipSatPower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -44,6 +45,9 @@
     </Unit>
     <Unit name="J">
       <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="V2">
+      <BaseUnit kg="2" m="4" s="-6" A="-2"/>
     </Unit>
     <Unit name="bit">
       <BaseUnit/>
@@ -164,16 +168,16 @@
       <Integer/>
     </ScalarVariable>
     <ScalarVariable name="energy_delivered" valueReference="47" description="Energy delivered to the loads" causality="output" variability="continuous">
-      <Real unit="J"/>
+      <Real unit="J" nominal="0.0001"/>
     </ScalarVariable>
     <ScalarVariable name="energy_harvested" valueReference="48" description="Harvested energy taken in at the terminals" causality="output" variability="continuous">
-      <Real unit="J"/>
+      <Real unit="J" nominal="0.0001"/>
     </ScalarVariable>
     <ScalarVariable name="esr_loss" valueReference="49" description="Energy dissipated in the ESR" causality="output" variability="continuous">
-      <Real unit="J"/>
+      <Real unit="J" nominal="1e-9"/>
     </ScalarVariable>
     <ScalarVariable name="leakage_loss" valueReference="50" description="Energy lost to leakage" causality="output" variability="continuous">
-      <Real unit="J"/>
+      <Real unit="J" nominal="0.0001"/>
     </ScalarVariable>
     <ScalarVariable name="derating_energy" valueReference="51" description="Change of stored energy caused by capacitance derating at constant charge" causality="output" variability="continuous">
       <Real unit="J"/>
@@ -191,7 +195,7 @@
       <Real unit="F"/>
     </ScalarVariable>
     <ScalarVariable name="charge" valueReference="56" description="Capacitor charge" causality="output" variability="continuous">
-      <Real unit="C"/>
+      <Real unit="C" nominal="0.0002"/>
     </ScalarVariable>
     <ScalarVariable name="at_charge_limit" valueReference="57" description="The harvester holds the capacitor at max_voltage" causality="output" variability="discrete">
       <Boolean/>
@@ -205,30 +209,71 @@
     <ScalarVariable name="brownout_time" valueReference="45" description="Time of the first brown-out (exact); 0 while brownout_count = 0" causality="output" variability="continuous">
       <Real unit="s"/>
     </ScalarVariable>
+    <ScalarVariable name="der_charge" valueReference="60" description="d charge/dt = -(current + leakage current) (0 at the charging limit)" causality="local" variability="continuous">
+      <Real derivative="42" unit="A"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_esr_loss" valueReference="61" description="d esr_loss/dt = current^2 ESR" causality="local" variability="continuous">
+      <Real derivative="35" unit="W"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_leakage_loss" valueReference="62" description="d leakage_loss/dt = leakage current x voltage" causality="local" variability="continuous">
+      <Real derivative="36" unit="W"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_energy_delivered" valueReference="63" description="d energy_delivered/dt = load_power" causality="local" variability="continuous">
+      <Real derivative="33" unit="W"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_energy_harvested" valueReference="64" description="d energy_harvested/dt = the harvested power used" causality="local" variability="continuous">
+      <Real derivative="34" unit="W"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_payload_on_time" valueReference="65" description="d payload_on_time/dt: 1 with the payload enabled and the chip alive, else 0" causality="local" variability="continuous">
+      <Real derivative="39" unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="brownout_margin" valueReference="70" description="Event indicator: terminal_voltage - min_voltage while the load draws (else 1); brown-out at 0" causality="local" variability="continuous">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="collapse_margin" valueReference="71" description="Event indicator: v^2 - 4 ESR (load - harvest) while the load draws (else 1); the load collapses at 0" causality="local" variability="continuous">
+      <Real unit="V2"/>
+    </ScalarVariable>
+    <ScalarVariable name="charge_limit_margin" valueReference="72" description="Event indicator: voltage - max_voltage while harvesting below the limit (else -1)" causality="local" variability="continuous">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="restart_margin" valueReference="73" description="Event indicator: voltage - restart_voltage while browned out with allow_restart (else -1)" causality="local" variability="continuous">
+      <Real unit="V"/>
+    </ScalarVariable>
+    <ScalarVariable name="float_margin" valueReference="74" description="Event indicator: harvest_power - the power that holds max_voltage at the limit (else 1)" causality="local" variability="continuous">
+      <Real unit="W"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="27" dependencies="2 3 4"/>
-      <Unknown index="28" dependencies="2 3 4"/>
-      <Unknown index="29" dependencies="2 3 4"/>
-      <Unknown index="30" dependencies="2 3 4"/>
-      <Unknown index="31" dependencies="2 3 4"/>
-      <Unknown index="32" dependencies="2 3 4"/>
-      <Unknown index="33" dependencies=""/>
-      <Unknown index="34" dependencies=""/>
-      <Unknown index="35" dependencies=""/>
-      <Unknown index="36" dependencies=""/>
-      <Unknown index="37" dependencies="2 3 4"/>
-      <Unknown index="38" dependencies=""/>
-      <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies="2 3 4"/>
+      <Unknown index="27" dependencies="2 3 4 42"/>
+      <Unknown index="28" dependencies="2 3 4 42"/>
+      <Unknown index="29" dependencies="2 3 4 42"/>
+      <Unknown index="30" dependencies="2 3 4 42"/>
+      <Unknown index="31" dependencies="2 3 4 42"/>
+      <Unknown index="32" dependencies="2 3 4 42"/>
+      <Unknown index="33" dependencies="33"/>
+      <Unknown index="34" dependencies="34"/>
+      <Unknown index="35" dependencies="35"/>
+      <Unknown index="36" dependencies="36"/>
+      <Unknown index="37" dependencies="2 3 4 42"/>
+      <Unknown index="38" dependencies="39"/>
+      <Unknown index="39" dependencies="39"/>
+      <Unknown index="40" dependencies="2 3 4 42"/>
       <Unknown index="41" dependencies="2 3 4"/>
-      <Unknown index="42" dependencies="2 3 4"/>
-      <Unknown index="43" dependencies="2 3 4"/>
-      <Unknown index="44" dependencies="2 3 4"/>
-      <Unknown index="45" dependencies="2 3 4"/>
-      <Unknown index="46" dependencies="2 3 4"/>
+      <Unknown index="42" dependencies="42"/>
+      <Unknown index="43" dependencies="2 3 4 42"/>
+      <Unknown index="44" dependencies="2 3 4 33 34 35 36 39 42"/>
+      <Unknown index="45" dependencies="2 3 4 42"/>
+      <Unknown index="46" dependencies="2 3 4 42"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="27" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
       <Unknown index="28" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
@@ -250,6 +295,12 @@
       <Unknown index="44" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
       <Unknown index="45" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
       <Unknown index="46" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="47"/>
+      <Unknown index="48"/>
+      <Unknown index="49"/>
+      <Unknown index="50"/>
+      <Unknown index="51"/>
+      <Unknown index="52"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -390,6 +390,7 @@ macro_rules! bind {
     (@causality inputs) => { $crate::Causality::Input };
     (@causality outputs) => { $crate::Causality::Output };
     (@causality calculated) => { $crate::Causality::CalculatedParameter };
+    (@causality locals) => { $crate::Causality::Local };
 
     // Parameters and inputs: starts from the default, `read` (and `rates` for inputs).
     (@group $kind:ident $group:ident : $ty:ident = $default:block {

@@ -611,6 +611,11 @@ pub const MAX_STEPS_PER_CALL: u64 = 100_000;
 /// 20 000 internal steps at 1e-6 C and never ended at 1e12 C.
 pub const MAX_ATOL_CHARGE_C: f64 = 1e-9;
 
+/// Model Exchange: the number of continuous states ([`PowerModel::me_states`]).
+pub const ME_STATES: usize = 6;
+/// Model Exchange: the number of event indicators ([`PowerModel::me_event_indicators`]).
+pub const ME_INDICATORS: usize = 5;
+
 /// Maximum number of mode switches (brown-out, float, restart) inside one advance_to.
 pub const MAX_EVENTS_PER_STEP: usize = 1000;
 
@@ -882,6 +887,166 @@ impl PowerModel {
         }
         out.time_s = self.time_s;
         Ok(out)
+    }
+
+    // ----- Model Exchange -----
+    //
+    // The master integrates the continuous states with its own solver: the charge and the two
+    // loss quadratures of the ODE system (the same right-hand side, `PowerSystem::derivatives`,
+    // that Ros3 integrates in `advance_to`), and the three integrals `advance_to` books per
+    // step (energy delivered, energy harvested, payload-on time). The modes (alive, float)
+    // switch only in `me_event`, at the events the master finds from `me_event_indicators`.
+
+    /// Model Exchange: the continuous states, [`ME_STATES`] of them: charge C, ESR loss J,
+    /// leakage loss J, energy delivered J, energy harvested J, payload-on time s.
+    pub fn me_states(&self) -> [f64; ME_STATES] {
+        [
+            self.y[0],
+            self.y[1],
+            self.y[2],
+            self.energy_delivered_J,
+            self.energy_harvested_J,
+            self.payload_on_time_s,
+        ]
+    }
+
+    /// Model Exchange: time and inputs from the master, applied without a mode switch (the
+    /// capacitance, ESR and leakage follow the chip temperature, the load the payload switch;
+    /// brown-out, restart and the charging limit wait for [`PowerModel::me_event`]). A change
+    /// of the capacitance books its derating energy at the present charge, as
+    /// [`PowerModel::set_inputs`] does at a communication point; the master evaluates at trial
+    /// points too, so with a chip temperature that changes the booking follows the master's
+    /// evaluations (constant temperature: none, exactly as in Co-Simulation).
+    pub fn me_set_time_and_inputs(
+        &mut self,
+        t_s: f64,
+        inputs: PowerInputs,
+    ) -> Result<(), PowerError> {
+        inputs.validate()?;
+        if !t_s.is_finite() {
+            return Err(PowerError::Domain(format!("time {t_s} s is not finite")));
+        }
+        self.time_s = t_s;
+        if inputs != self.inputs {
+            let (c, r, g) = self.config.derated(inputs.chip_temperature_K);
+            // the derating at constant charge, booked as `set_inputs` books it
+            let q = self.y[0];
+            self.derating_energy_J += 0.5 * q * q * (1.0 / c - 1.0 / self.sys.capacitance_F);
+            self.inputs = inputs;
+            let load = self.load_power_for(self.sys.alive);
+            let s = &mut self.sys;
+            s.capacitance_F = c;
+            s.esr_ohm = r;
+            s.leak_S = g;
+            s.harvest_W = inputs.harvest_power_W;
+            s.load_W = load;
+        }
+        Ok(())
+    }
+
+    /// Model Exchange: the states from the master (see [`PowerModel::me_states`]). Refused,
+    /// with the model unchanged, when one is not finite, an integral is negative, or the
+    /// right-hand side is not defined there (a discharged capacitor under load).
+    pub fn me_set_states(&mut self, x: &[f64]) -> Result<(), PowerError> {
+        if x.len() != ME_STATES {
+            return Err(PowerError::Domain(format!(
+                "{} states given, the model has {ME_STATES}",
+                x.len()
+            )));
+        }
+        const NAMES: [&str; ME_STATES] = [
+            "charge_C",
+            "esr_loss_J",
+            "leakage_loss_J",
+            "energy_delivered_J",
+            "energy_harvested_J",
+            "payload_on_time_s",
+        ];
+        for (i, (v, name)) in x.iter().zip(NAMES).enumerate() {
+            if !v.is_finite() || (i > 0 && *v < 0.0) {
+                return Err(PowerError::Domain(format!(
+                    "state {name} = {v} must be finite{}",
+                    if i > 0 { " and >= 0" } else { "" }
+                )));
+            }
+        }
+        let mut f = [0.0; 3];
+        if !self.sys.derivatives(&x[..3], &mut f) {
+            return Err(PowerError::Domain(format!(
+                "state charge_C = {} C (voltage {} V) cannot supply the load of {} W",
+                x[0],
+                x[0] / self.sys.capacitance_F,
+                self.sys.load_W
+            )));
+        }
+        self.y.copy_from_slice(&x[..3]);
+        self.f = f;
+        self.energy_delivered_J = x[3];
+        self.energy_harvested_J = x[4];
+        self.payload_on_time_s = x[5];
+        self.bits_transmitted =
+            self.config.data_rate_bit_s * self.config.radio_duty_cycle * self.payload_on_time_s;
+        Ok(())
+    }
+
+    /// Model Exchange: d/dt of [`PowerModel::me_states`] at the current time, states, inputs
+    /// and modes: the ODE system's right-hand side (the one `advance_to` integrates), then the
+    /// load, the harvest used and the payload-on indicator (the rates `advance_to` books).
+    pub fn me_derivatives(&self) -> Result<[f64; ME_STATES], PowerError> {
+        let mut f = [0.0; 3];
+        if !self.sys.derivatives(&self.y, &mut f) {
+            return Err(PowerError::Domain(format!(
+                "charge {} C, voltage {} V",
+                self.y[0],
+                self.y[0] / self.sys.capacitance_F
+            )));
+        }
+        let s = &self.sys;
+        let payload_on = s.alive && self.inputs.payload_enable;
+        Ok([
+            f[0],
+            f[1],
+            f[2],
+            s.load_W,
+            s.harvest_used_W(self.y[0]),
+            if payload_on { 1.0 } else { 0.0 },
+        ])
+    }
+
+    /// Model Exchange: the event indicators, [`ME_INDICATORS`] of them, each switching a mode
+    /// when it changes sign: the brown-out (terminal voltage - min_voltage, V), the load's
+    /// collapse (the discriminant, V^2), the charging limit (voltage - max_voltage, V), the
+    /// restart (voltage - restart_voltage, V), and the end of float (harvest - the power
+    /// that holds max_voltage, W). An indicator that cannot act in the present mode is a
+    /// constant on its quiet side (+1 or -1).
+    pub fn me_event_indicators(&self) -> [f64; ME_INDICATORS] {
+        let q = self.y[0];
+        let g = self.sys.roots(q);
+        let s = &self.sys;
+        let holds = if s.float {
+            s.harvest_W - s.harvest_used_W(q)
+        } else {
+            1.0
+        };
+        [g[0], g[1], g[2], g[3], holds]
+    }
+
+    /// Model Exchange, Event Mode: the mode switches the current state and inputs demand
+    /// (brown-out at or past an indicator's zero, restart, float), as `advance_to` applies
+    /// them at a located root. Returns (brown-out, restart) happened.
+    pub fn me_event(&mut self) -> Result<(bool, bool), PowerError> {
+        let t = self.time_s;
+        let g = self.sys.roots(self.y[0]);
+        let s = &self.sys;
+        let drawing = s.alive && s.load_W > s.harvest_W && !s.float;
+        let mut browned = false;
+        if drawing && (g[0] <= 0.0 || g[1] <= 0.0) {
+            self.brown_out(t);
+            browned = true;
+        }
+        let (b, r) = self.apply_modes(t);
+        self.update_rate()?;
+        Ok((browned || b, r))
     }
 
     /// The full model state: with the one-step integrator (time, states, next step size),

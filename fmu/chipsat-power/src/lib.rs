@@ -6,6 +6,12 @@
 //! interpolant),
 //! logged in category `logEvents`; the simulation continues with every load
 //! off (`fmi2OK`). See `README.md` in this crate.
+//!
+//! It is a Model Exchange FMU too ([`aem_fmu::ModelExchange`] on [`Sim`]): six continuous
+//! states (the charge, the ESR and leakage losses, the energy delivered and harvested, the
+//! payload-on time) with the right-hand side the Co-Simulation integrator uses, five event
+//! indicators (brown-out, load collapse, charging limit, restart, end of float) and the mode
+//! switches in Event Mode.
 
 use std::sync::LazyLock;
 
@@ -94,6 +100,16 @@ static UNITS: &[UnitDef] = &[
             ..ONE
         },
     ),
+    UnitDef::new(
+        "V2",
+        BaseUnit {
+            kg: 2,
+            m: 4,
+            s: -6,
+            a: -2,
+            ..ONE
+        },
+    ),
     UnitDef::new("bit", ONE),
     UnitDef::new("bit/s", BaseUnit { s: -1, ..ONE }),
 ];
@@ -139,6 +155,45 @@ mod deps {
         LEAKAGE_DOUBLING,
     ];
     pub const NONE: &[u32] = &[];
+    /// Model Exchange: what an output that follows the charge depends on at once (the inputs
+    /// and the charge state).
+    pub const INPUTS_AND_CHARGE: &[u32] =
+        &[PAYLOAD_ENABLE, CHIP_TEMPERATURE, HARVEST_POWER, CHARGE];
+    /// Every input and continuous state.
+    pub const ALL: &[u32] = &[
+        PAYLOAD_ENABLE,
+        CHIP_TEMPERATURE,
+        HARVEST_POWER,
+        ENERGY_DELIVERED,
+        ENERGY_HARVESTED,
+        ESR_LOSS,
+        LEAKAGE_LOSS,
+        PAYLOAD_ON_TIME,
+        CHARGE,
+    ];
+}
+
+/// Model Exchange: the time derivatives of the continuous states (the derivative variables).
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rates {
+    pub charge_A: f64,
+    pub esr_loss_W: f64,
+    pub leakage_loss_W: f64,
+    pub energy_delivered_W: f64,
+    pub energy_harvested_W: f64,
+    pub payload_on_time: f64,
+}
+
+/// Model Exchange: the event indicators (see `PowerModel::me_event_indicators`).
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Indicators {
+    pub brownout_margin_V: f64,
+    pub collapse_margin_V2: f64,
+    pub charge_limit_margin_V: f64,
+    pub restart_margin_V: f64,
+    pub float_margin_W: f64,
 }
 
 /// What the FMU records besides the physics outputs.
@@ -207,48 +262,77 @@ aem_fmu::bind! {
             .describe("Integrator absolute tolerance on the loss accumulators (> 0)"),
     }
     outputs outputs: PowerOutputs {
-        voltage_V => voltage = 40: .unit("V").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        voltage_V => voltage = 40: .unit("V").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Capacitor (open-circuit) voltage"),
-        terminal_voltage_V => terminal_voltage = 41: .unit("V").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        terminal_voltage_V => terminal_voltage = 41: .unit("V").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Terminal voltage seen by the electronics"),
-        stored_energy_J => stored_energy = 42: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        stored_energy_J => stored_energy = 42: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Stored energy 1/2 C v^2"),
-        state_of_charge => state_of_charge = 43: .unit("1").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        state_of_charge => state_of_charge = 43: .unit("1").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("(v^2 - min_voltage^2) / (initial_voltage^2 - min_voltage^2), clamped to [0, 1]"),
-        brownout => brownout = 44: .initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        brownout => brownout = 44: .initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Browned out now: every load is off"),
-        brownout_count => brownout_count = 46: .initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        brownout_count => brownout_count = 46: .initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Number of brown-outs so far"),
-        energy_delivered_J => energy_delivered = 47: .unit("J").initial_deps(deps::NONE).output_deps(deps::NONE)
+        energy_delivered_J => energy_delivered = 47: .unit("J").initial_deps(deps::NONE).output_deps(&[vr::ENERGY_DELIVERED]).nominal(1e-4)
             .describe("Energy delivered to the loads"),
-        energy_harvested_J => energy_harvested = 48: .unit("J").initial_deps(deps::NONE).output_deps(deps::NONE)
+        energy_harvested_J => energy_harvested = 48: .unit("J").initial_deps(deps::NONE).output_deps(&[vr::ENERGY_HARVESTED]).nominal(1e-4)
             .describe("Harvested energy taken in at the terminals"),
-        esr_loss_J => esr_loss = 49: .unit("J").initial_deps(deps::NONE).output_deps(deps::NONE)
+        esr_loss_J => esr_loss = 49: .unit("J").initial_deps(deps::NONE).output_deps(&[vr::ESR_LOSS]).nominal(1e-9)
             .describe("Energy dissipated in the ESR"),
-        leakage_loss_J => leakage_loss = 50: .unit("J").initial_deps(deps::NONE).output_deps(deps::NONE)
+        leakage_loss_J => leakage_loss = 50: .unit("J").initial_deps(deps::NONE).output_deps(&[vr::LEAKAGE_LOSS]).nominal(1e-4)
             .describe("Energy lost to leakage"),
-        derating_energy_J => derating_energy = 51: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        derating_energy_J => derating_energy = 51: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Change of stored energy caused by capacitance derating at constant charge"),
-        bits_transmitted => bits_transmitted = 52: .unit("bit").initial_deps(deps::NONE).output_deps(deps::NONE)
+        bits_transmitted => bits_transmitted = 52: .unit("bit").initial_deps(deps::NONE).output_deps(&[vr::PAYLOAD_ON_TIME])
             .describe("data_rate x radio_duty_cycle x payload_on_time"),
-        payload_on_time_s => payload_on_time = 53: .unit("s").initial_deps(deps::NONE).output_deps(deps::NONE)
+        payload_on_time_s => payload_on_time = 53: .unit("s").initial_deps(deps::NONE).output_deps(&[vr::PAYLOAD_ON_TIME])
             .describe("Time with the payload enabled and the chip alive"),
-        load_power_W => load_power = 54: .unit("W").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        load_power_W => load_power = 54: .unit("W").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Present load power at the terminals"),
         capacitance_F => capacitance = 55: .unit("F").initial_deps(deps::STORE).output_deps(deps::INPUTS)
             .describe("Derated capacitance in use"),
-        charge_C => charge = 56: .unit("C").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        charge_C => charge = 56: .unit("C").initial_deps(deps::OPERATING_POINT).output_deps(&[vr::CHARGE]).nominal(2e-4)
             .describe("Capacitor charge"),
-        at_charge_limit => at_charge_limit = 57: .initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        at_charge_limit => at_charge_limit = 57: .initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("The harvester holds the capacitor at max_voltage"),
-        energy_balance_residual_J => energy_balance_residual = 58: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        energy_balance_residual_J => energy_balance_residual = 58: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::ALL)
             .describe("E0 + harvested + derating - stored - delivered - ESR - leakage (0 up to integration error)"),
-        current_A => current = 59: .unit("A").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        current_A => current = 59: .unit("A").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Current from the capacitor to the terminals (negative = charging)"),
     }
     outputs record: Record {
-        brownout_time_s => brownout_time = 45: .unit("s").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS)
+        brownout_time_s => brownout_time = 45: .unit("s").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Time of the first brown-out (exact); 0 while brownout_count = 0"),
+    }
+    // Model Exchange: the derivatives of the continuous states (the outputs charge, esr_loss,
+    // leakage_loss, energy_delivered, energy_harvested and payload_on_time) and the event
+    // indicators; in Co-Simulation they hold their values at the communication point.
+    locals rates: Rates {
+        charge_A => der_charge = 60: .unit("A").derivative_of(vr::CHARGE)
+            .describe("d charge/dt = -(current + leakage current) (0 at the charging limit)"),
+        esr_loss_W => der_esr_loss = 61: .unit("W").derivative_of(vr::ESR_LOSS)
+            .describe("d esr_loss/dt = current^2 ESR"),
+        leakage_loss_W => der_leakage_loss = 62: .unit("W").derivative_of(vr::LEAKAGE_LOSS)
+            .describe("d leakage_loss/dt = leakage current x voltage"),
+        energy_delivered_W => der_energy_delivered = 63: .unit("W").derivative_of(vr::ENERGY_DELIVERED)
+            .describe("d energy_delivered/dt = load_power"),
+        energy_harvested_W => der_energy_harvested = 64: .unit("W").derivative_of(vr::ENERGY_HARVESTED)
+            .describe("d energy_harvested/dt = the harvested power used"),
+        payload_on_time => der_payload_on_time = 65: .unit("1").derivative_of(vr::PAYLOAD_ON_TIME)
+            .describe("d payload_on_time/dt: 1 with the payload enabled and the chip alive, else 0"),
+    }
+    locals indicators: Indicators {
+        brownout_margin_V => brownout_margin = 70: .unit("V").event_indicator()
+            .describe("Event indicator: terminal_voltage - min_voltage while the load draws (else 1); brown-out at 0"),
+        collapse_margin_V2 => collapse_margin = 71: .unit("V2").event_indicator()
+            .describe("Event indicator: v^2 - 4 ESR (load - harvest) while the load draws (else 1); the load collapses at 0"),
+        charge_limit_margin_V => charge_limit_margin = 72: .unit("V").event_indicator()
+            .describe("Event indicator: voltage - max_voltage while harvesting below the limit (else -1)"),
+        restart_margin_V => restart_margin = 73: .unit("V").event_indicator()
+            .describe("Event indicator: voltage - restart_voltage while browned out with allow_restart (else -1)"),
+        float_margin_W => float_margin = 74: .unit("W").event_indicator()
+            .describe("Event indicator: harvest_power - the power that holds max_voltage at the limit (else 1)"),
     }
 }
 
@@ -356,6 +440,84 @@ impl Sim {
     }
 }
 
+impl From<[f64; aem_power::ME_STATES]> for Rates {
+    fn from(d: [f64; aem_power::ME_STATES]) -> Self {
+        Rates {
+            charge_A: d[0],
+            esr_loss_W: d[1],
+            leakage_loss_W: d[2],
+            energy_delivered_W: d[3],
+            energy_harvested_W: d[4],
+            payload_on_time: d[5],
+        }
+    }
+}
+
+impl From<[f64; aem_power::ME_INDICATORS]> for Indicators {
+    fn from(z: [f64; aem_power::ME_INDICATORS]) -> Self {
+        Indicators {
+            brownout_margin_V: z[0],
+            collapse_margin_V2: z[1],
+            charge_limit_margin_V: z[2],
+            restart_margin_V: z[3],
+            float_margin_W: z[4],
+        }
+    }
+}
+
+impl Sim {
+    /// Model Exchange: the master's time and the inputs in the store, into the physics.
+    fn me_sync(&mut self, t: f64, s: &Values) -> Result<(), ModelError> {
+        self.phys
+            .me_set_time_and_inputs(t - self.start_time, inputs::read(s)?)
+            .map_err(model_error)
+    }
+}
+
+/// Model Exchange: the master integrates the states of `PowerModel::me_states` with the
+/// right-hand side `PowerModel::me_derivatives` (the ODE system the Co-Simulation Ros3
+/// integrator steps); the modes switch in Event Mode (`PowerModel::me_event`).
+impl aem_fmu::ModelExchange for Sim {
+    fn get_states(&self, x: &mut [f64]) {
+        x.copy_from_slice(&self.phys.me_states());
+    }
+
+    fn set_states(&mut self, x: &[f64], _s: &Values) -> Result<(), ModelError> {
+        self.phys.me_set_states(x).map_err(model_error)
+    }
+
+    fn derivatives(&mut self, t: f64, s: &Values, dx: &mut [f64]) -> Result<(), ModelError> {
+        self.me_sync(t, s)?;
+        dx.copy_from_slice(&self.phys.me_derivatives().map_err(model_error)?);
+        Ok(())
+    }
+
+    fn event_indicators(&mut self, t: f64, s: &Values, z: &mut [f64]) -> Result<(), ModelError> {
+        self.me_sync(t, s)?;
+        z.copy_from_slice(&self.phys.me_event_indicators());
+        Ok(())
+    }
+
+    fn write_outputs(&mut self, t: f64, s: &mut Values) -> Result<(), ModelError> {
+        self.me_sync(t, s)?;
+        <Self as OneStepPhysics>::write_outputs(self, s);
+        Ok(())
+    }
+
+    fn event_update(
+        &mut self,
+        t: f64,
+        s: &mut Values,
+        log: &mut Logger,
+    ) -> Result<aem_fmu::EventUpdate, ModelError> {
+        self.me_sync(t, s)?;
+        let before = self.phys.brownout_count();
+        let (_, restarted) = self.phys.me_event().map_err(model_error)?;
+        self.log_events(log, before, restarted, &format!("at t = {t}"));
+        Ok(aem_fmu::EventUpdate::default())
+    }
+}
+
 /// What a saved state holds.
 #[derive(Serialize, Deserialize)]
 pub struct Saved {
@@ -439,6 +601,15 @@ impl OneStepPhysics for Sim {
             },
             s,
         );
+        // the Model Exchange variables at the communication point
+        if let Ok(d) = self.phys.me_derivatives() {
+            rates::write(&Rates::from(d), s);
+        }
+        indicators::write(&Indicators::from(self.phys.me_event_indicators()), s);
+    }
+
+    fn model_exchange(&mut self) -> Option<&mut dyn aem_fmu::ModelExchange> {
+        Some(self)
     }
 
     fn save(&self) -> Saved {
