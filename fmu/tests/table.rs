@@ -274,3 +274,114 @@ fn xml_omits_empty_structure_lists_and_lists_initial_unknowns() {
     assert!(x.contains("<BaseUnit m=\"1\"/>"), "{x}");
     assert!(x.contains("initial=\"exact\""));
 }
+
+#[test]
+fn model_exchange_is_declared_from_the_derivatives() {
+    // a CS-only table: no <ModelExchange>, no event indicators, no <Derivatives>
+    static CS: &[Variable] = &[Variable::real("y", 1).output().unit("m")];
+    let x = model_description_xml_for(&info(CS));
+    assert!(!x.contains("<ModelExchange"), "{x}");
+    assert!(!x.contains("<Derivatives"), "{x}");
+    assert!(x.contains("numberOfEventIndicators=\"0\""), "{x}");
+    assert!(!info(CS).is_model_exchange());
+
+    static ME: &[Variable] = &[
+        Variable::real("time", 0).independent().unit("1"),
+        Variable::real("u", 3).input().start_real(0.0).unit("1"),
+        Variable::real("h", 1)
+            .output()
+            .unit("m")
+            .nominal(2.0)
+            .min(0.0),
+        Variable::real("der_h", 2)
+            .local()
+            .unit("m")
+            .derivative_of(1)
+            .output_deps(&[1, 3]),
+        Variable::real("h_margin", 4)
+            .local()
+            .unit("m")
+            .event_indicator(),
+        Variable::real("z2", 5).output().unit("1").event_indicator(),
+    ];
+    let i = info(ME);
+    i.validate().unwrap();
+    assert!(i.is_model_exchange());
+    assert_eq!(i.states().len(), 1);
+    assert_eq!(i.states()[0].unwrap().name, "h");
+    assert_eq!(i.event_indicators().len(), 2);
+    let x = model_description_xml_for(&i);
+    assert!(x.contains("numberOfEventIndicators=\"2\""), "{x}");
+    assert!(
+        x.contains("<ModelExchange modelIdentifier=\"T\" needsExecutionTool=\"false\" completedIntegratorStepNotNeeded=\"true\""),
+        "{x}"
+    );
+    // ModelExchange before CoSimulation (the FMI 2.0 schema's order)
+    assert!(x.find("<ModelExchange").unwrap() < x.find("<CoSimulation").unwrap());
+    // der_h (index 4) is the derivative of h (index 3), which depends on h and u (3, 2)
+    assert!(x.contains("<Real derivative=\"3\" unit=\"m\"/>"), "{x}");
+    assert!(
+        x.contains("<Real unit=\"m\" min=\"0.0\" nominal=\"2.0\"/>"),
+        "{x}"
+    );
+    assert!(
+        x.contains(
+            "<Derivatives>\n      <Unknown index=\"4\" dependencies=\"2 3\"/>\n    </Derivatives>"
+        ),
+        "{x}"
+    );
+    // the state and its derivative are initial unknowns (both initial="calculated")
+    assert!(
+        x.contains("<InitialUnknowns>\n      <Unknown index=\"3\"/>\n      <Unknown index=\"4\"/>\n      <Unknown index=\"6\"/>\n    </InitialUnknowns>"),
+        "{x}"
+    );
+}
+
+#[test]
+fn rejects_bad_model_exchange_declarations() {
+    static BAD: &[Variable] = &[
+        Variable::real("p", 1)
+            .parameter()
+            .fixed()
+            .start_real(1.0)
+            .unit("1"),
+        Variable::real("s", 2).output().unit("1"),
+        // derivative of a parameter, of a variable that does not exist, two of one state
+        Variable::real("der_p", 3)
+            .local()
+            .unit("1")
+            .derivative_of(1),
+        Variable::real("der_q", 4)
+            .local()
+            .unit("1")
+            .derivative_of(99),
+        Variable::real("der_s", 5)
+            .local()
+            .unit("1")
+            .derivative_of(2),
+        Variable::real("der_s2", 6)
+            .local()
+            .unit("1")
+            .derivative_of(2),
+        Variable::real("n", 7).output().unit("1").nominal(0.0),
+        Variable::integer("zi", 8).output().event_indicator(),
+    ];
+    let e = errors(&info(BAD));
+    for want in [
+        "variable \"der_p\" (vr=3): the state \"p\" must be a continuous Real local or output",
+        "variable \"der_q\" (vr=4): derivative of vr=99, which does not exist",
+        "variable \"der_s2\" (vr=6): state vr=2 has two derivatives",
+        "variable \"n\" (vr=7): nominal 0 must be a finite Real > 0",
+        "variable \"zi\" (vr=8): an event indicator must be a continuous Real local or output",
+    ] {
+        assert!(e.contains(want), "{want}\n{e}");
+    }
+    static NO_STATE: &[Variable] = &[Variable::real("z", 1).local().unit("1").event_indicator()];
+    let e = errors(&info(NO_STATE));
+    assert!(
+        e.contains(
+            "variable \"z\" (vr=1): an event indicator needs Model Exchange (a continuous state)"
+        ),
+        "{e}"
+    );
+}
