@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{09ada28f-3dcf-f1a7-e735-c1203bc7b1a1}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{79836234-e054-78cc-bcb8-320ab30233a8}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
+  <ModelExchange modelIdentifier="ChipSatThermal" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -20,6 +21,9 @@
     <Unit name="K">
       <BaseUnit K="1"/>
       <DisplayUnit name="degC" offset="-273.15"/>
+    </Unit>
+    <Unit name="K/s">
+      <BaseUnit s="-1" K="1"/>
     </Unit>
     <Unit name="kg/m3">
       <BaseUnit kg="1" m="-3"/>
@@ -186,10 +190,10 @@
       <Real declaredType="Temperature" unit="K" displayUnit="degC"/>
     </ScalarVariable>
     <ScalarVariable name="chip_temperature" valueReference="42" description="Chip temperature" causality="output" variability="continuous">
-      <Real declaredType="Temperature" unit="K" displayUnit="degC"/>
+      <Real declaredType="Temperature" unit="K" displayUnit="degC" nominal="500.0"/>
     </ScalarVariable>
     <ScalarVariable name="heat_load" valueReference="43" description="Time integral of heat_flux (exact)" causality="output" variability="continuous">
-      <Real unit="J/m2"/>
+      <Real unit="J/m2" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="peak_chip_temperature" valueReference="44" description="Highest chip temperature so far (internal steps and interior maxima included)" causality="output" variability="continuous">
       <Real declaredType="Temperature" unit="K" displayUnit="degC"/>
@@ -204,10 +208,10 @@
       <Real unit="J/m2"/>
     </ScalarVariable>
     <ScalarVariable name="radiated_energy" valueReference="48" description="Energy radiated away (net of sink back-radiation)" causality="output" variability="continuous">
-      <Real unit="J/m2"/>
+      <Real unit="J/m2" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="convected_energy" valueReference="49" description="Energy lost to the gas by convection (negative when the gas heats the chip)" causality="output" variability="continuous">
-      <Real unit="J/m2"/>
+      <Real unit="J/m2" nominal="100000.0"/>
     </ScalarVariable>
     <ScalarVariable name="stored_energy" valueReference="50" description="Heat stored since the start (exact enthalpy change)" causality="output" variability="continuous">
       <Real unit="J/m2"/>
@@ -236,29 +240,62 @@
     <ScalarVariable name="melt_time" valueReference="58" description="Time the chip reached melting_temperature; 0 while melted is false" causality="output" variability="continuous">
       <Real unit="s"/>
     </ScalarVariable>
+    <ScalarVariable name="der_chip_temperature" valueReference="90" description="d chip_temperature/dt: absorbed + convected - radiated flux over the chip's heat capacity" causality="local" variability="continuous">
+      <Real derivative="38" unit="K/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_radiated_energy" valueReference="91" description="d radiated_energy/dt = radiated_flux" causality="local" variability="continuous">
+      <Real derivative="44" unit="W/m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_convected_energy" valueReference="92" description="d convected_energy/dt = -convective_flux" causality="local" variability="continuous">
+      <Real derivative="45" unit="W/m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_heat_load" valueReference="93" description="d heat_load/dt = heat_flux" causality="local" variability="continuous">
+      <Real derivative="39" unit="W/m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="melt_margin" valueReference="94" description="Event indicator: chip_temperature - melting_temperature until melted (then 1)" causality="local" variability="continuous">
+      <Real unit="K"/>
+    </ScalarVariable>
+    <ScalarVariable name="limit_margin" valueReference="95" description="Event indicator: chip_temperature - temperature_limit" causality="local" variability="continuous">
+      <Real unit="K"/>
+    </ScalarVariable>
+    <ScalarVariable name="heating_rate" valueReference="96" description="Event indicator: d chip_temperature/dt (from + to -: a peak of the chip temperature)" causality="local" variability="continuous">
+      <Real unit="K/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="free_molecular_edge" valueReference="97" description="Event indicator: knudsen - 10 (the free-molecular edge of the heating)" causality="local" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="continuum_edge" valueReference="98" description="Event indicator: knudsen - 0.1 (the continuum edge of the heating)" causality="local" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
       <Unknown index="36" dependencies="31 32 33 35"/>
-      <Unknown index="37" dependencies=""/>
-      <Unknown index="38" dependencies=""/>
-      <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies=""/>
+      <Unknown index="37" dependencies="38"/>
+      <Unknown index="38" dependencies="38"/>
+      <Unknown index="39" dependencies="39"/>
+      <Unknown index="40" dependencies="38"/>
       <Unknown index="41" dependencies=""/>
       <Unknown index="42" dependencies=""/>
-      <Unknown index="43" dependencies=""/>
-      <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies=""/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies="31 32 33 35"/>
-      <Unknown index="49" dependencies="31 32 33 35"/>
+      <Unknown index="43" dependencies="39"/>
+      <Unknown index="44" dependencies="44"/>
+      <Unknown index="45" dependencies="45"/>
+      <Unknown index="46" dependencies="38"/>
+      <Unknown index="47" dependencies="38 39 44 45"/>
+      <Unknown index="48" dependencies="31 32 33 35 38"/>
+      <Unknown index="49" dependencies="31 32 33 35 38"/>
       <Unknown index="50" dependencies="31 32 33 35"/>
       <Unknown index="51" dependencies="35"/>
       <Unknown index="52" dependencies="31 32 33 35"/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="36" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 33 35"/>
       <Unknown index="37" dependencies="19"/>
@@ -279,6 +316,10 @@
       <Unknown index="52" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 33 35"/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
+      <Unknown index="55"/>
+      <Unknown index="56"/>
+      <Unknown index="57"/>
+      <Unknown index="58"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

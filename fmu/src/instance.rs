@@ -1279,10 +1279,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.compute_initial_values(F) {
             return s;
         }
-        match self.with_me(F, |me, _, _, _| {
-            me.get_states(out);
-            Ok(())
-        }) {
+        match self.with_me(F, |me, _, _, _| me.get_states(out)) {
             Ok(()) => Status::Ok,
             Err(s) => s,
         }
@@ -1402,17 +1399,113 @@ impl<M: Model> Instance<M> {
         Status::Ok
     }
 
-    /// `fmi2CompletedIntegratorStep`: (enterEventMode, terminateSimulation). The model's
-    /// events are all state or time events (`completedIntegratorStepNotNeeded`), so neither.
+    /// `fmi2CompletedIntegratorStep`: (enterEventMode, terminateSimulation), the model's
+    /// [`crate::ModelExchange::completed_integrator_step`] at the accepted point.
     pub fn completed_integrator_step(&mut self) -> Result<(bool, bool), Status> {
         const F: &str = "fmi2CompletedIntegratorStep";
         self.check_me(mask::COMPLETED_INTEGRATOR_STEP, F)?;
+        // the model sees the accepted point's outputs
+        self.me_refresh(F)?;
+        let enter = self.with_me(F, |me, store, log, t| {
+            me.completed_integrator_step(t, store, log)
+        })?;
+        self.me_dirty = true;
         self.last_successful_time = self.time;
-        Ok((false, false))
+        Ok((enter, false))
     }
 
     /// Log an error coming from argument checking in `abi`.
     pub fn arg_error(&mut self, msg: &str) -> Status {
         self.error(msg)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::variable::{BaseUnit, Capabilities, ModelInfo, UnitDef};
+
+    static VARS: &[Variable] = &[
+        Variable::real("time", 0).independent().unit("1"),
+        Variable::real("y", 1).output().unit("1"),
+    ];
+    static INFO: ModelInfo = ModelInfo {
+        model_name: "CsOnly",
+        model_identifier: "CsOnly",
+        description: "",
+        author: "",
+        version: "",
+        copyright: "",
+        license: "",
+        units: &[UnitDef::new("1", BaseUnit::ONE)],
+        types: &[],
+        capabilities: Capabilities::NONE,
+        variables: VARS,
+        default_experiment: None,
+    };
+
+    /// A Co-Simulation-only model: no continuous states, no `model_exchange`.
+    struct CsOnly;
+    impl Model for CsOnly {
+        fn info() -> &'static ModelInfo {
+            &INFO
+        }
+        fn new() -> Self {
+            CsOnly
+        }
+        fn exit_initialization(
+            &mut self,
+            _: &Setup,
+            s: &mut Values,
+            _: &mut Logger,
+        ) -> Result<(), ModelError> {
+            s.set_real(1, 1.0);
+            Ok(())
+        }
+        fn do_step(
+            &mut self,
+            _: f64,
+            _: f64,
+            _: &mut Values,
+            _: &mut Logger,
+        ) -> Result<StepOutcome, ModelError> {
+            Ok(StepOutcome::Complete)
+        }
+        fn save_state(&mut self) -> Vec<u8> {
+            Vec::new()
+        }
+        fn restore_state(&mut self, _: &[u8], _: &Values) -> Result<(), ModelError> {
+            Ok(())
+        }
+    }
+
+    struct Null;
+    impl LogSink for Null {
+        fn emit(&self, _: Status, _: &str, _: &str) {}
+    }
+
+    #[test]
+    fn a_co_simulation_only_model_refuses_model_exchange() {
+        let g = model_guid::<CsOnly>();
+        let sink = || Some(Box::new(Null) as Box<dyn LogSink>);
+        let e = Instance::<CsOnly>::new("i", false, Some(&g), None, sink(), false)
+            .err()
+            .expect("refused");
+        assert_eq!(
+            e,
+            "fmi2Instantiate: CsOnly supports only fmi2CoSimulation, not fmi2ModelExchange (its description has no <ModelExchange>)"
+        );
+        let mut cs = Instance::<CsOnly>::new("i", true, Some(&g), None, sink(), false).unwrap();
+        assert_eq!(cs.setup_experiment(None, 0.0, None), Status::Ok);
+        assert_eq!(cs.enter_initialization_mode(), Status::Ok);
+        assert_eq!(cs.exit_initialization_mode(), Status::Ok);
+        assert_eq!(cs.state(), State::StepComplete);
+        assert_eq!(cs.me_set_time(1.0), Status::Error);
+        assert_eq!(
+            cs.last_error(),
+            Some("fmi2SetTime: a Model Exchange function, but the instance was instantiated as fmi2CoSimulation")
+        );
+        assert_eq!(cs.get_derivatives(&mut []), Status::Error);
+        assert_eq!(cs.do_step(0.0, 1.0), Status::Ok);
     }
 }

@@ -92,8 +92,10 @@ pub struct EventUpdate {
 /// derivatives and event indicators into their variables (so `fmi2GetReal` sees them too) and
 /// evaluates lazily: once per change of time, states or inputs.
 pub trait ModelExchange {
-    /// The continuous states now, into `x` (the table's number of states).
-    fn get_states(&self, x: &mut [f64]);
+    /// The continuous states now, into `x` (the table's number of states); an error if the
+    /// model's configuration has no Model Exchange form (say, a state count the table cannot
+    /// declare).
+    fn get_states(&self, x: &mut [f64]) -> Result<(), ModelError>;
 
     /// `fmi2SetContinuousStates`: `x` is finite, of the right length and within the state
     /// variables' declared ranges (checked by the layer). A state the model cannot evaluate
@@ -118,6 +120,18 @@ pub trait ModelExchange {
     /// Every output (and calculated local) at `t` with the current states and inputs, into the
     /// store.
     fn write_outputs(&mut self, t: f64, store: &mut Values) -> Result<(), ModelError>;
+
+    /// `fmi2CompletedIntegratorStep` at time `t`: the master accepted a step there (a model
+    /// may record what happens only at accepted points, say a peak of an input-driven flux).
+    /// Returns whether the model needs Event Mode now.
+    fn completed_integrator_step(
+        &mut self,
+        _t: f64,
+        _store: &mut Values,
+        _log: &mut Logger,
+    ) -> Result<bool, ModelError> {
+        Ok(false)
+    }
 
     /// `fmi2NewDiscreteStates` at time `t` (Event Mode): apply the discrete changes the
     /// current states and inputs demand (mode switches, a reinit, terminating) and say what

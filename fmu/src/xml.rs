@@ -85,7 +85,8 @@ struct CoSim {
 }
 
 /// `<ModelExchange>`: the same binary (`modelIdentifier`) and the same capabilities as
-/// `<CoSimulation>`; `fmi2CompletedIntegratorStep` is not needed (it never asks for an event).
+/// `<CoSimulation>`; `fmi2CompletedIntegratorStep` is needed (a model may record at the
+/// accepted points, see `ModelExchange::completed_integrator_step`).
 #[derive(Serialize)]
 struct ModelEx {
     #[serde(rename = "@modelIdentifier")]
@@ -648,7 +649,7 @@ pub(crate) fn model_description_with_guid(
         model_exchange: info.is_model_exchange().then_some(ModelEx {
             model_identifier: info.model_identifier,
             needs_execution_tool: false,
-            completed_integrator_step_not_needed: true,
+            completed_integrator_step_not_needed: false,
             once_per_process: false,
             no_memory_functions: true,
             get_set_state: true,

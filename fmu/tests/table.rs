@@ -313,7 +313,7 @@ fn model_exchange_is_declared_from_the_derivatives() {
     let x = model_description_xml_for(&i);
     assert!(x.contains("numberOfEventIndicators=\"2\""), "{x}");
     assert!(
-        x.contains("<ModelExchange modelIdentifier=\"T\" needsExecutionTool=\"false\" completedIntegratorStepNotNeeded=\"true\""),
+        x.contains("<ModelExchange modelIdentifier=\"T\" needsExecutionTool=\"false\" completedIntegratorStepNotNeeded=\"false\""),
         "{x}"
     );
     // ModelExchange before CoSimulation (the FMI 2.0 schema's order)

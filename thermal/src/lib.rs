@@ -888,6 +888,11 @@ fn compute_drive(c: &ThermalConfig, gas: &GasModel, i: &ThermalInputs) -> Drive 
 /// work (at most `aerogel_nodes` = 50, each step costs O(n^3) for the dense Jacobian).
 pub const MAX_STEPS_PER_CALL: u64 = 20_000;
 
+/// Model Exchange: the bare chip's continuous states ([`ThermalModel::me_states`]).
+pub const ME_STATES: usize = 4;
+/// Model Exchange: the event indicators ([`ThermalModel::me_event_indicators`]).
+pub const ME_INDICATORS: usize = 5;
+
 impl ThermalModel {
     /// Builds the model at t = 0 with every node at `initial_temperature_K` and vacuum inputs at
     /// that temperature.
@@ -1120,6 +1125,132 @@ impl ThermalModel {
             }
         }
         self.peak_chip_temperature_K = self.peak_chip_temperature_K.max(f1.max(f2));
+    }
+
+    // ----- Model Exchange (the bare chip) -----
+    //
+    // The master integrates the chip temperature, the radiated and convected energies (the ODE
+    // system's right-hand side, `ThermalSystem::derivatives`, that Ros3 steps in `advance_to`)
+    // and the heat load (d/dt = the absorbed flux). A shielded chip has a node per aerogel
+    // vertex, a number of states that FMI 2.0's fixed state vector cannot follow: Model
+    // Exchange is the bare chip's ([`ThermalModel::me_supported`]).
+
+    /// Model Exchange: `Err` unless the model is the bare chip (one node).
+    pub fn me_supported(&self) -> Result<(), ThermalError> {
+        if self.n_nodes() == 1 {
+            Ok(())
+        } else {
+            Err(ThermalError::Domain(format!(
+                "Model Exchange integrates the bare chip only (aerogel_thickness_m = 0, {ME_STATES} states); this configuration has {} nodes: use Co-Simulation",
+                self.n_nodes()
+            )))
+        }
+    }
+
+    /// Model Exchange: [chip temperature K, radiated energy J/m^2, convected energy J/m^2,
+    /// heat load J/m^2] of the bare chip.
+    pub fn me_states(&self) -> [f64; ME_STATES] {
+        [self.y[0], self.y[1], self.y[2], self.heat_load_J_m2]
+    }
+
+    /// Model Exchange: the master's time and inputs (held as given: the master interpolates).
+    pub fn me_set_time_and_inputs(
+        &mut self,
+        t_s: f64,
+        inputs: ThermalInputs,
+    ) -> Result<(), ThermalError> {
+        self.me_supported()?;
+        inputs.validate()?;
+        if self.sys.ramp.is_some() || inputs != self.inputs {
+            let drive = checked_drive(&self.sys.config, &self.sys.gas, &inputs)?;
+            self.sys.ramp = None;
+            self.inputs = inputs;
+            self.sys.drive = drive;
+        }
+        self.time_s = t_s;
+        Ok(())
+    }
+
+    /// Model Exchange: the states from the master; refused (the model unchanged) when one is
+    /// not finite or the chip temperature is not > 0 K.
+    pub fn me_set_states(&mut self, x: &[f64]) -> Result<(), ThermalError> {
+        self.me_supported()?;
+        if x.len() != ME_STATES || x.iter().any(|v| !v.is_finite()) {
+            return Err(ThermalError::Domain(format!(
+                "the {ME_STATES} states must be finite, got {x:?}"
+            )));
+        }
+        let mut f = [0.0; 3];
+        if !self.sys.derivatives(&x[..3], &mut f) {
+            return Err(ThermalError::Domain(format!(
+                "state chip_temperature_K = {} K is outside the model's domain (> 0 K)",
+                x[0]
+            )));
+        }
+        self.y.copy_from_slice(&x[..3]);
+        self.f.copy_from_slice(&f);
+        self.heat_load_J_m2 = x[3];
+        Ok(())
+    }
+
+    /// Model Exchange: d/dt of [`ThermalModel::me_states`]: the ODE system's right-hand side
+    /// at the current inputs, then the absorbed flux.
+    pub fn me_derivatives(&self) -> Result<[f64; ME_STATES], ThermalError> {
+        self.me_supported()?;
+        let mut f = [0.0; 3];
+        if !self.sys.derivatives(&self.y, &mut f) {
+            return Err(ThermalError::Domain(format!(
+                "chip temperature {} K",
+                self.y[0]
+            )));
+        }
+        Ok([f[0], f[1], f[2], self.sys.drive.q_aero_W_m2])
+    }
+
+    /// Model Exchange: the event indicators, [`ME_INDICATORS`] of them: the melt (chip
+    /// temperature - melting_temperature_K until it melted, then 1), the limit (chip
+    /// temperature - temperature_limit_K), the chip's heating rate (K/s; its sign change from
+    /// positive to negative is a maximum, which the peak records), and the regime edges of the heating
+    /// (knudsen - 10 and knudsen - 0.1, where the flux switches correlation).
+    pub fn me_event_indicators(&self) -> Result<[f64; ME_INDICATORS], ThermalError> {
+        let t = self.y[0];
+        let c = &self.sys.config;
+        let rate = self.me_derivatives()?[0];
+        Ok([
+            if self.melted {
+                1.0
+            } else {
+                t - c.melting_temperature_K
+            },
+            t - c.temperature_limit_K,
+            rate,
+            self.inputs.knudsen - heating::KN_FREE_MOLECULAR,
+            self.inputs.knudsen - heating::KN_CONTINUUM,
+        ])
+    }
+
+    /// Model Exchange, Event Mode: the peak (the chip temperature now, exact at a maximum's
+    /// event), the limit flag and the melt (latched, at this time). Returns (the limit flag
+    /// changed, the chip melted now).
+    pub fn me_event(&mut self) -> (bool, bool) {
+        let t = self.y[0];
+        let c = &self.sys.config;
+        self.peak_chip_temperature_K = self.peak_chip_temperature_K.max(t);
+        let over = t > c.temperature_limit_K;
+        let crossed = over != self.chip_over_limit;
+        self.chip_over_limit = over;
+        let melt_now = !self.melted && t >= c.melting_temperature_K * (1.0 - 1e-12);
+        if melt_now {
+            self.melted = true;
+            self.melt_time_s = Some(self.time_s);
+        }
+        (crossed, melt_now)
+    }
+
+    /// Model Exchange: the highest chip temperature so far, with the present one (between two
+    /// events the chip temperature is monotone, so this is exact).
+    pub fn me_peak_chip_temperature_K(&self) -> f64 {
+        self.peak_chip_temperature_K.max(self.y[0])
     }
 
     /// The full model state. The integrator is one-step: the state is the time, the states and

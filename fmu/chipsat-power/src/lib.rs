@@ -478,8 +478,9 @@ impl Sim {
 /// right-hand side `PowerModel::me_derivatives` (the ODE system the Co-Simulation Ros3
 /// integrator steps); the modes switch in Event Mode (`PowerModel::me_event`).
 impl aem_fmu::ModelExchange for Sim {
-    fn get_states(&self, x: &mut [f64]) {
+    fn get_states(&self, x: &mut [f64]) -> Result<(), ModelError> {
         x.copy_from_slice(&self.phys.me_states());
+        Ok(())
     }
 
     fn set_states(&mut self, x: &[f64], _s: &Values) -> Result<(), ModelError> {

@@ -31,6 +31,6 @@ fn every_renamed_field_is_an_fmu_variable() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(
         &aem_chipsat_power::INFO,
-        "{88e1cdba-67b6-55d3-fca5-9bf780475479}",
+        "{270ce801-2229-06b8-8472-ae6a4d568f46}",
     );
 }

@@ -5,6 +5,13 @@
 //! `temperature`, `pressure`, `knudsen`), held constant over a communication
 //! step. Everything is per unit face area. See `README.md` in this crate for
 //! the variable table and the behaviours.
+//!
+//! The bare chip is a Model Exchange FMU too ([`aem_fmu::ModelExchange`] on [`Sim`]): four
+//! continuous states (chip temperature, radiated and convected energy, heat load) on the
+//! right-hand side the Co-Simulation integrator steps, five event indicators (melt, the
+//! temperature limit, the chip's heating rate for the peak, the two regime edges of the
+//! heating). A shielded chip (aerogel_thickness > 0) has a parameter-dependent number of nodes
+//! and is Co-Simulation only: its Model Exchange functions refuse with a message.
 
 use std::sync::LazyLock;
 
@@ -28,6 +35,7 @@ static UNITS: &[UnitDef] = &[
     unit("m", BaseUnit { m: 1, ..ONE }).display(&[aem_fmu::KM, aem_fmu::MM, aem_fmu::UM]),
     unit("1/m", BaseUnit { m: -1, ..ONE }),
     unit("K", BaseUnit { k: 1, ..ONE }).display(&[aem_fmu::DEG_C]),
+    unit("K/s", BaseUnit { k: 1, s: -1, ..ONE }),
     unit(
         "kg/m3",
         BaseUnit {
@@ -175,6 +183,39 @@ mod deps {
     pub const OVER_LIMIT: &[u32] = &[INITIAL_TEMPERATURE, TEMPERATURE_LIMIT];
     pub const KN: &[u32] = &[KNUDSEN];
     pub const NONE: &[u32] = &[];
+    /// Model Exchange: the chip temperature state (a bare chip's surface is its chip).
+    pub const CHIP: &[u32] = &[CHIP_TEMPERATURE];
+    /// The inputs and the chip temperature state.
+    pub const INPUTS_AND_CHIP: &[u32] =
+        &[DENSITY, VELOCITY, TEMPERATURE, KNUDSEN, CHIP_TEMPERATURE];
+    /// Every continuous state.
+    pub const STATES: &[u32] = &[
+        CHIP_TEMPERATURE,
+        HEAT_LOAD,
+        RADIATED_ENERGY,
+        CONVECTED_ENERGY,
+    ];
+}
+
+/// Model Exchange: the time derivatives of the bare chip's continuous states.
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rates {
+    pub chip_temperature_K_s: f64,
+    pub radiated_energy_W_m2: f64,
+    pub convected_energy_W_m2: f64,
+    pub heat_load_W_m2: f64,
+}
+
+/// Model Exchange: the event indicators (see `ThermalModel::me_event_indicators`).
+#[allow(non_snake_case)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Indicators {
+    pub melt_margin_K: f64,
+    pub limit_margin_K: f64,
+    pub heating_rate_K_s: f64,
+    pub free_molecular_edge: f64,
+    pub continuum_edge: f64,
 }
 
 /// The inputs' start values: the Venus entry at its peak heating.
@@ -281,31 +322,31 @@ aem_fmu::bind! {
     outputs outputs: ThermalOutputs {
         heat_flux_W_m2 => heat_flux = 40: .unit("W/m2").initial_deps(deps::FLUX).output_deps(deps::INPUTS)
             .describe("Absorbed aerodynamic heat flux on the windward face (held over a step, or following the inputs extrapolated with their derivatives)"),
-        surface_temperature_K => surface_temperature = 41: .unit("K").declared_type("Temperature").initial_deps(deps::T0).output_deps(deps::NONE)
+        surface_temperature_K => surface_temperature = 41: .unit("K").declared_type("Temperature").initial_deps(deps::T0).output_deps(deps::CHIP)
             .describe("Windward surface temperature (= chip temperature for a bare chip)"),
-        chip_temperature_K => chip_temperature = 42: .unit("K").declared_type("Temperature").initial_deps(deps::T0).output_deps(deps::NONE)
+        chip_temperature_K => chip_temperature = 42: .unit("K").declared_type("Temperature").initial_deps(deps::T0).output_deps(deps::CHIP).nominal(500.0)
             .describe("Chip temperature"),
-        heat_load_J_m2 => heat_load = 43: .unit("J/m2").initial_deps(deps::NONE).output_deps(deps::NONE)
+        heat_load_J_m2 => heat_load = 43: .unit("J/m2").initial_deps(deps::NONE).output_deps(&[vr::HEAT_LOAD]).nominal(1e5)
             .describe("Time integral of heat_flux (exact)"),
-        peak_chip_temperature_K => peak_chip_temperature = 44: .unit("K").declared_type("Temperature").initial_deps(deps::T0).output_deps(deps::NONE)
+        peak_chip_temperature_K => peak_chip_temperature = 44: .unit("K").declared_type("Temperature").initial_deps(deps::T0).output_deps(deps::CHIP)
             .describe("Highest chip temperature so far (internal steps and interior maxima included)"),
         chip_over_limit => chip_over_limit = 45: .initial_deps(deps::OVER_LIMIT).output_deps(deps::NONE)
             .describe("The chip is above temperature_limit now"),
         melted => melted = 46: .initial_deps(deps::NONE).output_deps(deps::NONE)
             .describe("The chip has reached melting_temperature (latched; latent heat not modelled)"),
-        absorbed_energy_J_m2 => absorbed_energy = 47: .unit("J/m2").initial_deps(deps::NONE).output_deps(deps::NONE)
+        absorbed_energy_J_m2 => absorbed_energy = 47: .unit("J/m2").initial_deps(deps::NONE).output_deps(&[vr::HEAT_LOAD])
             .describe("Absorbed aerodynamic energy (= heat_load)"),
-        radiated_energy_J_m2 => radiated_energy = 48: .unit("J/m2").initial_deps(deps::NONE).output_deps(deps::NONE)
+        radiated_energy_J_m2 => radiated_energy = 48: .unit("J/m2").initial_deps(deps::NONE).output_deps(&[vr::RADIATED_ENERGY]).nominal(1e5)
             .describe("Energy radiated away (net of sink back-radiation)"),
-        convected_energy_J_m2 => convected_energy = 49: .unit("J/m2").initial_deps(deps::NONE).output_deps(deps::NONE)
+        convected_energy_J_m2 => convected_energy = 49: .unit("J/m2").initial_deps(deps::NONE).output_deps(&[vr::CONVECTED_ENERGY]).nominal(1e5)
             .describe("Energy lost to the gas by convection (negative when the gas heats the chip)"),
-        stored_energy_J_m2 => stored_energy = 50: .unit("J/m2").initial_deps(deps::NONE).output_deps(deps::NONE)
+        stored_energy_J_m2 => stored_energy = 50: .unit("J/m2").initial_deps(deps::NONE).output_deps(deps::CHIP)
             .describe("Heat stored since the start (exact enthalpy change)"),
-        energy_balance_residual_J_m2 => energy_balance_residual = 51: .unit("J/m2").initial_deps(deps::NONE).output_deps(deps::NONE)
+        energy_balance_residual_J_m2 => energy_balance_residual = 51: .unit("J/m2").initial_deps(deps::NONE).output_deps(deps::STATES)
             .describe("absorbed - radiated - convected - stored (0 up to integration error)"),
-        radiated_flux_W_m2 => radiated_flux = 53: .unit("W/m2").initial_deps(deps::RADIATION).output_deps(deps::INPUTS)
+        radiated_flux_W_m2 => radiated_flux = 53: .unit("W/m2").initial_deps(deps::RADIATION).output_deps(deps::INPUTS_AND_CHIP)
             .describe("Net radiated flux from both faces (positive = cooling)"),
-        convective_flux_W_m2 => convective_flux = 54: .unit("W/m2").initial_deps(deps::CONVECTION).output_deps(deps::INPUTS)
+        convective_flux_W_m2 => convective_flux = 54: .unit("W/m2").initial_deps(deps::CONVECTION).output_deps(deps::INPUTS_AND_CHIP)
             .describe("Net convective flux from the gas into the body, both faces (positive = heating)"),
         heat_transfer_coefficient_W_m2K => heat_transfer_coefficient = 55: .unit("W/(m2.K)").initial_deps(deps::FLUX).output_deps(deps::INPUTS)
             .describe("Convective heat-transfer coefficient on each face"),
@@ -319,6 +360,31 @@ aem_fmu::bind! {
             .describe("Number of crossings of temperature_limit by the chip (either direction)"),
         melt_time_s => melt_time = 58: .unit("s").initial_deps(deps::NONE).output_deps(deps::NONE)
             .describe("Time the chip reached melting_temperature; 0 while melted is false"),
+    }
+    // Model Exchange (the bare chip): the derivatives of the continuous states (the outputs
+    // chip_temperature, radiated_energy, convected_energy and heat_load) and the event
+    // indicators; in Co-Simulation they hold their values at the communication point.
+    locals rates: Rates {
+        chip_temperature_K_s => der_chip_temperature = 90: .unit("K/s").derivative_of(vr::CHIP_TEMPERATURE)
+            .describe("d chip_temperature/dt: absorbed + convected - radiated flux over the chip's heat capacity"),
+        radiated_energy_W_m2 => der_radiated_energy = 91: .unit("W/m2").derivative_of(vr::RADIATED_ENERGY)
+            .describe("d radiated_energy/dt = radiated_flux"),
+        convected_energy_W_m2 => der_convected_energy = 92: .unit("W/m2").derivative_of(vr::CONVECTED_ENERGY)
+            .describe("d convected_energy/dt = -convective_flux"),
+        heat_load_W_m2 => der_heat_load = 93: .unit("W/m2").derivative_of(vr::HEAT_LOAD)
+            .describe("d heat_load/dt = heat_flux"),
+    }
+    locals indicators: Indicators {
+        melt_margin_K => melt_margin = 94: .unit("K").event_indicator()
+            .describe("Event indicator: chip_temperature - melting_temperature until melted (then 1)"),
+        limit_margin_K => limit_margin = 95: .unit("K").event_indicator()
+            .describe("Event indicator: chip_temperature - temperature_limit"),
+        heating_rate_K_s => heating_rate = 96: .unit("K/s").event_indicator()
+            .describe("Event indicator: d chip_temperature/dt (from + to -: a peak of the chip temperature)"),
+        free_molecular_edge => free_molecular_edge = 97: .unit("1").event_indicator()
+            .describe("Event indicator: knudsen - 10 (the free-molecular edge of the heating)"),
+        continuum_edge => continuum_edge = 98: .unit("1").event_indicator()
+            .describe("Event indicator: knudsen - 0.1 (the continuum edge of the heating)"),
     }
 }
 
@@ -473,6 +539,15 @@ impl OneStepPhysics for Sim {
             melt_time_s: self.phys.melt_time_s().map_or(0.0, |t| self.start_time + t),
         };
         record::write(&record, s);
+        // the Model Exchange variables at the communication point (the bare chip's)
+        if let (Ok(d), Ok(z)) = (self.phys.me_derivatives(), self.phys.me_event_indicators()) {
+            rates::write(&Rates::from(d), s);
+            indicators::write(&Indicators::from(z), s);
+        }
+    }
+
+    fn model_exchange(&mut self) -> Option<&mut dyn aem_fmu::ModelExchange> {
+        Some(self)
     }
 
     fn save(&self) -> Saved {
@@ -493,6 +568,113 @@ impl OneStepPhysics for Sim {
             peak_heat_flux: saved.peak_heat_flux,
             limit_crossings: saved.limit_crossings,
         })
+    }
+}
+
+impl From<[f64; aem_thermal::ME_STATES]> for Rates {
+    fn from(d: [f64; aem_thermal::ME_STATES]) -> Self {
+        Rates {
+            chip_temperature_K_s: d[0],
+            radiated_energy_W_m2: d[1],
+            convected_energy_W_m2: d[2],
+            heat_load_W_m2: d[3],
+        }
+    }
+}
+
+impl From<[f64; aem_thermal::ME_INDICATORS]> for Indicators {
+    fn from(z: [f64; aem_thermal::ME_INDICATORS]) -> Self {
+        Indicators {
+            melt_margin_K: z[0],
+            limit_margin_K: z[1],
+            heating_rate_K_s: z[2],
+            free_molecular_edge: z[3],
+            continuum_edge: z[4],
+        }
+    }
+}
+
+impl Sim {
+    /// Model Exchange: the master's time and the inputs in the store, into the physics.
+    fn me_sync(&mut self, t: f64, s: &Values) -> Result<(), ModelError> {
+        self.phys
+            .me_set_time_and_inputs(t - self.start_time, inputs::read(s)?)
+            .map_err(model_error)
+    }
+}
+
+/// Model Exchange of the bare chip: the master integrates `ThermalModel::me_states` with
+/// `ThermalModel::me_derivatives` (the ODE system the Co-Simulation Ros3 integrator steps);
+/// the peak, the limit flag and the melt are updated in Event Mode, the peak heat flux at the
+/// master's accepted points.
+impl aem_fmu::ModelExchange for Sim {
+    fn get_states(&self, x: &mut [f64]) -> Result<(), ModelError> {
+        self.phys.me_supported().map_err(model_error)?;
+        x.copy_from_slice(&self.phys.me_states());
+        Ok(())
+    }
+
+    fn set_states(&mut self, x: &[f64], _s: &Values) -> Result<(), ModelError> {
+        self.phys.me_set_states(x).map_err(model_error)
+    }
+
+    fn derivatives(&mut self, t: f64, s: &Values, dx: &mut [f64]) -> Result<(), ModelError> {
+        self.me_sync(t, s)?;
+        dx.copy_from_slice(&self.phys.me_derivatives().map_err(model_error)?);
+        Ok(())
+    }
+
+    fn event_indicators(&mut self, t: f64, s: &Values, z: &mut [f64]) -> Result<(), ModelError> {
+        self.me_sync(t, s)?;
+        z.copy_from_slice(&self.phys.me_event_indicators().map_err(model_error)?);
+        Ok(())
+    }
+
+    fn write_outputs(&mut self, t: f64, s: &mut Values) -> Result<(), ModelError> {
+        self.me_sync(t, s)?;
+        <Self as OneStepPhysics>::write_outputs(self, s);
+        s.set_real(
+            vr::PEAK_CHIP_TEMPERATURE,
+            self.phys.me_peak_chip_temperature_K(),
+        );
+        Ok(())
+    }
+
+    fn event_update(
+        &mut self,
+        t: f64,
+        s: &mut Values,
+        log: &mut Logger,
+    ) -> Result<aem_fmu::EventUpdate, ModelError> {
+        self.me_sync(t, s)?;
+        self.peak_heat_flux = self.peak_flux();
+        let (crossed, melted) = self.phys.me_event();
+        if crossed {
+            self.limit_crossings += 1;
+            log.event(&format!(
+                "ChipSatThermal: chip temperature crossed temperature_limit = {} K at t = {t} (over the limit: {})",
+                self.phys.config().temperature_limit_K,
+                self.phys.chip_over_limit()
+            ));
+        }
+        if melted {
+            log.event(&format!(
+                "ChipSatThermal: the chip reached melting_temperature = {} K at t = {t} (latent heat is not modelled; the simulation continues)",
+                self.phys.config().melting_temperature_K
+            ));
+        }
+        Ok(aem_fmu::EventUpdate::default())
+    }
+
+    fn completed_integrator_step(
+        &mut self,
+        t: f64,
+        s: &mut Values,
+        _log: &mut Logger,
+    ) -> Result<bool, ModelError> {
+        self.me_sync(t, s)?;
+        self.peak_heat_flux = self.peak_flux();
+        Ok(false)
     }
 }
 

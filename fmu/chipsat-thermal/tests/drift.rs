@@ -43,6 +43,6 @@ fn every_renamed_field_is_an_fmu_variable() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(
         &aem_chipsat_thermal::INFO,
-        "{09ada28f-3dcf-f1a7-e735-c1203bc7b1a1}",
+        "{79836234-e054-78cc-bcb8-320ab30233a8}",
     );
 }

@@ -180,8 +180,9 @@ impl Dahlquist {
 }
 
 impl aem_fmu::ModelExchange for Dahlquist {
-    fn get_states(&self, x: &mut [f64]) {
+    fn get_states(&self, x: &mut [f64]) -> Result<(), ModelError> {
         x[0] = self.x;
+        Ok(())
     }
 
     fn set_states(&mut self, x: &[f64], _s: &Values) -> Result<(), ModelError> {

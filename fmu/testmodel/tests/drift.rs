@@ -15,6 +15,6 @@ fn table_is_valid() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(
         &aem_testmodel::INFO,
-        "{6be5011b-c80c-fc2b-71b5-432b501f46c9}",
+        "{d3804c2d-c17f-23e3-83c5-d8f91cb562ac}",
     );
 }
