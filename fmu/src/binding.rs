@@ -4,7 +4,8 @@
 //! One binding line per field gives the variable's name, its pinned value reference, the
 //! codec of its value and the rest of its description (unit, range, description, dependencies)
 //! as [`Variable`] builder calls. Causality and variability come from the group (parameters,
-//! inputs or outputs), the FMI type from the field's Rust type ([`FmuValue`]) and the start
+//! inputs, outputs, calculated parameters or locals: `locals` holds, say, Model Exchange
+//! derivatives and event indicators), the FMI type from the field's Rust type ([`FmuValue`]) and the start
 //! value from the group's default value (the physics `Default`). Generated from it:
 //!
 //! - `vr::NAME` value-reference constants (the upper-cased variable name);
