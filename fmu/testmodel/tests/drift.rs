@@ -15,6 +15,6 @@ fn table_is_valid() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(
         &aem_testmodel::INFO,
-        "{e6ee1644-d541-5624-6ba5-b276c7a88b19}",
+        "{d3804c2d-c17f-23e3-83c5-d8f91cb562ac}",
     );
 }
