@@ -22,6 +22,7 @@ pub const TRAJECTORY_COLUMNS: &[&str] = &[
     "density_kg_m3",
     "temperature_K",
     "pressure_Pa",
+    "reynolds",
     "time_in_band_s",
     "in_band",
     "impact",
@@ -29,7 +30,7 @@ pub const TRAJECTORY_COLUMNS: &[&str] = &[
 
 /// The fields of one trajectory row, formatted (17 significant digits for the state and
 /// time, 11 for the derived quantities).
-pub fn row(o: &EntryOutputs) -> [String; 19] {
+pub fn row(o: &EntryOutputs) -> [String; 20] {
     let state = |x: f64| format!("{x:.17e}");
     let derived = |x: f64| format!("{x:.10e}");
     [
@@ -49,6 +50,7 @@ pub fn row(o: &EntryOutputs) -> [String; 19] {
         derived(o.density_kg_m3),
         derived(o.temperature_K),
         derived(o.pressure_Pa),
+        derived(o.reynolds),
         state(o.time_in_band_s),
         (o.in_band as i32).to_string(),
         (o.impact as i32).to_string(),

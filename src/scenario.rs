@@ -19,6 +19,14 @@
 //! material_density_kg_m3 = 2330.0
 //! angle_of_attack_deg = 90.0
 //!
+//! [aero]                        # optional; the defaults are the paper's model
+//! cd_continuum = 1.28
+//! transitional = "linear_altitude"   # or "sine_squared_bridge"
+//! attitude = "broadside"        # or "tumbling" (orientation-averaged coefficients)
+//! continuum_drag = "constant"   # or "disc" (Clift et al. in Re, modified Newtonian)
+//! reemission_temperature = "gas"     # or "wall" (at wall_temperature_K)
+//! wall_temperature_K = 300.0    # used only with reemission_temperature = "wall"
+//!
 //! [initial]
 //! altitude_m = 150e3
 //! velocity_m_s = 7237.0
@@ -33,7 +41,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use aem_model::{
-    Atmosphere, AtmosphereError, BuiltinAtmosphere, EntryConfig, Planet, TransitionalModel, Vehicle,
+    AeroOptions, Atmosphere, AtmosphereError, Attitude, BuiltinAtmosphere, ContinuumDrag,
+    EntryConfig, Planet, Reemission, TransitionalModel, Vehicle,
 };
 use serde::Deserialize;
 
@@ -182,11 +191,24 @@ fn one() -> f64 {
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
+#[allow(non_snake_case)]
 pub struct AeroSection {
     #[serde(default = "default_cd_cont")]
     pub cd_continuum: f64,
     #[serde(default)]
     pub transitional: TransitionalModel,
+    #[serde(default)]
+    pub attitude: Attitude,
+    #[serde(default)]
+    pub continuum_drag: ContinuumDrag,
+    #[serde(default)]
+    pub reemission_temperature: Reemission,
+    #[serde(default = "default_wall_temperature")]
+    pub wall_temperature_K: f64,
+}
+
+fn default_wall_temperature() -> f64 {
+    aem_model::aero::DEFAULT_WALL_TEMPERATURE_K
 }
 
 fn default_cd_cont() -> f64 {
@@ -198,6 +220,10 @@ impl Default for AeroSection {
         AeroSection {
             cd_continuum: default_cd_cont(),
             transitional: TransitionalModel::default(),
+            attitude: Attitude::default(),
+            continuum_drag: ContinuumDrag::default(),
+            reemission_temperature: Reemission::default(),
+            wall_temperature_K: default_wall_temperature(),
         }
     }
 }
@@ -642,6 +668,12 @@ pub fn parse(text: &str, origin: &Path) -> Result<Loaded, ScenarioError> {
         vehicle,
         cd_continuum: scenario.aero.cd_continuum,
         transitional: scenario.aero.transitional,
+        aero_options: AeroOptions {
+            attitude: scenario.aero.attitude,
+            continuum_drag: scenario.aero.continuum_drag,
+            reemission: scenario.aero.reemission_temperature,
+            wall_temperature_K: scenario.aero.wall_temperature_K,
+        },
         h0_m: scenario.initial.altitude_m,
         v0_m_s: scenario.initial.velocity_m_s,
         gamma0_rad: scenario.initial.flight_path_angle_deg.to_radians(),
@@ -690,6 +722,7 @@ pub fn scenario_key(parameter: &str) -> &str {
         "cd" => "vehicle.cd",
         "cl" => "vehicle.cl",
         "cd_continuum" => "aero.cd_continuum",
+        "wall_temperature" => "aero.wall_temperature_K",
         "h0" => "initial.altitude_m",
         "v0" => "initial.velocity_m_s",
         "gamma0" => "initial.flight_path_angle_deg",

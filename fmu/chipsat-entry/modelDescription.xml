@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{dbbd5f20-8b4a-e1e8-540c-b7936f00f83e}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{8336006b-588e-d3e7-ca67-c33d70c0fbd3}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -89,6 +89,15 @@
     <ScalarVariable name="transitional_model" valueReference="5" description="Transitional C_D rule: &quot;linear_altitude&quot; (the paper's) or &quot;sine_squared_bridge&quot; (Wilmoth et al. 1997)" causality="parameter" variability="fixed">
       <String start="linear_altitude"/>
     </ScalarVariable>
+    <ScalarVariable name="attitude" valueReference="70" description="Flat plate attitude: &quot;broadside&quot; (the paper's: held at angle_of_attack) or &quot;tumbling&quot; (coefficients averaged over uniformly random orientations: Storch's C_D averaged analytically, no lift, the continuum value on the mean projected area A/2)" causality="parameter" variability="fixed">
+      <String start="broadside"/>
+    </ScalarVariable>
+    <ScalarVariable name="continuum_drag" valueReference="71" description="Flat plate continuum C_D: &quot;constant&quot; (the paper's cd_continuum) or &quot;disc&quot; (Clift, Grace and Weber 1978 broadside disc in the Reynolds number below Mach 0.8, modified Newtonian with the normal-shock C_p,max above Mach 1.2, a smoothstep between)" causality="parameter" variability="fixed">
+      <String start="constant"/>
+    </ScalarVariable>
+    <ScalarVariable name="reemission_temperature" valueReference="72" description="Flat plate: temperature of Storch's diffuse re-emission v_w = sqrt(pi R T / 2): &quot;gas&quot; (the paper's) or &quot;wall&quot; (the wall_temperature input; also in the value frozen at Kn = 10)" causality="parameter" variability="fixed">
+      <String start="gas"/>
+    </ScalarVariable>
     <ScalarVariable name="side_length" valueReference="10" description="Flat plate side length, also the Knudsen length (&gt; 0)" causality="parameter" variability="fixed">
       <Real declaredType="Length" start="0.01" unit="m" displayUnit="mm" min="0.0"/>
     </ScalarVariable>
@@ -155,6 +164,9 @@
     <ScalarVariable name="density_scale" valueReference="40" description="Factor on the tabulated density (&gt; 0; also scales pressure, divides the mean free path); a change applies from the current communication point" causality="input" variability="continuous">
       <Real start="1.0" unit="1" min="0.0"/>
     </ScalarVariable>
+    <ScalarVariable name="wall_temperature" valueReference="43" description="Wall (chip surface) temperature of the diffuse re-emission, used only with reemission_temperature = &quot;wall&quot; (&gt; 0; e.g. ChipSatThermal's surface_temperature); held over each step, a change applies from the current communication point" causality="input" variability="continuous">
+      <Real declaredType="Temperature" start="300.0" unit="K" displayUnit="degC" min="0.0" max="10000.0"/>
+    </ScalarVariable>
     <ScalarVariable name="altitude" valueReference="100" description="Altitude above the reference radius" causality="output" variability="continuous">
       <Real declaredType="Altitude" unit="m" displayUnit="km"/>
     </ScalarVariable>
@@ -200,6 +212,9 @@
     <ScalarVariable name="pressure" valueReference="114" description="Atmospheric pressure (scaled)" causality="output" variability="continuous">
       <Real unit="Pa"/>
     </ScalarVariable>
+    <ScalarVariable name="reynolds" valueReference="140" description="Reynolds number rho v L / mu (L: the Knudsen length; mu: Sutherland's law, CO2 for Venus, air for Earth, the nearer in molar mass for a custom table)" causality="output" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
     <ScalarVariable name="time_in_band" valueReference="115" description="Time spent in [band_low, band_high] so far (the paper's useful time)" causality="output" variability="continuous">
       <Real unit="s"/>
     </ScalarVariable>
@@ -242,10 +257,6 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="29" dependencies=""/>
-      <Unknown index="30" dependencies=""/>
-      <Unknown index="31" dependencies=""/>
-      <Unknown index="32" dependencies=""/>
       <Unknown index="33" dependencies=""/>
       <Unknown index="34" dependencies=""/>
       <Unknown index="35" dependencies=""/>
@@ -268,36 +279,42 @@
       <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="29" dependencies="20"/>
-      <Unknown index="30" dependencies="21"/>
-      <Unknown index="31" dependencies="22"/>
-      <Unknown index="32" dependencies=""/>
-      <Unknown index="33" dependencies="2 3 4 20 21"/>
-      <Unknown index="34" dependencies="2 3 4 5 7 17 20 28"/>
-      <Unknown index="35" dependencies="2 3 4 5 7 17 20 28"/>
-      <Unknown index="36" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 28"/>
-      <Unknown index="37" dependencies="2 3 4 5 6 7 10 11 12 13 17 18 19 20 21 28"/>
-      <Unknown index="38" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="39" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="40" dependencies="2 3 4 20 21 28"/>
-      <Unknown index="41" dependencies="2 3 4 20 28"/>
-      <Unknown index="42" dependencies="2 3 4 20"/>
-      <Unknown index="43" dependencies="2 3 4 20 28"/>
-      <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies="20 23 24"/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="48" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="49" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 27 28"/>
-      <Unknown index="50" dependencies=""/>
+      <Unknown index="33" dependencies="23"/>
+      <Unknown index="34" dependencies="24"/>
+      <Unknown index="35" dependencies="25"/>
+      <Unknown index="36" dependencies=""/>
+      <Unknown index="37" dependencies="2 3 4 23 24"/>
+      <Unknown index="38" dependencies="2 3 4 5 10 20 23 31"/>
+      <Unknown index="39" dependencies="2 3 4 5 10 20 23 31"/>
+      <Unknown index="40" dependencies="2 3 4 5 6 7 8 9 10 13 14 15 16 20 21 22 23 24 31 32"/>
+      <Unknown index="41" dependencies="2 3 4 5 6 7 8 9 10 13 14 15 16 20 21 22 23 24 31 32"/>
+      <Unknown index="42" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 30 31 32"/>
+      <Unknown index="43" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 30 31 32"/>
+      <Unknown index="44" dependencies="2 3 4 23 24 31"/>
+      <Unknown index="45" dependencies="2 3 4 23 31"/>
+      <Unknown index="46" dependencies="2 3 4 23"/>
+      <Unknown index="47" dependencies="2 3 4 23 31"/>
+      <Unknown index="48" dependencies="2 3 4 5 10 20 23 24 31"/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies="23 26 27"/>
       <Unknown index="51" dependencies=""/>
-      <Unknown index="52" dependencies=""/>
-      <Unknown index="53" dependencies=""/>
-      <Unknown index="54" dependencies="2 3 4 20 21 22 26 27"/>
-      <Unknown index="55" dependencies="5 7 8 9 14 15 16"/>
-      <Unknown index="56" dependencies="5 7 17"/>
+      <Unknown index="52" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 30 31 32"/>
+      <Unknown index="53" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 30 31 32"/>
+      <Unknown index="54" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 30 31 32"/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies="2 3 4 23 24 25 29 30"/>
+      <Unknown index="60" dependencies="5 10 11 12 17 18 19"/>
+      <Unknown index="61" dependencies="5 10 20"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

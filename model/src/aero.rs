@@ -5,8 +5,54 @@
 //!   `C_L = [η_n (v_w/v) + (2 − η_n − η_t) sin α] sin 2α`, with `v_w = √(π Γ T / 2)`.
 //! - Continuum flow (Kn < 0.1): `C_D = 1.28` (a parameter), `C_L = 0`.
 //! - Transitional flow (0.1 ≤ Kn ≤ 10), two selectable rules ([`TransitionalModel`]).
+//!
+//! Options beyond the paper ([`AeroOptions`]; each default is the paper's model): the
+//! attitude ([`crate::attitude`]: broadside or tumbling), the continuum drag
+//! ([`crate::continuum`]: constant or the disc/Newtonian model) and the temperature of the
+//! diffuse re-emission ([`Reemission`]).
 
 use serde::{Deserialize, Serialize};
+
+use crate::attitude::Attitude;
+use crate::continuum::ContinuumDrag;
+
+/// Which temperature sets Storch's diffuse re-emission speed `v_w = √(π Γ T / 2)`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Reemission {
+    /// The local gas temperature (the paper).
+    #[default]
+    Gas,
+    /// The wall (plate surface) temperature, an input: molecules diffusely re-emitted by the
+    /// wall leave with its Maxwellian (Schaaf and Chambré, *Flow of Rarefied Gases*, 1958).
+    /// Also the temperature of the Storch value frozen at the Kn = 10 crossing.
+    Wall,
+}
+
+/// The aerodynamic options of a flat plate; the default is the paper's model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct AeroOptions {
+    pub attitude: Attitude,
+    pub continuum_drag: ContinuumDrag,
+    pub reemission: Reemission,
+    /// The wall temperature of [`Reemission::Wall`] [K] (> 0; unused with `Gas`).
+    pub wall_temperature_K: f64,
+}
+
+/// The default wall temperature [K]: unused unless the re-emission is at the wall.
+pub const DEFAULT_WALL_TEMPERATURE_K: f64 = 300.0;
+
+impl Default for AeroOptions {
+    fn default() -> Self {
+        AeroOptions {
+            attitude: Attitude::Broadside,
+            continuum_drag: ContinuumDrag::Constant,
+            reemission: Reemission::Gas,
+            wall_temperature_K: DEFAULT_WALL_TEMPERATURE_K,
+        }
+    }
+}
 
 /// Knudsen number above which the flow is free molecular.
 pub const KN_FREE_MOLECULAR: f64 = 10.0;

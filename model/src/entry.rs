@@ -59,10 +59,12 @@ use aem_solver::cvode::{
 use serde::{Deserialize, Serialize};
 
 use crate::aero::{
-    sine_squared_weight, thermal_velocity_m_s, FlatPlateAero, Regime, TransitionalModel,
-    KN_CONTINUUM, KN_FREE_MOLECULAR,
+    sine_squared_weight, thermal_velocity_m_s, AeroOptions, FlatPlateAero, Reemission, Regime,
+    TransitionalModel, KN_CONTINUUM, KN_FREE_MOLECULAR,
 };
 use crate::atmosphere::{AtmState, Atmosphere, AtmosphereError, Local};
+use crate::attitude::{free_molecular, Attitude, MEAN_SIN};
+use crate::continuum::{disc_coefficients, reynolds, ContinuumDrag, ContinuumFlow, GasViscosity};
 use crate::planet::Planet;
 
 /// The vehicle.
@@ -141,6 +143,9 @@ pub struct EntryConfig {
     /// Continuum drag coefficient (flat plates).
     pub cd_continuum: f64,
     pub transitional: TransitionalModel,
+    /// Attitude, continuum drag model and re-emission temperature of a flat plate (the
+    /// default: the paper's).
+    pub aero_options: AeroOptions,
     pub h0_m: f64,
     pub v0_m_s: f64,
     pub gamma0_rad: f64,
@@ -175,6 +180,7 @@ impl EntryConfig {
             },
             cd_continuum: 1.28,
             transitional: TransitionalModel::LinearAltitude,
+            aero_options: AeroOptions::default(),
             h0_m: 150e3,
             v0_m_s: 7237.0,
             gamma0_rad: 0.0,
@@ -315,6 +321,11 @@ impl EntryConfig {
             }
         }
         positive("cd_continuum", self.cd_continuum, "")?;
+        positive(
+            "wall_temperature",
+            self.aero_options.wall_temperature_K,
+            "K",
+        )?;
         check(
             "h0",
             self.h0_m,
@@ -574,6 +585,8 @@ pub struct EntryOutputs {
     pub density_kg_m3: f64,
     pub temperature_K: f64,
     pub pressure_Pa: f64,
+    /// Reynolds number ρ v L / μ (L: the Knudsen length; μ: Sutherland's law of the gas).
+    pub reynolds: f64,
     pub time_in_band_s: f64,
     pub in_band: bool,
     pub impact: bool,
@@ -581,7 +594,7 @@ pub struct EntryOutputs {
 
 impl EntryOutputs {
     /// The continuous Real fields, in declaration order (time and time in band excluded).
-    fn reals(&self) -> [f64; 14] {
+    fn reals(&self) -> [f64; 15] {
         [
             self.altitude_m,
             self.velocity_m_s,
@@ -597,10 +610,11 @@ impl EntryOutputs {
             self.density_kg_m3,
             self.temperature_K,
             self.pressure_Pa,
+            self.reynolds,
         ]
     }
 
-    fn reals_mut(&mut self) -> [&mut f64; 14] {
+    fn reals_mut(&mut self) -> [&mut f64; 15] {
         [
             &mut self.altitude_m,
             &mut self.velocity_m_s,
@@ -616,6 +630,7 @@ impl EntryOutputs {
             &mut self.density_kg_m3,
             &mut self.temperature_K,
             &mut self.pressure_Pa,
+            &mut self.reynolds,
         ]
     }
 }
@@ -654,6 +669,13 @@ struct EntryRhs {
     aero: Aero,
     cd_cont: f64,
     transitional: TransitionalModel,
+    attitude: Attitude,
+    continuum_drag: ContinuumDrag,
+    reemission: Reemission,
+    /// The gas of the Reynolds number.
+    viscosity: GasViscosity,
+    // An input (with `Reemission::Wall`):
+    wall_temperature: f64,
     band_low: f64,
     band_high: f64,
     roots: Vec<RootKind>,
@@ -702,11 +724,66 @@ impl EntryRhs {
             .unwrap_or(0.0);
     }
 
+    /// The re-emission temperature for the gas temperature `gas_K`.
+    #[inline]
+    fn reemission_temperature(&self, gas_k: f64) -> f64 {
+        match self.reemission {
+            Reemission::Gas => gas_k,
+            Reemission::Wall => self.wall_temperature,
+        }
+    }
+
+    /// The free-molecular coefficients (Storch's, in the attitude) at speed v in `atm`.
     fn storch(&self, plate: &FlatPlateAero, v: f64, atm: &AtmState) -> (f64, f64) {
-        plate.storch(
+        free_molecular(
+            plate,
+            self.attitude,
             v,
-            thermal_velocity_m_s(atm.gas_constant_J_kgK, atm.temperature_K),
+            thermal_velocity_m_s(
+                atm.gas_constant_J_kgK,
+                self.reemission_temperature(atm.temperature_K),
+            ),
         )
+    }
+
+    /// Whether the coefficients in the current mode depend on the wall temperature.
+    fn uses_wall_temperature(&self) -> bool {
+        self.reemission == Reemission::Wall
+            && matches!(self.aero, Aero::Plate(_))
+            && match self.mode {
+                Regime::FreeMolecular => true,
+                Regime::Transitional => self.transitional == TransitionalModel::SineSquaredBridge,
+                Regime::Continuum => false,
+            }
+    }
+
+    /// Reynolds number at (h, v) with the atmosphere `l`.
+    #[inline]
+    fn reynolds(&self, l: &Local<'_>, v: f64) -> f64 {
+        reynolds(
+            l.density_kg_m3() * self.density_scale,
+            v,
+            self.length,
+            self.viscosity.viscosity_Pa_s(l.temperature_K()),
+        )
+    }
+
+    /// The continuum (C_D, C_L) of the plate at speed v with the atmosphere `l`.
+    #[inline]
+    fn continuum(&self, plate: &FlatPlateAero, l: &Local<'_>, v: f64) -> (f64, f64) {
+        match (self.continuum_drag, self.attitude) {
+            (ContinuumDrag::Constant, Attitude::Broadside) => (self.cd_cont, 0.0),
+            (ContinuumDrag::Constant, Attitude::Tumbling) => (self.cd_cont * MEAN_SIN, 0.0),
+            (ContinuumDrag::Disc, attitude) => {
+                let a = l.sound_speed_m_s();
+                let flow = ContinuumFlow {
+                    reynolds: self.reynolds(l, v),
+                    mach: v / a,
+                    gamma: a * a / (l.gas_constant_J_kgK() * l.temperature_K()),
+                };
+                disc_coefficients(&flow, attitude, plate.angle_of_attack_rad)
+            }
+        }
     }
 
     /// Density (scaled) and (C_D, C_L) at (h, v), evaluating only what the coefficients need.
@@ -725,31 +802,42 @@ impl EntryRhs {
     #[inline]
     fn coefficients(&self, l: &Local<'_>, h: f64, v: f64) -> (f64, f64) {
         let storch = |plate: &FlatPlateAero| {
-            plate.storch(
+            free_molecular(
+                plate,
+                self.attitude,
                 v,
-                thermal_velocity_m_s(l.gas_constant_J_kgK(), l.temperature_K()),
+                thermal_velocity_m_s(
+                    l.gas_constant_J_kgK(),
+                    self.reemission_temperature(l.temperature_K()),
+                ),
             )
         };
         match &self.aero {
             Aero::Fixed { cd, cl } => (*cd, *cl),
             Aero::Plate(plate) => match self.mode {
                 Regime::FreeMolecular => storch(plate),
-                Regime::Continuum => (self.cd_cont, 0.0),
-                Regime::Transitional => match self.transitional {
-                    TransitionalModel::LinearAltitude => {
-                        let w = ((h - self.h_kn01) / (self.h_kn10 - self.h_kn01)).clamp(0.0, 1.0);
-                        (
-                            self.cd_cont + (self.frozen_cd - self.cd_cont) * w,
-                            self.frozen_cl * w,
-                        )
+                Regime::Continuum => self.continuum(plate, l, v),
+                Regime::Transitional => {
+                    // The bridges end at the continuum value (C_L = 0 in the paper's model,
+                    // where `cl_c + (x − cl_c) w` is `x w` bit for bit).
+                    let (cd_c, cl_c) = self.continuum(plate, l, v);
+                    match self.transitional {
+                        TransitionalModel::LinearAltitude => {
+                            let w =
+                                ((h - self.h_kn01) / (self.h_kn10 - self.h_kn01)).clamp(0.0, 1.0);
+                            (
+                                cd_c + (self.frozen_cd - cd_c) * w,
+                                cl_c + (self.frozen_cl - cl_c) * w,
+                            )
+                        }
+                        TransitionalModel::SineSquaredBridge => {
+                            let (cd_fm, cl_fm) = storch(plate);
+                            let knudsen = l.mean_free_path_m() / (self.density_scale * self.length);
+                            let w = sine_squared_weight(knudsen);
+                            (cd_c + (cd_fm - cd_c) * w, cl_c + (cl_fm - cl_c) * w)
+                        }
                     }
-                    TransitionalModel::SineSquaredBridge => {
-                        let (cd_fm, cl_fm) = storch(plate);
-                        let knudsen = l.mean_free_path_m() / (self.density_scale * self.length);
-                        let w = sine_squared_weight(knudsen);
-                        (self.cd_cont + (cd_fm - self.cd_cont) * w, cl_fm * w)
-                    }
-                },
+                }
             },
         }
     }
@@ -931,6 +1019,7 @@ fn parabola_peak(a: (f64, f64, f64), b: (f64, f64, f64), c: (f64, f64, f64)) -> 
 /// Discrete state and accumulators of a simulation (everything an FMU state must hold besides
 /// time, continuous state and parameters).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
 pub struct EntrySnapshot {
     pub t_s: f64,
     pub y: [f64; 4],
@@ -938,6 +1027,9 @@ pub struct EntrySnapshot {
     pub frozen_cd: f64,
     pub frozen_cl: f64,
     pub density_scale: f64,
+    /// The wall temperature input [K] (see [`EntrySim::set_wall_temperature`]).
+    #[serde(default = "default_wall_temperature")]
+    pub wall_temperature_K: f64,
     pub in_band: bool,
     pub band_entry_time_s: f64,
     pub band_time_accumulated_s: f64,
@@ -950,6 +1042,10 @@ pub struct EntrySnapshot {
     top_disarmed: f64,
     peak: PeakTracker,
     pub metrics: Metrics,
+}
+
+fn default_wall_temperature() -> f64 {
+    crate::aero::DEFAULT_WALL_TEMPERATURE_K
 }
 
 /// Result of advancing the simulation.
@@ -1052,6 +1148,14 @@ impl EntrySim {
             aero,
             cd_cont: cfg.cd_continuum,
             transitional: cfg.transitional,
+            attitude: cfg.aero_options.attitude,
+            continuum_drag: cfg.aero_options.continuum_drag,
+            reemission: cfg.aero_options.reemission,
+            viscosity: GasViscosity::of_planet(
+                &cfg.planet.name,
+                cfg.atmosphere.at(cfg.h0_m)?.gas_constant_J_kgK,
+            ),
+            wall_temperature: cfg.aero_options.wall_temperature_K,
             band_low: cfg.band_low_m,
             band_high: cfg.band_high_m,
             roots,
@@ -1500,6 +1604,36 @@ impl EntrySim {
         self.restart_integrator(false)
     }
 
+    /// The current wall temperature input [K].
+    #[allow(non_snake_case)]
+    pub fn wall_temperature_K(&self) -> f64 {
+        self.cv.system().wall_temperature
+    }
+
+    /// Changes the wall temperature (the input of [`Reemission::Wall`]) at the current time;
+    /// it holds until the next change. The integrator restarts from the current state when the
+    /// value changes and the coefficients of the current flow regime depend on it (free
+    /// molecular flow, and the transitional sine-squared bridge; the paper's linear rule uses
+    /// only the value frozen at the Kn = 10 crossing); otherwise nothing else changes.
+    #[allow(non_snake_case)]
+    pub fn set_wall_temperature(&mut self, temperature_K: f64) -> Result<(), ModelError> {
+        if !(temperature_K.is_finite() && temperature_K > 0.0) {
+            return Err(ModelError::InvalidParameter {
+                name: "wall_temperature",
+                reason: format!("must be > 0 K, got {temperature_K} K"),
+            });
+        }
+        let rhs = self.cv.system_mut();
+        if temperature_K == rhs.wall_temperature {
+            return Ok(());
+        }
+        rhs.wall_temperature = temperature_K;
+        if rhs.uses_wall_temperature() && !self.impact && !self.escaped {
+            self.restart_integrator(false)?;
+        }
+        Ok(())
+    }
+
     /// The outputs at the current time.
     pub fn outputs(&self) -> EntryOutputs {
         self.outputs_at(&self.y)
@@ -1588,6 +1722,7 @@ impl EntrySim {
             density_kg_m3: rho,
             temperature_K: l.temperature_K(),
             pressure_Pa: l.pressure_Pa() * rhs.density_scale,
+            reynolds: rhs.reynolds(&l, y[1]),
             time_in_band_s: self.time_in_band_s(),
             in_band: self.in_band,
             impact: self.impact,
@@ -1608,6 +1743,7 @@ impl EntrySim {
             frozen_cd: rhs.frozen_cd,
             frozen_cl: rhs.frozen_cl,
             density_scale: rhs.density_scale,
+            wall_temperature_K: rhs.wall_temperature,
             in_band: self.in_band,
             band_entry_time_s: self.band_entry_time,
             band_time_accumulated_s: self.band_time_acc,
@@ -1626,9 +1762,10 @@ impl EntrySim {
             || s.y.iter().any(|v| !v.is_finite())
             || s.density_scale.is_nan()
             || s.density_scale <= 0.0
+            || !(s.wall_temperature_K.is_finite() && s.wall_temperature_K > 0.0)
         {
             return Err(ModelError::BadSnapshot(
-                "non-finite time, state or density scale".into(),
+                "non-finite time, state, density scale or wall temperature".into(),
             ));
         }
         if s.metrics.altitude_crossings.len() != self.metrics.altitude_crossings.len()
@@ -1640,6 +1777,7 @@ impl EntrySim {
         }
         let rhs = self.cv.system_mut();
         rhs.set_density_scale(s.density_scale);
+        rhs.wall_temperature = s.wall_temperature_K;
         rhs.mode = s.mode;
         rhs.frozen_cd = s.frozen_cd;
         rhs.frozen_cl = s.frozen_cl;

@@ -11,12 +11,16 @@
 
 pub mod aero;
 pub mod atmosphere;
+pub mod attitude;
+pub mod continuum;
 pub mod entry;
 pub mod parameters;
 pub mod planet;
 
-pub use aero::{Regime, TransitionalModel};
+pub use aero::{AeroOptions, Reemission, Regime, TransitionalModel};
 pub use atmosphere::{AtmState, Atmosphere, AtmosphereError, BuiltinAtmosphere};
+pub use attitude::Attitude;
+pub use continuum::ContinuumDrag;
 pub use entry::{
     simulate, Advance, EntryConfig, EntryOutputs, EntrySim, EntrySnapshot, Escape, Extrapolation,
     Metrics, ModelError, Outcome, Vehicle, ESCAPE_CEILING_RADII, EXTRAPOLATION_LIMIT_SCALE_HEIGHTS,

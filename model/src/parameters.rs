@@ -9,8 +9,10 @@ use std::path::Path;
 use std::str::FromStr;
 use std::sync::Arc;
 
-use crate::aero::TransitionalModel;
+use crate::aero::{AeroOptions, Reemission, TransitionalModel};
 use crate::atmosphere::{Atmosphere, BuiltinAtmosphere};
+use crate::attitude::Attitude;
+use crate::continuum::ContinuumDrag;
 use crate::entry::{EntryConfig, ModelError, Vehicle};
 use crate::planet::Planet;
 
@@ -80,6 +82,46 @@ keywords! {
     TransitionalRule { LinearAltitude = "linear_altitude", SineSquaredBridge = "sine_squared_bridge" }
 }
 
+keywords! {
+    /// [`Attitude`] by keyword.
+    AttitudeChoice { Broadside = "broadside", Tumbling = "tumbling" }
+}
+keywords! {
+    /// [`ContinuumDrag`] by keyword.
+    ContinuumDragChoice { Constant = "constant", Disc = "disc" }
+}
+keywords! {
+    /// [`Reemission`] by keyword.
+    ReemissionTemperature { Gas = "gas", Wall = "wall" }
+}
+
+impl From<AttitudeChoice> for Attitude {
+    fn from(a: AttitudeChoice) -> Attitude {
+        match a {
+            AttitudeChoice::Broadside => Attitude::Broadside,
+            AttitudeChoice::Tumbling => Attitude::Tumbling,
+        }
+    }
+}
+
+impl From<ContinuumDragChoice> for ContinuumDrag {
+    fn from(c: ContinuumDragChoice) -> ContinuumDrag {
+        match c {
+            ContinuumDragChoice::Constant => ContinuumDrag::Constant,
+            ContinuumDragChoice::Disc => ContinuumDrag::Disc,
+        }
+    }
+}
+
+impl From<ReemissionTemperature> for Reemission {
+    fn from(r: ReemissionTemperature) -> Reemission {
+        match r {
+            ReemissionTemperature::Gas => Reemission::Gas,
+            ReemissionTemperature::Wall => Reemission::Wall,
+        }
+    }
+}
+
 impl From<TransitionalRule> for TransitionalModel {
     fn from(r: TransitionalRule) -> TransitionalModel {
         match r {
@@ -100,6 +142,13 @@ pub struct EntryParameters {
     pub upper_atmosphere: UpperAtmosphere,
     pub shape: Shape,
     pub transitional_model: TransitionalRule,
+    /// Flat plate: broadside at `angle_of_attack_rad` or tumbling.
+    pub attitude: AttitudeChoice,
+    /// Flat plate: the constant `cd_continuum` or the disc/Newtonian model.
+    pub continuum_drag: ContinuumDragChoice,
+    /// Flat plate: the temperature of Storch's diffuse re-emission (the gas's, or the
+    /// `wall_temperature` input's).
+    pub reemission_temperature: ReemissionTemperature,
     pub side_length_m: f64,
     pub thickness_m: f64,
     pub material_density_kg_m3: f64,
@@ -158,6 +207,9 @@ impl Default for EntryParameters {
             upper_atmosphere: UpperAtmosphere::Day,
             shape: Shape::FlatPlate,
             transitional_model: TransitionalRule::LinearAltitude,
+            attitude: AttitudeChoice::Broadside,
+            continuum_drag: ContinuumDragChoice::Constant,
+            reemission_temperature: ReemissionTemperature::Gas,
             side_length_m,
             thickness_m,
             material_density_kg_m3,
@@ -294,6 +346,8 @@ impl EntryParameters {
 
     /// The model configuration, starting at `t0_s` with the relative tolerance `rtol` (which
     /// may be a master's rather than [`EntryParameters::rtol`]) and the density scale factor.
+    /// The wall temperature (an input) is the default
+    /// ([`crate::aero::DEFAULT_WALL_TEMPERATURE_K`]); set `aero_options.wall_temperature_K`.
     /// Does not validate the physical ranges ([`EntryConfig::validate`] does).
     pub fn config(
         &self,
@@ -309,6 +363,12 @@ impl EntryParameters {
             vehicle: self.vehicle(),
             cd_continuum: self.cd_continuum,
             transitional: self.transitional_model.into(),
+            aero_options: AeroOptions {
+                attitude: self.attitude.into(),
+                continuum_drag: self.continuum_drag.into(),
+                reemission: self.reemission_temperature.into(),
+                ..AeroOptions::default()
+            },
             h0_m: self.h0_m,
             v0_m_s: self.v0_m_s,
             gamma0_rad: self.gamma0_rad,

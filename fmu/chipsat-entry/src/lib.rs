@@ -14,7 +14,9 @@
 //! - `fmi2DoStep(t, h)` is one `EntrySim::advance_to(t + h)`: the integrator
 //!   carries across steps at its own pace, so the communication grid does not
 //!   change the solution. A change of the `density_scale` input applies from
-//!   the current communication point (the integrator restarts there).
+//!   the current communication point (the integrator restarts there). So does one of
+//!   `wall_temperature` (held over each step), when the coefficients in the current flow
+//!   regime depend on it (`reemission_temperature = "wall"`, free molecular flow).
 //! - Ground impact inside a step: `fmi2Discard`, `fmi2Terminated` = true,
 //!   `fmi2LastSuccessfulTime` = impact time, outputs at impact; any further
 //!   `fmi2DoStep` is `fmi2Error`.
@@ -149,7 +151,7 @@ mod deps {
     /// The vehicle's length (the Knudsen number's) and area.
     const GEOMETRY: [u32; 3] = [SHAPE, SIDE_LENGTH, REFERENCE_AREA];
     const KN_A: [u32; 8] = join(SCALED_ATM_A, GEOMETRY);
-    const AERO_A: [u32; 16] = join(
+    const AERO_A: [u32; 20] = join(
         join::<6, 3, 9>(Q_A, GEOMETRY),
         [
             TRANSITIONAL_MODEL,
@@ -159,6 +161,10 @@ mod deps {
             CD_CONTINUUM,
             CD,
             CL,
+            ATTITUDE,
+            CONTINUUM_DRAG,
+            REEMISSION_TEMPERATURE,
+            WALL_TEMPERATURE,
         ],
     );
     /// What sets the mass besides the shape and side length.
@@ -170,7 +176,9 @@ mod deps {
         MASS,
     ];
     const MASS_A: [u32; 7] = join([SHAPE, SIDE_LENGTH], MASS_PARTS);
-    const LOAD_A: [u32; 22] = join(join::<16, 5, 21>(AERO_A, MASS_PARTS), [SURFACE_GRAVITY]);
+    const LOAD_A: [u32; 26] = join(join::<20, 5, 25>(AERO_A, MASS_PARTS), [SURFACE_GRAVITY]);
+    /// The Reynolds number: density, speed, the length and the gas (through the planet).
+    const RE_A: [u32; 9] = join(Q_A, GEOMETRY);
 
     pub const ATM: &[u32] = &ATM_A;
     pub const STATE_ATM: &[u32] = &STATE_ATM_A;
@@ -187,6 +195,7 @@ mod deps {
     /// ballistic coefficient m / (C_D A) (all of these but g0).
     pub const LOAD: &[u32] = &LOAD_A;
     pub const BAND: &[u32] = &[H0, BAND_LOW, BAND_HIGH];
+    pub const RE: &[u32] = &RE_A;
     /// An escape at the start: the initial state, the planet and the table's top.
     const ESCAPE_A: [u32; 8] = join(STATE_ATM_A, [GAMMA0, PLANET_RADIUS, SURFACE_GRAVITY]);
     pub const ESCAPE: &[u32] = &ESCAPE_A;
@@ -196,11 +205,14 @@ mod deps {
 /// Value of an output that does not exist yet (crossing not reached, no impact).
 pub const NOT_YET: f64 = -1.0;
 
-/// The input.
+/// The inputs.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(non_snake_case)]
 pub struct Inputs {
     /// Factor on the tabulated density.
     pub density_scale: f64,
+    /// Wall temperature of the re-emission (`reemission_temperature = "wall"`).
+    pub wall_temperature_K: f64,
 }
 
 /// The mission metrics as outputs: [`NOT_YET`] for what has not happened.
@@ -251,6 +263,9 @@ aem_fmu::bind! {
         upper_atmosphere => upper_atmosphere = 3 as keyword: .describe("Venus built-in table only: \"day\" or \"night\" side upper atmosphere (Keating 1985)"),
         shape => shape = 4 as keyword: .describe("Vehicle: \"flat_plate\" (side_length, thickness, material_density, angle_of_attack, eta_n, eta_t, cd_continuum) or \"fixed_coefficients\" (mass, reference_area, cd, cl)"),
         transitional_model => transitional_model = 5 as keyword: .describe("Transitional C_D rule: \"linear_altitude\" (the paper's) or \"sine_squared_bridge\" (Wilmoth et al. 1997)"),
+        attitude => attitude = 70 as keyword: .describe("Flat plate attitude: \"broadside\" (the paper's: held at angle_of_attack) or \"tumbling\" (coefficients averaged over uniformly random orientations: Storch's C_D averaged analytically, no lift, the continuum value on the mean projected area A/2)"),
+        continuum_drag => continuum_drag = 71 as keyword: .describe("Flat plate continuum C_D: \"constant\" (the paper's cd_continuum) or \"disc\" (Clift, Grace and Weber 1978 broadside disc in the Reynolds number below Mach 0.8, modified Newtonian with the normal-shock C_p,max above Mach 1.2, a smoothstep between)"),
+        reemission_temperature => reemission_temperature = 72 as keyword: .describe("Flat plate: temperature of Storch's diffuse re-emission v_w = sqrt(pi R T / 2): \"gas\" (the paper's) or \"wall\" (the wall_temperature input; also in the value frozen at Kn = 10)"),
         side_length_m => side_length = 10: .unit("m").min(0.0).declared_type("Length")
             .describe("Flat plate side length, also the Knudsen length (> 0)"),
         thickness_m => thickness = 11: .unit("m").min(0.0).declared_type("Thickness")
@@ -293,9 +308,11 @@ aem_fmu::bind! {
         surface_gravity_m_s2 => surface_gravity = 51: .unit("m/s2").min(0.0)
             .describe("Gravity g0 at R0 (g = g0 R0^2 / (R0 + h)^2; also the unit of acceleration_load); required (> 0) for planet = \"custom\" (Mars: 3.71); 0 = the built-in planet's, > 0 overrides it"),
     }
-    inputs inputs: Inputs = { Inputs { density_scale: 1.0 } } {
+    inputs inputs: Inputs = { Inputs { density_scale: 1.0, wall_temperature_K: aem_model::aero::DEFAULT_WALL_TEMPERATURE_K } } {
         density_scale => density_scale = 40: .unit("1").min(0.0)
             .describe("Factor on the tabulated density (> 0; also scales pressure, divides the mean free path); a change applies from the current communication point"),
+        wall_temperature_K => wall_temperature = 43: .unit("K").range(0.0, 1.0e4).declared_type("Temperature")
+            .describe("Wall (chip surface) temperature of the diffuse re-emission, used only with reemission_temperature = \"wall\" (> 0; e.g. ChipSatThermal's surface_temperature); held over each step, a change applies from the current communication point"),
     }
     // Initial dependencies as declared; no output depends directly on the input (a new
     // density_scale acts from the next step).
@@ -326,6 +343,8 @@ aem_fmu::bind! {
             .describe("Atmospheric temperature"),
         pressure_Pa => pressure = 114: .unit("Pa").initial_deps(deps::SCALED_ATM).output_deps(deps::NONE)
             .describe("Atmospheric pressure (scaled)"),
+        reynolds => reynolds = 140: .unit("1").initial_deps(deps::RE).output_deps(deps::NONE)
+            .describe("Reynolds number rho v L / mu (L: the Knudsen length; mu: Sutherland's law, CO2 for Venus, air for Earth, the nearer in molar mass for a custom table)"),
         time_in_band_s => time_in_band = 115: .unit("s").initial_deps(deps::NONE).output_deps(deps::NONE)
             .describe("Time spent in [band_low, band_high] so far (the paper's useful time)"),
         in_band => in_band = 116: .initial_deps(deps::BAND).output_deps(deps::NONE)
@@ -427,9 +446,11 @@ fn effective_rtol(setup: &Setup, s: &Values, log: Option<&mut Logger>) -> f64 {
 /// with the relative tolerance `rtol`. Errors name the offending variable. Does not validate
 /// the physical ranges ([`EntryConfig::validate`] does).
 pub fn config_from_values(s: &Values, t0: f64, rtol: f64) -> Result<EntryConfig, ModelError> {
-    config::read(s)?
+    let mut cfg = config::read(s)?
         .config(t0, rtol, s.real(vr::DENSITY_SCALE))
-        .map_err(model_error)
+        .map_err(model_error)?;
+    cfg.aero_options.wall_temperature_K = s.real(vr::WALL_TEMPERATURE);
+    Ok(cfg)
 }
 
 /// What identifies a running simulation: every parameter, the start time and the effective
@@ -585,11 +606,15 @@ impl Model for Entry {
             return Err(ModelError::error("the model is not initialized"));
         };
         let sim = &mut run.sim;
-        let scale = inputs::read(s)?.density_scale;
+        let input = inputs::read(s)?;
+        let scale = input.density_scale;
         if scale != sim.density_scale() {
             sim.set_density_scale(scale).map_err(model_error)?;
             log.event(&format!("density_scale = {scale} from t = {t} s"));
         }
+        // Not logged: a coupled master changes it at every step.
+        sim.set_wall_temperature(input.wall_temperature_K)
+            .map_err(model_error)?;
         let target = (t + h).max(sim.time_s());
         let outcome = sim.advance_to(target);
         for w in sim.take_warnings() {
@@ -631,6 +656,14 @@ impl Model for Entry {
             if !(x.is_finite() && x > 0.0) {
                 return Err(ModelError::error(format!(
                     "input 'density_scale' must be > 0, got {x}"
+                )));
+            }
+        }
+        if vrs.contains(&vr::WALL_TEMPERATURE) {
+            let x = s.real(vr::WALL_TEMPERATURE);
+            if !(x.is_finite() && x > 0.0) {
+                return Err(ModelError::error(format!(
+                    "input 'wall_temperature' must be > 0 K, got {x} K"
                 )));
             }
         }

@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{dbbd5f20-8b4a-e1e8-540c-b7936f00f83e}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{8336006b-588e-d3e7-ca67-c33d70c0fbd3}");
 }
 
 #[test]

@@ -26,6 +26,9 @@ fn the_state_of_every_parameter_is_restored() {
                 ("planet", string("earth")),
                 ("shape", string("fixed_coefficients")),
                 ("transitional_model", string("sine_squared_bridge")),
+                ("attitude", string("tumbling")),
+                ("continuum_drag", string("disc")),
+                ("reemission_temperature", string("wall")),
                 ("upper_atmosphere", string("night")),
                 // A real table of another planet, flown with Venus's constants.
                 ("atmosphere_file", string(MARS_CSV)),
