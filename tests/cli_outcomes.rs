@@ -246,7 +246,7 @@ fn unknown_keys_list_the_valid_ones_of_their_table() {
             "cd_continuum = 1.28",
             "cd_continuum = 1.28\ncd_continum = 1.3",
         ),
-        ":18:1: unknown key 'aero.cd_continum'; the keys of [aero] are: cd_continuum, transitional",
+        ":18:1: unknown key 'aero.cd_continum'; the keys of [aero] are: cd_continuum, transitional, attitude, continuum_drag, reemission_temperature, wall_temperature_K",
     );
     // a key of the other vehicle shape
     refused_with("shape", &venus_with("eta_n = 1.0", "eta_n = 1.0\ncd = 2.0"), ":14:1: key 'vehicle.cd' is not a key of shape = \"flat_plate\" (its keys: side_length_m, thickness_m, material_density_kg_m3, angle_of_attack_deg, eta_n, eta_t, shield_areal_mass_kg_m2)");
