@@ -250,6 +250,37 @@ fn check_table8(text: &str, sweep_csv: &Path) {
     }
 }
 
+/// A row `label` of the README's table of useful times by model setting ("Beyond the paper")
+/// against the useful times of a Table 8 sweep.
+fn check_setting_row(text: &str, label: &str, sweep_csv: &Path) {
+    let rows = table_rows(text, "| useful time by setting | 2.5 mm");
+    let row = rows
+        .iter()
+        .find(|r| r[0] == label)
+        .unwrap_or_else(|| panic!("README: no row {label:?} in {rows:?}"));
+    let mut rdr = csv::Reader::from_path(sweep_csv).unwrap();
+    let headers = rdr.headers().unwrap().clone();
+    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    let (ti, ui) = (col("thickness"), col("useful_time_s"));
+    let mut by_thickness = BTreeMap::new();
+    for rec in rdr.records() {
+        let rec = rec.unwrap();
+        let t: f64 = rec[ti].parse().unwrap();
+        let u: f64 = rec[ui].parse().unwrap();
+        by_thickness.insert((t * 1e7).round() as i64, u / 3600.0);
+    }
+    let thick_mm = [2.5, 1.0, 0.5, 0.25, 0.1, 0.05, 0.025];
+    assert_eq!(row.len(), 8, "{row:?}");
+    for (cell, mm) in row[1..].iter().zip(thick_mm) {
+        let h = by_thickness[&((mm * 1e4_f64).round() as i64)];
+        assert_as_printed(
+            &format!("{label} at {mm} mm"),
+            h,
+            leading_number(cell).unwrap(),
+        );
+    }
+}
+
 /// The shield table ("Does the chip survive the entry heating?") against the shield sweep.
 fn check_shield(text: &str, sweep_csv: &Path) {
     let rows = table_rows(
@@ -347,9 +378,28 @@ fn every_readme_example_runs_and_gives_the_numbers_the_readme_states() {
             "sweep" if ex.args.iter().any(|a| a.contains("aerogel_thickness")) => {
                 check_shield(&text, &out_of("--out").unwrap().join("sweep.csv"));
             }
+            "sweep"
+                if ex
+                    .args
+                    .iter()
+                    .any(|a| a == "examples/entry_venus_disc.toml") =>
+            {
+                let csv = out_of("--out").unwrap().join("sweep.csv");
+                check_setting_row(&text, "`disc` [h]", &csv);
+            }
+            "sweep"
+                if ex
+                    .args
+                    .iter()
+                    .any(|a| a == "examples/entry_venus_tumbling.toml") =>
+            {
+                let csv = out_of("--out").unwrap().join("sweep.csv");
+                check_setting_row(&text, "`tumbling` (constant) [h]", &csv);
+            }
             "sweep" if ex.args.iter().all(|a| a != "--param") => {
                 let out = out_of("--out").unwrap();
                 check_table8(&text, &out.join("sweep.csv"));
+                check_setting_row(&text, "`constant` (default) [h]", &out.join("sweep.csv"));
             }
             "simulate" if ex.args[1] == "examples/chipsat_venus.toml" => {
                 check_venus_results(&text, &json(&out_of("--json").unwrap()));

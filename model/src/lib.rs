@@ -1,7 +1,9 @@
 //! # aem-model: the entry physics of the Atmospheric Entry Model (AEM)
 //!
 //! Pure physics, no FMI: tabulated atmospheres ([`atmosphere`]), rarefied-flow aerodynamics
-//! ([`aero`]), planet constants ([`planet`]), planar point-mass entry dynamics with events and
+//! ([`aero`]; beyond the paper, as options: a tumbling attitude, [`attitude`], and a continuum
+//! drag that depends on the Reynolds and Mach numbers, [`continuum`]), planet constants
+//! ([`planet`]), planar point-mass entry dynamics with events and
 //! mission metrics ([`entry`]), all integrated by SUNDIALS CVODE through the safe wrapper
 //! [`aem_solver::cvode`] (the solver crate holds the `unsafe` code; this one forbids it).
 //!
