@@ -28,11 +28,12 @@ pub const TRAJECTORY_COLUMNS: &[&str] = &[
     "airspeed_m_s",
     "wind_horizontal_total_m_s",
     "wind_vertical_total_m_s",
+    "reynolds",
 ];
 
 /// The fields of one trajectory row, formatted (17 significant digits for the state and
 /// time, 11 for the derived quantities).
-pub fn row(o: &EntryOutputs) -> [String; 22] {
+pub fn row(o: &EntryOutputs) -> [String; 23] {
     let state = |x: f64| format!("{x:.17e}");
     let derived = |x: f64| format!("{x:.10e}");
     [
@@ -58,6 +59,7 @@ pub fn row(o: &EntryOutputs) -> [String; 22] {
         derived(o.airspeed_m_s),
         derived(o.wind_horizontal_total_m_s),
         derived(o.wind_vertical_total_m_s),
+        derived(o.reynolds),
     ]
 }
 

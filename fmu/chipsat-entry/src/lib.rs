@@ -14,7 +14,9 @@
 //! - `fmi2DoStep(t, h)` is one `EntrySim::advance_to(t + h)`: the integrator
 //!   carries across steps at its own pace, so the communication grid does not
 //!   change the solution. A change of the `density_scale` input applies from
-//!   the current communication point (the integrator restarts there).
+//!   the current communication point (the integrator restarts there). So does one of
+//!   `wall_temperature` (held over each step), when the coefficients in the current flow
+//!   regime depend on it (`reemission_temperature = "wall"`, free molecular flow).
 //! - Ground impact inside a step: `fmi2Discard`, `fmi2Terminated` = true,
 //!   `fmi2LastSuccessfulTime` = impact time, outputs at impact; any further
 //!   `fmi2DoStep` is `fmi2Error`.
@@ -166,7 +168,7 @@ mod deps {
     /// The vehicle's length (the Knudsen number's) and area.
     const GEOMETRY: [u32; 3] = [SHAPE, SIDE_LENGTH, REFERENCE_AREA];
     const KN_A: [u32; 8] = join(SCALED_ATM_A, GEOMETRY);
-    const AERO_A: [u32; 27] = join(
+    const AERO_A: [u32; 31] = join(
         join::<17, 3, 20>(Q_A, GEOMETRY),
         [
             TRANSITIONAL_MODEL,
@@ -176,6 +178,10 @@ mod deps {
             CD_CONTINUUM,
             CD,
             CL,
+            ATTITUDE,
+            CONTINUUM_DRAG,
+            REEMISSION_TEMPERATURE,
+            WALL_TEMPERATURE,
         ],
     );
     /// What sets the mass besides the shape and side length.
@@ -187,7 +193,9 @@ mod deps {
         MASS,
     ];
     const MASS_A: [u32; 7] = join([SHAPE, SIDE_LENGTH], MASS_PARTS);
-    const LOAD_A: [u32; 33] = join(join::<27, 5, 32>(AERO_A, MASS_PARTS), [SURFACE_GRAVITY]);
+    const LOAD_A: [u32; 37] = join(join::<31, 5, 36>(AERO_A, MASS_PARTS), [SURFACE_GRAVITY]);
+    /// The Reynolds number: density, speed, the length and the gas (through the planet).
+    const RE_A: [u32; 20] = join(Q_A, GEOMETRY);
 
     pub const ATM: &[u32] = &ATM_A;
     /// The total wind at the start (the profile and the turbulence at h0).
@@ -208,6 +216,7 @@ mod deps {
     /// ballistic coefficient m / (C_D A) (all of these but g0).
     pub const LOAD: &[u32] = &LOAD_A;
     pub const BAND: &[u32] = &[H0, BAND_LOW, BAND_HIGH];
+    pub const RE: &[u32] = &RE_A;
     /// An escape at the start: the initial state, the planet and the table's top.
     const ESCAPE_A: [u32; 8] = join(ATM_A, [V0, GAMMA0, PLANET_RADIUS, SURFACE_GRAVITY]);
     pub const ESCAPE: &[u32] = &ESCAPE_A;
@@ -219,12 +228,15 @@ pub const NOT_YET: f64 = -1.0;
 
 /// The inputs.
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[allow(non_snake_case)]
 pub struct Inputs {
     /// Factor on the tabulated density.
     pub density_scale: f64,
     /// The wind inputs (along the flight direction, and up).
     pub wind_horizontal_m_s: f64,
     pub wind_vertical_m_s: f64,
+    /// Wall temperature of the re-emission (`reemission_temperature = "wall"`).
+    pub wall_temperature_K: f64,
 }
 
 /// The mission metrics as outputs: [`NOT_YET`] for what has not happened.
@@ -275,6 +287,9 @@ aem_fmu::bind! {
         upper_atmosphere => upper_atmosphere = 3 as keyword: .describe("Venus built-in table only: \"day\" or \"night\" side upper atmosphere (Keating 1985)"),
         shape => shape = 4 as keyword: .describe("Vehicle: \"flat_plate\" (side_length, thickness, material_density, angle_of_attack, eta_n, eta_t, cd_continuum) or \"fixed_coefficients\" (mass, reference_area, cd, cl)"),
         transitional_model => transitional_model = 5 as keyword: .describe("Transitional C_D rule: \"linear_altitude\" (the paper's) or \"sine_squared_bridge\" (Wilmoth et al. 1997)"),
+        attitude => attitude = 70 as keyword: .describe("Flat plate attitude: \"broadside\" (the paper's: held at angle_of_attack) or \"tumbling\" (coefficients averaged over uniformly random orientations: Storch's C_D averaged analytically, no lift, the continuum value on the mean projected area A/2)"),
+        continuum_drag => continuum_drag = 71 as keyword: .describe("Flat plate continuum C_D: \"constant\" (the paper's cd_continuum) or \"disc\" (Clift, Grace and Weber 1978 broadside disc in the Reynolds number below Mach 0.8, modified Newtonian with the normal-shock C_p,max above Mach 1.2, a smoothstep between)"),
+        reemission_temperature => reemission_temperature = 72 as keyword: .describe("Flat plate: temperature of Storch's diffuse re-emission v_w = sqrt(pi R T / 2): \"gas\" (the paper's) or \"wall\" (the wall_temperature input; also in the value frozen at Kn = 10)"),
         side_length_m => side_length = 10: .unit("m").min(0.0).declared_type("Length")
             .describe("Flat plate side length, also the Knudsen length (> 0)"),
         thickness_m => thickness = 11: .unit("m").min(0.0).declared_type("Thickness")
@@ -331,13 +346,15 @@ aem_fmu::bind! {
             .describe("Vertical turbulence: upper edge of its layer (> turbulence_low; 55 km at Venus); faded out over 250 m"),
         seed => seed = 67: .describe("Vertical turbulence: seed of its random numbers (any integer; the same seed, the same wind)"),
     }
-    inputs inputs: Inputs = { Inputs { density_scale: 1.0, wind_horizontal_m_s: 0.0, wind_vertical_m_s: 0.0 } } {
+    inputs inputs: Inputs = { Inputs { density_scale: 1.0, wind_horizontal_m_s: 0.0, wind_vertical_m_s: 0.0, wall_temperature_K: aem_model::aero::DEFAULT_WALL_TEMPERATURE_K } } {
         density_scale => density_scale = 40: .unit("1").range(aem_model::DENSITY_SCALE_RANGE.0, aem_model::DENSITY_SCALE_RANGE.1)
             .describe("Factor on the tabulated density (in [1e-30, 1e3]; also scales pressure, divides the mean free path); a change applies from the current communication point"),
         wind_horizontal_m_s => wind_horizontal = 41: .unit("m/s").range(-aem_model::wind::MAX_WIND_M_S, aem_model::wind::MAX_WIND_M_S)
             .describe("Horizontal wind along the flight direction, positive towards increasing downrange, relative to the rotating surface; added to wind_model's; held over a step, a change applies from the current communication point"),
         wind_vertical_m_s => wind_vertical = 42: .unit("m/s").range(-aem_model::wind::MAX_WIND_M_S, aem_model::wind::MAX_WIND_M_S)
             .describe("Vertical wind, positive up; added to the turbulence; held over a step, a change applies from the current communication point"),
+        wall_temperature_K => wall_temperature = 43: .unit("K").range(0.0, 1.0e4).declared_type("Temperature")
+            .describe("Wall (chip surface) temperature of the diffuse re-emission, used only with reemission_temperature = \"wall\" (> 0; e.g. ChipSatThermal's surface_temperature); held over each step, a change applies from the current communication point"),
     }
     // Initial dependencies as declared; no output depends directly on the input (a new
     // density_scale acts from the next step).
@@ -374,6 +391,8 @@ aem_fmu::bind! {
             .describe("Total horizontal wind applied (input + wind_model), along the flight direction"),
         wind_vertical_total_m_s => wind_vertical_total = 132: .unit("m/s").initial_deps(deps::WIND).output_deps(deps::NONE)
             .describe("Total vertical wind applied (input + turbulence), positive up"),
+        reynolds => reynolds = 140: .unit("1").initial_deps(deps::RE).output_deps(deps::NONE)
+            .describe("Reynolds number rho v L / mu (L: the Knudsen length; mu: Sutherland's law, CO2 for Venus, air for Earth, the nearer in molar mass for a custom table)"),
         time_in_band_s => time_in_band = 115: .unit("s").initial_deps(deps::NONE).output_deps(deps::NONE)
             .describe("Time spent in [band_low, band_high] so far (the paper's useful time)"),
         in_band => in_band = 116: .initial_deps(deps::BAND).output_deps(deps::NONE)
@@ -480,6 +499,7 @@ pub fn config_from_values(s: &Values, t0: f64, rtol: f64) -> Result<EntryConfig,
         .map_err(model_error)?;
     cfg.wind.horizontal_m_s = s.real(vr::WIND_HORIZONTAL);
     cfg.wind.vertical_m_s = s.real(vr::WIND_VERTICAL);
+    cfg.aero_options.wall_temperature_K = s.real(vr::WALL_TEMPERATURE);
     Ok(cfg)
 }
 
@@ -648,6 +668,9 @@ impl Model for Entry {
             // Held over the step, like density_scale: the integrator restarts here.
             sim.set_wind_inputs(wind.0, wind.1).map_err(model_error)?;
         }
+        // Not logged: a coupled master changes it at every step.
+        sim.set_wall_temperature(input.wall_temperature_K)
+            .map_err(model_error)?;
         let target = (t + h).max(sim.time_s());
         let outcome = sim.advance_to(target);
         for w in sim.take_warnings() {
@@ -701,6 +724,14 @@ impl Model for Entry {
             if aem_model::check_density_scale(x).is_err() {
                 return Err(ModelError::error(format!(
                     "input 'density_scale' must be in [{lo}, {hi}], got {x}"
+                )));
+            }
+        }
+        if vrs.contains(&vr::WALL_TEMPERATURE) {
+            let x = s.real(vr::WALL_TEMPERATURE);
+            if !(x.is_finite() && x > 0.0) {
+                return Err(ModelError::error(format!(
+                    "input 'wall_temperature' must be > 0 K, got {x} K"
                 )));
             }
         }

@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{8a2a051f-4f79-8069-e579-32673d8958e9}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{17fecb55-ad25-2f2a-d88d-26922143ee8e}");
 }
 
 #[test]
