@@ -172,6 +172,10 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
     summary.insert("system".into(), json!(crate::locate::shown(system_path)));
     summary.insert("final_time_s".into(), json!(outcome.final_time));
     summary.insert("communication_steps".into(), json!(outcome.steps));
+    summary.insert(
+        "simulation_wall_time_s".into(),
+        json!(outcome.simulation_wall_time_s),
+    );
     summary.insert("terminated_by".into(), json!(outcome.terminated_by));
     summary.insert(
         "error".into(),

@@ -8,7 +8,9 @@
 //! stop_time = 300000.0
 //! step_size = 1.0           # communication step h: t = start + n h, never accumulated
 //! output_interval = 10.0    # CSV rows every 10 s (a multiple of step_size); default: every step
-//! tolerance = 1e-8          # optional, passed to fmi2SetupExperiment
+//! tolerance = 1e-8          # optional, passed to fmi2SetupExperiment (and CVODE's rtol in
+//!                           # model-exchange mode)
+//! mode = "co-simulation"    # or "model-exchange": one CVODE for every FMU (crate::master::me)
 //!
 //! [fmus.entry]
 //! fmu = "ChipSatEntry"      # a model identifier, looked up in the FMU folder, or:
@@ -77,6 +79,32 @@ pub struct Experiment {
     /// Default true; false holds every input over the step.
     #[serde(default = "yes")]
     pub input_interpolation: bool,
+    /// How the FMUs are driven: `"co-simulation"` (default: each FMU steps itself on the
+    /// communication grid) or `"model-exchange"` (the master integrates every FMU's continuous
+    /// states with one CVODE, [`crate::master::me`]).
+    #[serde(default)]
+    pub mode: Mode,
+}
+
+/// The FMI interface the master drives the FMUs through (`experiment.mode`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    /// FMI 2.0 Co-Simulation: `fmi2DoStep` on the communication grid, Jacobi style.
+    #[default]
+    CoSimulation,
+    /// FMI 2.0 Model Exchange: the master's own CVODE integrates the coupled system.
+    ModelExchange,
+}
+
+impl Mode {
+    /// "co-simulation" or "model-exchange", as in the system file.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Mode::CoSimulation => "co-simulation",
+            Mode::ModelExchange => "model-exchange",
+        }
+    }
 }
 
 fn yes() -> bool {

@@ -1,7 +1,12 @@
 //! The master side: a minimal FMI 2.0 Co-Simulation slave over a loaded binding, with the
 //! calls a master needs, including `fmi2GetRealOutputDerivatives` and
-//! `fmi2SetRealInputDerivatives`, which the `fmi` crate's importer does not offer. The `aem`
-//! master loads and checks FMUs with the `fmi` crate and drives them through this.
+//! `fmi2SetRealInputDerivatives`, which the `fmi` crate's importer does not offer, and in
+//! [`me`] its Model Exchange counterpart. The `aem` master loads and checks FMUs with the `fmi`
+//! crate and drives them through these.
+//!
+//! [`Component`] holds what both interfaces share (setup, initialization, the variable
+//! accessors, FMU states, terminate, the free on drop); [`Slave`] and [`me::Model`] dereference
+//! to it and add their own calls.
 //!
 //! Every method is a safe wrapper: the slice lengths passed to C are the slices' own, the
 //! component is the one `fmi2Instantiate` returned (freed exactly once, on drop), and the
@@ -12,6 +17,9 @@ use crate::status::Status;
 use crate::sys;
 use std::ffi::{c_void, CString};
 use std::fmt;
+use std::ops::{Deref, DerefMut};
+
+pub mod me;
 
 extern "C" {
     fn calloc(n: usize, size: usize) -> *mut c_void;
@@ -68,18 +76,46 @@ fn result(s: sys::fmi2Status) -> CallResult {
     }
 }
 
-/// One instantiated Co-Simulation FMU.
-pub struct Slave {
+/// One instantiated FMU (either interface): the calls both interfaces share.
+pub struct Component {
     binding: sys::Fmi2Binding,
     component: sys::fmi2Component,
     _callbacks: Box<sys::fmi2CallbackFunctions>,
+    /// FMU states taken with [`Component::get_fmu_state`] and not yet freed: freed on drop,
+    /// before the instance.
+    states: Vec<sys::fmi2FMUstate>,
 }
 
 // SAFETY: the component is used only through &mut self or &self calls that FMI 2.0 allows
-// from any one thread at a time; a Slave is moved, never shared, between threads.
-unsafe impl Send for Slave {}
+// from any one thread at a time; a Component is moved, never shared, between threads.
+unsafe impl Send for Component {}
 
-/// Why [`Slave::instantiate`] failed.
+/// One instantiated Co-Simulation FMU.
+pub struct Slave(Component);
+
+impl Deref for Slave {
+    type Target = Component;
+    fn deref(&self) -> &Component {
+        &self.0
+    }
+}
+
+impl DerefMut for Slave {
+    fn deref_mut(&mut self) -> &mut Component {
+        &mut self.0
+    }
+}
+
+/// An FMU state taken by [`Component::get_fmu_state`]: restored with
+/// [`Component::set_fmu_state`] on the same instance, released with
+/// [`Component::free_fmu_state`] (or when the instance is freed).
+#[derive(Debug)]
+pub struct FmuStateHandle {
+    owner: sys::fmi2Component,
+    state: sys::fmi2FMUstate,
+}
+
+/// Why [`Slave::instantiate`] (or [`me::Model::instantiate`]) failed.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum InstantiateError {
     /// An argument (named) has a NUL byte.
@@ -101,17 +137,18 @@ impl std::fmt::Display for InstantiateError {
 
 impl std::error::Error for InstantiateError {}
 
-impl Slave {
-    /// `fmi2Instantiate(name, fmi2CoSimulation, guid, resource_location, callbacks, visible =
-    /// false, logging_on)` on a loaded binding (`fmi::traits::FmiImport::binding`). Err with a
+impl Component {
+    /// `fmi2Instantiate(name, kind, guid, resource_location, callbacks, visible = false,
+    /// logging_on)` on a loaded binding (`fmi::traits::FmiImport::binding`). Err with a
     /// reason if an argument has a NUL byte or the FMU returns NULL (its log says why).
-    pub fn instantiate(
+    fn instantiate(
         binding: sys::Fmi2Binding,
+        kind: sys::fmi2Type,
         instance_name: &str,
         guid: &str,
         resource_location: &str,
         logging_on: bool,
-    ) -> Result<Slave, InstantiateError> {
+    ) -> Result<Component, InstantiateError> {
         let c = |what: &'static str, s: &str| {
             CString::new(s).map_err(|_| InstantiateError::NulByte(what))
         };
@@ -132,7 +169,7 @@ impl Slave {
         let component = unsafe {
             binding.fmi2Instantiate(
                 name.as_ptr(),
-                sys::fmi2Type_fmi2CoSimulation,
+                kind,
                 guid.as_ptr(),
                 res.as_ptr(),
                 &*callbacks,
@@ -143,10 +180,11 @@ impl Slave {
         if component.is_null() {
             return Err(InstantiateError::Null);
         }
-        Ok(Slave {
+        Ok(Component {
             binding,
             component,
             _callbacks: callbacks,
+            states: Vec::new(),
         })
     }
 
@@ -253,6 +291,69 @@ impl Slave {
         })
     }
 
+    /// `fmi2GetFMUstate`: a new FMU state, owned by this instance until
+    /// [`Component::free_fmu_state`] (or the instance's drop).
+    pub fn get_fmu_state(&mut self) -> Result<FmuStateHandle, Status> {
+        let mut state: sys::fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: a live component; `state` is a valid out-pointer, NULL asks for a new state.
+        result(unsafe { self.binding.fmi2GetFMUstate(self.component, &mut state) })?;
+        if state.is_null() {
+            return Err(Status::Error);
+        }
+        self.states.push(state);
+        Ok(FmuStateHandle {
+            owner: self.component,
+            state,
+        })
+    }
+
+    /// `fmi2SetFMUstate`. Err(Status::Error) without calling the FMU for a state of another
+    /// instance or one already freed.
+    pub fn set_fmu_state(&mut self, s: &FmuStateHandle) -> CallResult {
+        if s.owner != self.component || !self.states.contains(&s.state) {
+            return Err(Status::Error);
+        }
+        // SAFETY: a live component and a state it returned, not yet freed.
+        result(unsafe { self.binding.fmi2SetFMUstate(self.component, s.state) })
+    }
+
+    /// `fmi2FreeFMUstate`. Err(Status::Error) without calling the FMU for a state of another
+    /// instance.
+    pub fn free_fmu_state(&mut self, s: FmuStateHandle) -> CallResult {
+        let Some(k) = self.states.iter().position(|&p| p == s.state) else {
+            return Err(Status::Error);
+        };
+        if s.owner != self.component {
+            return Err(Status::Error);
+        }
+        let mut state = self.states.swap_remove(k);
+        // SAFETY: a live component and a state it returned, freed once (removed above).
+        result(unsafe { self.binding.fmi2FreeFMUstate(self.component, &mut state) })
+    }
+}
+
+impl Slave {
+    /// `fmi2Instantiate(name, fmi2CoSimulation, guid, resource_location, callbacks, visible =
+    /// false, logging_on)` on a loaded binding (`fmi::traits::FmiImport::binding`). Err with a
+    /// reason if an argument has a NUL byte or the FMU returns NULL (its log says why).
+    pub fn instantiate(
+        binding: sys::Fmi2Binding,
+        instance_name: &str,
+        guid: &str,
+        resource_location: &str,
+        logging_on: bool,
+    ) -> Result<Slave, InstantiateError> {
+        Component::instantiate(
+            binding,
+            sys::fmi2Type_fmi2CoSimulation,
+            instance_name,
+            guid,
+            resource_location,
+            logging_on,
+        )
+        .map(Slave)
+    }
+
     /// `fmi2GetRealOutputDerivatives` of one order for every `vrs`.
     pub fn get_real_output_derivatives(
         &mut self,
@@ -336,8 +437,12 @@ impl Slave {
     }
 }
 
-impl Drop for Slave {
+impl Drop for Component {
     fn drop(&mut self) {
+        for mut state in std::mem::take(&mut self.states) {
+            // SAFETY: a state this live component returned and nobody freed.
+            unsafe { self.binding.fmi2FreeFMUstate(self.component, &mut state) };
+        }
         // SAFETY: the component came from fmi2Instantiate and is freed exactly once, here.
         unsafe { self.binding.fmi2FreeInstance(self.component) }
     }

@@ -77,6 +77,10 @@ fn cosim(system: &Path, out: &Path) -> Result<RunOutcome, Error> {
         "communication_steps": outcome.steps,
         "terminated_by": outcome.terminated_by,
         "error": outcome.error.as_ref().map(|e| e.to_string()),
+        "mode": prepared.system.experiment.mode,
+        "simulation_wall_time_s": outcome.simulation_wall_time_s,
+        "integrator_steps": outcome.integrator_steps,
+        "events": outcome.event_times.len(),
     });
     let summary_path = out.join("summary.json");
     std::fs::write(

@@ -10,9 +10,10 @@ use std::path::Path;
 
 use fmi::fmi2::schema::{Causality, Variability};
 
-use crate::system::{deg_key, resolve_fmu_path, ParamValue, SystemFile, VarRef, DEG_SUFFIX};
+use crate::system::{deg_key, resolve_fmu_path, Mode, ParamValue, SystemFile, VarRef, DEG_SUFFIX};
 
 use super::links::{group_links, init_order, Link};
+use super::me::{self, NamedLink};
 use super::metrics::MetricSet;
 use super::output::OutputColumns;
 use super::text::{digits_to_tell, plain};
@@ -203,9 +204,14 @@ fn check_range(u: &Unit, v: &VarInfo, key: &str, x: f64, in_deg: bool) -> Result
 
 /// Loads every FMU of the system and checks names, types and causalities.
 pub fn prepare(mut system: SystemFile, system_dir: &Path) -> Result<Prepared, MasterError> {
+    let mode = system.experiment.mode;
     let mut units = Vec::new();
     for (name, entry) in &system.fmus {
-        units.push(Unit::load(name, &resolve_fmu_path(entry, system_dir))?);
+        units.push(Unit::load(
+            name,
+            &resolve_fmu_path(entry, system_dir),
+            mode,
+        )?);
     }
     let index: HashMap<&str, usize> = units
         .iter()
@@ -234,6 +240,7 @@ pub fn prepare(mut system: SystemFile, system_dir: &Path) -> Result<Prepared, Ma
 
     // Connections: output → input, same type, each input fed once.
     let mut links = Vec::new();
+    let mut named = Vec::new();
     let mut derivative_links = Vec::new();
     let mut fed: HashMap<(usize, u32), String> = HashMap::new();
     for (k, c) in system.connections.iter().enumerate() {
@@ -283,7 +290,18 @@ pub fn prepare(mut system: SystemFile, system_dir: &Path) -> Result<Prepared, Ma
         };
         // First-order coupling where both sides can: the source's output derivative at the
         // communication point becomes the target's input derivative for the step.
-        if system.experiment.input_interpolation
+        let continuous =
+            |v: &VarInfo| matches!(v.variability, None | Some(Variability::Continuous));
+        named.push(NamedLink {
+            link: link.clone(),
+            from: c.from.clone(),
+            to: c.to.clone(),
+            from_var: units[fu].var_index(&fv.name).expect("looked up"),
+            to_var: units[tu].var_index(&tv.name).expect("looked up"),
+            continuous: fv.ty == VarType::Real && continuous(&fv) && continuous(&tv),
+        });
+        if mode == Mode::CoSimulation
+            && system.experiment.input_interpolation
             && fv.ty == VarType::Real
             && matches!(fv.variability, None | Some(Variability::Continuous))
             && matches!(tv.variability, None | Some(Variability::Continuous))
@@ -296,8 +314,15 @@ pub fn prepare(mut system: SystemFile, system_dir: &Path) -> Result<Prepared, Ma
     }
 
     let metrics = MetricSet::resolve(&system.metrics, &index, &lookup)?;
+    // Model Exchange evaluates the connections without delay: they need an order, and an
+    // algebraic loop (outputs feeding back to their own inputs at once) is refused.
+    let me_plan = match mode {
+        Mode::ModelExchange => Some(me::plan(&units, &named)?),
+        Mode::CoSimulation => None,
+    };
     let links = group_links(&links);
     Ok(Prepared {
+        me_plan,
         system,
         init_order: init_order(&links, units.len()),
         columns: OutputColumns::new(&units),

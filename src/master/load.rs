@@ -9,6 +9,7 @@ use fmi::fmi2::schema::ScalarVariableElement;
 use fmi::traits::FmiImport;
 
 use super::types::{config_error, DisplayUnit, MasterError, VarInfo, VarType};
+use crate::system::Mode;
 
 /// One loaded FMU (not yet instantiated).
 pub struct Unit {
@@ -17,10 +18,16 @@ pub struct Unit {
     pub(crate) import: Fmi2Import,
     pub vars: Vec<VarInfo>,
     by_name: HashMap<String, usize>,
+    /// `<ModelStructure><Outputs>`: per output (index into `vars`), the variables it depends
+    /// on directly (indices into `vars`), or None when `dependencies` is absent (it depends
+    /// on every known).
+    pub(crate) output_dependencies: HashMap<usize, Option<Vec<usize>>>,
 }
 
 impl Unit {
-    pub(crate) fn load(name: &str, path: &Path) -> Result<Unit, MasterError> {
+    /// Loads the FMU for `mode`: it must declare that interface (`<CoSimulation>` or
+    /// `<ModelExchange>`).
+    pub(crate) fn load(name: &str, path: &Path, mode: Mode) -> Result<Unit, MasterError> {
         if !path.is_file() {
             return Err(config_error(format!(
                 "fmus.{name}: FMU file {} does not exist",
@@ -31,18 +38,27 @@ impl Unit {
             config_error(format!("fmus.{name}: cannot open {}: {e}", path.display()))
         })?;
         let md = import.model_description();
-        if md.co_simulation.is_none() {
-            return Err(config_error(format!(
-                "fmus.{name}: {} is not a Co-Simulation FMU",
-                path.display()
-            )));
+        match mode {
+            Mode::CoSimulation if md.co_simulation.is_none() => {
+                return Err(config_error(format!(
+                    "fmus.{name}: {} is not a Co-Simulation FMU",
+                    path.display()
+                )));
+            }
+            Mode::ModelExchange if md.model_exchange.is_none() => {
+                return Err(config_error(format!(
+                    "fmus.{name}: {} is not a Model Exchange FMU (its modelDescription.xml has no <ModelExchange>); experiment.mode = \"model-exchange\" needs one, or run the system in co-simulation",
+                    path.display()
+                )));
+            }
+            _ => {}
         }
         // The `fmi` crate's schema keeps only `declaredType` and `start` of a variable's type
         // element: its unit and range are read from the description itself.
         let xml_path = import.archive_path().join("modelDescription.xml");
-        let declared = std::fs::read_to_string(&xml_path)
+        let (declared, outputs) = std::fs::read_to_string(&xml_path)
             .map_err(|e| e.to_string())
-            .and_then(|xml| declared_attributes(&xml))
+            .and_then(|xml| Ok((declared_attributes(&xml)?, output_dependencies(&xml)?)))
             .map_err(|e| {
                 config_error(format!(
                     "fmus.{name}: cannot read the modelDescription.xml of {}: {e}",
@@ -74,13 +90,63 @@ impl Unit {
                 unit: a.unit,
             });
         }
+        let n = vars.len();
+        let in_range = |i: usize| {
+            (1..=n).contains(&i).then_some(i - 1).ok_or_else(|| {
+                config_error(format!(
+                    "fmus.{name}: the ModelStructure of {} names variable index {i}, outside 1..={n}",
+                    path.display()
+                ))
+            })
+        };
+        let mut output_dependencies = HashMap::new();
+        for (out, deps) in outputs {
+            let deps = deps
+                .map(|d| d.into_iter().map(in_range).collect::<Result<Vec<_>, _>>())
+                .transpose()?;
+            output_dependencies.insert(in_range(out)?, deps);
+        }
         Ok(Unit {
             name: name.to_string(),
             path: path.to_path_buf(),
             import,
             vars,
             by_name,
+            output_dependencies,
         })
+    }
+
+    /// The `modelIdentifier` of the interface `mode` (empty when the FMU lacks it: refused
+    /// by [`Unit::load`]).
+    pub(crate) fn model_identifier(&self, mode: Mode) -> String {
+        let md = self.import.model_description();
+        match mode {
+            Mode::CoSimulation => md
+                .co_simulation
+                .as_ref()
+                .map(|c| c.model_identifier.clone()),
+            Mode::ModelExchange => md
+                .model_exchange
+                .as_ref()
+                .map(|m| m.model_identifier.clone()),
+        }
+        .unwrap_or_default()
+    }
+
+    /// Whether the output `output` (index into `vars`) depends directly on the input `input`
+    /// (ModelStructure `<Outputs>`; an output without a `dependencies` list depends on every
+    /// input, as FMI 2.0 says; an output not listed depends on none).
+    pub(crate) fn output_depends_on(&self, output: usize, input: usize) -> bool {
+        match self.output_dependencies.get(&output) {
+            Some(None) => true,
+            Some(Some(d)) => d.contains(&input),
+            None => false,
+        }
+    }
+
+    /// The index into `vars` of the variable `name`.
+    pub(crate) fn var_index(&self, name: &str) -> Option<usize> {
+        self.by_name.get(name).copied()
     }
 
     /// The variable called `name`.
@@ -167,6 +233,59 @@ impl Declared {
     }
 }
 
+/// `<ModelStructure><Outputs>`: every `Unknown`'s `index` with its `dependencies` (1-based
+/// ScalarVariable indices; None when the attribute is absent).
+#[allow(clippy::type_complexity)]
+fn output_dependencies(xml: &str) -> Result<Vec<(usize, Option<Vec<usize>>)>, String> {
+    use quick_xml::events::Event;
+    let mut r = quick_xml::Reader::from_str(xml);
+    let mut out = Vec::new();
+    let (mut in_structure, mut in_outputs) = (false, false);
+    loop {
+        let (e, empty) = match r.read_event().map_err(|e| e.to_string())? {
+            Event::Start(e) => (e, false),
+            Event::Empty(e) => (e, true),
+            Event::End(e) => {
+                match e.name().as_ref() {
+                    b"ModelStructure" => in_structure = false,
+                    b"Outputs" => in_outputs = false,
+                    _ => {}
+                }
+                continue;
+            }
+            Event::Eof => return Ok(out),
+            _ => continue,
+        };
+        match e.name().as_ref() {
+            b"ModelStructure" => in_structure = !empty,
+            b"Outputs" if in_structure => in_outputs = !empty,
+            b"Unknown" if in_outputs => {
+                let (mut index, mut deps) = (None, None);
+                for a in e.attributes() {
+                    let a = a.map_err(|e| e.to_string())?;
+                    let v = a.unescape_value().map_err(|e| e.to_string())?;
+                    let list = || -> Result<Vec<usize>, String> {
+                        v.split_whitespace()
+                            .map(|i| {
+                                i.parse::<usize>()
+                                    .map_err(|_| format!("Outputs: \"{i}\" is not an index"))
+                            })
+                            .collect()
+                    };
+                    match a.key.as_ref() {
+                        b"index" => index = list()?.first().copied(),
+                        b"dependencies" => deps = Some(list()?),
+                        _ => {}
+                    }
+                }
+                let index = index.ok_or("Outputs: an Unknown without an index")?;
+                out.push((index, deps));
+            }
+            _ => {}
+        }
+    }
+}
+
 /// The `<Real>`/`<Integer>` attributes of every `ScalarVariable`, by variable name.
 fn declared_attributes(xml: &str) -> Result<HashMap<String, Declared>, String> {
     use quick_xml::events::Event;
@@ -247,5 +366,21 @@ mod tests {
         assert!(!d.contains_key("s"));
         let e = declared_attributes(&xml.replace("max=\"3\"", "max=\"three\"")).unwrap_err();
         assert_eq!(e, "max=\"three\" is not a number");
+    }
+
+    /// Outputs' dependencies: a list, an empty list (none) and no attribute (every known);
+    /// the Derivatives and InitialUnknowns lists are not outputs.
+    #[test]
+    fn output_dependencies_distinguish_none_from_all() {
+        let xml = r#"<fmiModelDescription><ModelStructure>
+            <Outputs><Unknown index="5" dependencies="4 2"/><Unknown index="7" dependencies=""/>
+              <Unknown index="9"/></Outputs>
+            <Derivatives><Unknown index="3" dependencies="2"/></Derivatives>
+            <InitialUnknowns><Unknown index="5" dependencies="1"/></InitialUnknowns>
+          </ModelStructure></fmiModelDescription>"#;
+        assert_eq!(
+            output_dependencies(xml).unwrap(),
+            vec![(5, Some(vec![4, 2])), (7, Some(vec![])), (9, None)]
+        );
     }
 }

@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, HashMap};
 use crate::system::{MetricSpec, VarRef};
 
 use super::log_capture::take_log;
-use super::run::{Live, RunOutcome};
+use super::run::{Access, RunOutcome};
 use super::types::{config_error, MasterError, VarInfo, VarType};
 use super::Unit;
 
@@ -207,16 +207,16 @@ impl MetricSet {
     }
 
     /// Reads every metric variable (one call per FMU and type) into `values`.
-    pub(crate) fn read_values(
+    pub(crate) fn read_values<L: Access>(
         &self,
         units: &[Unit],
-        lives: &mut [Live],
+        lives: &mut [L],
         values: &mut [f64],
         reals: &mut Vec<f64>,
         ints: &mut Vec<i32>,
     ) -> Result<(), MasterError> {
         for g in &self.reads.groups {
-            let inst = &mut lives[g.unit].inst;
+            let inst = lives[g.unit].comp();
             let n = g.vrs.len();
             let (call, r) = match g.ty {
                 VarType::Real => {

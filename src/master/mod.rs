@@ -30,6 +30,8 @@
 //! - [`check`]: the system check ([`prepare`]);
 //! - `links`, `metrics`: connections and metrics resolved to value references;
 //! - [`run`]: the stepping loop;
+//! - [`me`]: Model Exchange (`experiment.mode = "model-exchange"`): the algebraic-loop check
+//!   and the integration of every FMU's states with one CVODE;
 //! - [`output`]: the CSV of every variable;
 //! - [`text`]: numbers in messages and tables.
 
@@ -42,6 +44,7 @@ pub mod check;
 mod links;
 pub mod load;
 pub mod log_capture;
+pub mod me;
 mod metrics;
 pub mod output;
 pub mod ranges;
@@ -79,6 +82,9 @@ pub struct Prepared {
     metrics: MetricSet,
     /// The columns of the CSV.
     columns: OutputColumns,
+    /// Model Exchange (`experiment.mode = "model-exchange"`): the connections in dependency
+    /// order ([`me`]).
+    me_plan: Option<me::Plan>,
 }
 
 impl Prepared {

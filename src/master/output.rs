@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::io::Write;
 
-use super::run::{fmi_call, Buffers, Live};
+use super::run::{fmi_call, Access, Buffers};
 use super::types::{MasterError, VarType};
 use super::Unit;
 
@@ -67,12 +67,12 @@ impl OutputColumns {
 
     /// One row: `t` and every variable now (Booleans as 0 or 1), floats as Rust prints them.
     /// Nothing is written unless every value was read.
-    pub(crate) fn write_row(
+    pub(crate) fn write_row<L: Access>(
         &self,
         w: &mut CsvWriter,
         t: f64,
         units: &[Unit],
-        lives: &mut [Live],
+        lives: &mut [L],
         buf: &mut Buffers,
     ) -> Result<(), MasterError> {
         let Buffers { reals, ints, row } = buf;
@@ -85,7 +85,7 @@ impl OutputColumns {
         row.clear();
         put(row, &t);
         for g in &self.reads {
-            let (name, inst) = (&units[g.unit].name, &mut lives[g.unit].inst);
+            let (name, inst) = (&units[g.unit].name, lives[g.unit].comp());
             let n = g.vrs.len();
             match g.ty {
                 VarType::Real => {

@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::io::Write;
 
-use aem_fmu::import::Slave;
+use aem_fmu::import::{Component, Slave};
 use aem_fmu::Status;
 use fmi::fmi2::schema::Causality;
 use fmi::traits::FmiImport;
@@ -19,6 +19,37 @@ use super::output::{csv_error, CsvWriter};
 use super::text::plain;
 use super::types::{config_error, MasterError, VarType};
 use super::{Overrides, Prepared, Unit};
+
+/// The wall time of a simulation loop without the time spent writing output.
+pub(crate) struct LoopClock {
+    started: std::time::Instant,
+    output: std::time::Duration,
+}
+
+impl LoopClock {
+    pub(crate) fn start() -> LoopClock {
+        LoopClock {
+            started: std::time::Instant::now(),
+            output: std::time::Duration::ZERO,
+        }
+    }
+
+    /// Runs `f` (writing output), its time not counted.
+    pub(crate) fn output<T>(&mut self, f: impl FnOnce() -> T) -> T {
+        let t0 = std::time::Instant::now();
+        let r = f();
+        self.output += t0.elapsed();
+        r
+    }
+
+    /// The seconds since the start, without the output's.
+    pub(crate) fn seconds(&self) -> f64 {
+        self.started
+            .elapsed()
+            .saturating_sub(self.output)
+            .as_secs_f64()
+    }
+}
 
 /// How a run ended (see the module doc of [`crate::master`] for the rule).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
@@ -79,9 +110,20 @@ pub struct RunOutcome {
     pub stop_time: f64,
     /// The FMU that ended the run, if one did.
     pub terminated_by: Option<Termination>,
+    /// Communication steps done (in model-exchange mode: points of the grid
+    /// t = start + n·step_size passed).
     pub steps: u64,
     /// The error that ended the run early, if any (rows written before it are kept).
     pub error: Option<MasterError>,
+    /// The wall time of the stepping (co-simulation) or integration (model exchange) loop
+    /// alone, in s: from after every FMU is initialized to the loop's end, without the time
+    /// spent writing CSV rows; FMU loading, instantiation and file output are excluded.
+    pub simulation_wall_time_s: f64,
+    /// Model exchange: the internal steps of the master's CVODE (0 in co-simulation).
+    pub integrator_steps: u64,
+    /// Model exchange: the times of the events handled (state, time and step events, in
+    /// order; empty in co-simulation).
+    pub event_times: Vec<f64>,
 }
 
 impl RunOutcome {
@@ -134,6 +176,17 @@ pub(crate) struct Live {
     pub inst: Slave,
 }
 
+/// An instantiated FMU of either interface: the calls both share (the variable accessors).
+pub(crate) trait Access {
+    fn comp(&mut self) -> &mut Component;
+}
+
+impl Access for Live {
+    fn comp(&mut self) -> &mut Component {
+        &mut self.inst
+    }
+}
+
 /// Scratch space of a run: values moved between FMUs, and a CSV row.
 #[derive(Default)]
 pub(crate) struct Buffers {
@@ -151,7 +204,11 @@ pub(crate) fn fmi_call<T>(unit: &str, call: &str, r: Result<T, Status>) -> Resul
 }
 
 /// The Boolean output `name` of an FMU, if it has one.
-fn boolean_output(u: &Unit, live: &mut Live, name: &str) -> Result<Option<bool>, MasterError> {
+pub(crate) fn boolean_output(
+    u: &Unit,
+    live: &mut impl Access,
+    name: &str,
+) -> Result<Option<bool>, MasterError> {
     let Some(v) = u
         .var(name)
         .filter(|v| v.ty == VarType::Boolean && v.causality == Causality::Output)
@@ -162,19 +219,75 @@ fn boolean_output(u: &Unit, live: &mut Live, name: &str) -> Result<Option<bool>,
     fmi_call(
         &u.name,
         &format!("fmi2GetBoolean({name})"),
-        live.inst.get_boolean(&[v.vr], &mut b),
+        live.comp().get_boolean(&[v.vr], &mut b),
     )?;
     Ok(Some(b[0] != 0))
 }
 
 /// A captured log line without its "[Level] target: " prefix.
-fn strip_log_prefix(line: &str) -> String {
+pub(crate) fn strip_log_prefix(line: &str) -> String {
     line.strip_prefix('[')
         .and_then(|l| l.split_once("] "))
         .map(|(_, rest)| rest)
         .and_then(|rest| rest.split_once(": "))
         .map_or(line, |(_, message)| message)
         .to_string()
+}
+
+/// The number of steps of the grid t = start + n·h up to the stop time (the last one shorter
+/// when h does not divide the span).
+pub(crate) fn grid_steps(exp: &crate::system::Experiment) -> u64 {
+    let span = exp.stop_time - exp.start_time;
+    let ratio = span / exp.step_size;
+    if (ratio - ratio.round()).abs() < 1e-9 * ratio.max(1.0) {
+        ratio.round() as u64
+    } else {
+        ratio.ceil() as u64
+    }
+}
+
+/// One link group: one fmi2Get* from the source, one fmi2Set* into the target (through
+/// `reals` or `ints`, which keep the values passed).
+pub(crate) fn pass_group<L: Access>(
+    units: &[Unit],
+    g: &LinkGroup,
+    lives: &mut [L],
+    reals: &mut Vec<f64>,
+    ints: &mut Vec<i32>,
+) -> Result<(), MasterError> {
+    let (src, dst) = (&units[g.from].name, &units[g.to].name);
+    let n = g.from_vrs.len();
+    // One fmi2Get* from the source, one fmi2Set* into the target, through `buf`.
+    macro_rules! pass {
+        ($buf:expr, $zero:expr, $get:ident, $set:ident, $gname:literal, $sname:literal) => {{
+            $buf.resize(n, $zero);
+            fmi_call(src, $gname, lives[g.from].comp().$get(&g.from_vrs, $buf))?;
+            fmi_call(dst, $sname, lives[g.to].comp().$set(&g.to_vrs, $buf))?;
+        }};
+    }
+    match g.ty {
+        VarType::Real => {
+            pass!(reals, 0.0, get_real, set_real, "fmi2GetReal", "fmi2SetReal")
+        }
+        VarType::Integer | VarType::Enumeration => pass!(
+            ints,
+            0,
+            get_integer,
+            set_integer,
+            "fmi2GetInteger",
+            "fmi2SetInteger"
+        ),
+        VarType::Boolean => pass!(
+            ints,
+            0,
+            get_boolean,
+            set_boolean,
+            "fmi2GetBoolean",
+            "fmi2SetBoolean"
+        ),
+        VarType::String => unreachable!("refused in prepare"),
+    }
+    Ok(())
 }
 
 impl Prepared {
@@ -235,6 +348,9 @@ impl Prepared {
             steps: 0,
             error: None,
             outcome: Outcome::Error,
+            simulation_wall_time_s: 0.0,
+            integrator_steps: 0,
+            event_times: Vec::new(),
         };
         let overrides = match self.resolve_overrides(overrides) {
             Ok(o) => o,
@@ -244,7 +360,11 @@ impl Prepared {
             }
         };
         let mut csv = csv.map(crate::table::writer);
-        if let Err(e) = self.run_inner(&overrides, csv.as_mut(), &mut outcome, &mut progress) {
+        let ran = match self.me_plan.as_ref() {
+            Some(plan) => self.run_me(plan, &overrides, csv.as_mut(), &mut outcome, &mut progress),
+            None => self.run_inner(&overrides, csv.as_mut(), &mut outcome, &mut progress),
+        };
+        if let Err(e) = ran {
             outcome.error = Some(e);
         }
         if let Some(w) = csv.as_mut() {
@@ -292,43 +412,7 @@ impl Prepared {
                 live.inst
                     .setup_experiment(exp.tolerance, exp.start_time, Some(exp.stop_time)),
             )?;
-            let mut params = self.system.fmus[&u.name].parameters.clone();
-            if let Some(o) = overrides.get(&u.name) {
-                params.extend(o.iter().map(|(k, v)| (k.clone(), v.clone())));
-            }
-            for (pname, value) in &params {
-                let v = u.var(pname).expect("checked in prepare");
-                let call = format!("fmi2Set{}({pname})", v.ty);
-                let r = match (v.ty, value) {
-                    (VarType::Real, ParamValue::Real(x)) => live.inst.set_real(&[v.vr], &[*x]),
-                    (VarType::Real, ParamValue::Int(x)) => {
-                        live.inst.set_real(&[v.vr], &[*x as f64])
-                    }
-                    (VarType::Integer | VarType::Enumeration, ParamValue::Int(x)) => {
-                        let x = i32::try_from(*x).map_err(|_| {
-                            config_error(format!(
-                                "fmus.{}.parameters.{pname}: {x} does not fit a 32-bit Integer",
-                                u.name
-                            ))
-                        })?;
-                        live.inst.set_integer(&[v.vr], &[x])
-                    }
-                    (VarType::Boolean, ParamValue::Bool(b)) => {
-                        live.inst.set_boolean(&[v.vr], &[*b as i32])
-                    }
-                    (VarType::String, ParamValue::Str(s)) => {
-                        if s.contains('\0') {
-                            return Err(config_error(format!(
-                                "fmus.{}.parameters.{pname}: contains a NUL byte",
-                                u.name
-                            )));
-                        }
-                        live.inst.set_string(&[v.vr], &[s.as_str()])
-                    }
-                    _ => unreachable!("checked in prepare"),
-                };
-                fmi_call(&u.name, &call, r)?;
-            }
+            self.set_parameters(u, &mut live.inst, overrides)?;
             fmi_call(
                 &u.name,
                 "fmi2EnterInitializationMode",
@@ -349,6 +433,49 @@ impl Prepared {
             )?;
         }
         Ok(lives)
+    }
+
+    /// Sets the system file's parameters of `u` (with the overrides) on its instance.
+    pub(crate) fn set_parameters(
+        &self,
+        u: &Unit,
+        inst: &mut Component,
+        overrides: &Overrides,
+    ) -> Result<(), MasterError> {
+        let mut params = self.system.fmus[&u.name].parameters.clone();
+        if let Some(o) = overrides.get(&u.name) {
+            params.extend(o.iter().map(|(k, v)| (k.clone(), v.clone())));
+        }
+        for (pname, value) in &params {
+            let v = u.var(pname).expect("checked in prepare");
+            let call = format!("fmi2Set{}({pname})", v.ty);
+            let r = match (v.ty, value) {
+                (VarType::Real, ParamValue::Real(x)) => inst.set_real(&[v.vr], &[*x]),
+                (VarType::Real, ParamValue::Int(x)) => inst.set_real(&[v.vr], &[*x as f64]),
+                (VarType::Integer | VarType::Enumeration, ParamValue::Int(x)) => {
+                    let x = i32::try_from(*x).map_err(|_| {
+                        config_error(format!(
+                            "fmus.{}.parameters.{pname}: {x} does not fit a 32-bit Integer",
+                            u.name
+                        ))
+                    })?;
+                    inst.set_integer(&[v.vr], &[x])
+                }
+                (VarType::Boolean, ParamValue::Bool(b)) => inst.set_boolean(&[v.vr], &[*b as i32]),
+                (VarType::String, ParamValue::Str(s)) => {
+                    if s.contains('\0') {
+                        return Err(config_error(format!(
+                            "fmus.{}.parameters.{pname}: contains a NUL byte",
+                            u.name
+                        )));
+                    }
+                    inst.set_string(&[v.vr], &[s.as_str()])
+                }
+                _ => unreachable!("checked in prepare"),
+            };
+            fmi_call(&u.name, &call, r)?;
+        }
+        Ok(())
     }
 
     fn propagate(
@@ -403,46 +530,12 @@ impl Prepared {
         reals: &mut Vec<f64>,
         ints: &mut Vec<i32>,
     ) -> Result<(), MasterError> {
-        {
-            let (src, dst) = (&self.units[g.from].name, &self.units[g.to].name);
-            let n = g.from_vrs.len();
-            // One fmi2Get* from the source, one fmi2Set* into the target, through `buf`.
-            macro_rules! pass {
-                ($buf:expr, $zero:expr, $get:ident, $set:ident, $gname:literal, $sname:literal) => {{
-                    $buf.resize(n, $zero);
-                    fmi_call(src, $gname, lives[g.from].inst.$get(&g.from_vrs, $buf))?;
-                    fmi_call(dst, $sname, lives[g.to].inst.$set(&g.to_vrs, $buf))?;
-                }};
-            }
-            match g.ty {
-                VarType::Real => {
-                    pass!(reals, 0.0, get_real, set_real, "fmi2GetReal", "fmi2SetReal")
-                }
-                VarType::Integer | VarType::Enumeration => pass!(
-                    ints,
-                    0,
-                    get_integer,
-                    set_integer,
-                    "fmi2GetInteger",
-                    "fmi2SetInteger"
-                ),
-                VarType::Boolean => pass!(
-                    ints,
-                    0,
-                    get_boolean,
-                    set_boolean,
-                    "fmi2GetBoolean",
-                    "fmi2SetBoolean"
-                ),
-                VarType::String => unreachable!("refused in prepare"),
-            }
-        }
-        Ok(())
+        pass_group(&self.units, g, lives, reals, ints)
     }
 
-    fn read_metrics(
+    pub(crate) fn read_metrics<L: Access>(
         &self,
-        lives: &mut [Live],
+        lives: &mut [L],
         values: &mut [f64],
         buf: &mut Buffers,
     ) -> Result<(), MasterError> {
@@ -470,14 +563,9 @@ impl Prepared {
         self.read_metrics(&mut lives, &mut values, &mut buf)?;
         self.metrics
             .update(&self.units, exp.start_time, &values, out, &mut cond_prev);
-        let span = exp.stop_time - exp.start_time;
-        let ratio = span / exp.step_size;
-        let n_steps = if (ratio - ratio.round()).abs() < 1e-9 * ratio.max(1.0) {
-            ratio.round() as u64
-        } else {
-            ratio.ceil() as u64
-        };
+        let n_steps = grid_steps(exp);
         let report_every = (n_steps / 100).max(1);
+        let mut clock = LoopClock::start();
         for n in 0..n_steps {
             let t = exp.start_time + n as f64 * exp.step_size;
             let t_next = if n + 1 == n_steps {
@@ -537,8 +625,10 @@ impl Prepared {
             let last = n + 1 == n_steps || out.terminated_by.is_some();
             if let Some(w) = csv.as_deref_mut() {
                 if self.system.writes_row(n + 1, t_next) || last {
-                    self.columns
-                        .write_row(w, t_next, &self.units, &mut lives, &mut buf)?;
+                    clock.output(|| {
+                        self.columns
+                            .write_row(w, t_next, &self.units, &mut lives, &mut buf)
+                    })?;
                 }
             }
             if (n + 1) % report_every == 0 {
@@ -548,6 +638,7 @@ impl Prepared {
                 break;
             }
         }
+        out.simulation_wall_time_s = clock.seconds();
         for (u, live) in self.units.iter().zip(lives.iter_mut()) {
             // A terminated FMU may refuse further calls in some implementations; ignore.
             let _ = u;
@@ -577,6 +668,9 @@ mod tests {
             }),
             steps: 2,
             error,
+            simulation_wall_time_s: 0.0,
+            integrator_steps: 0,
+            event_times: vec![],
         }
     }
 

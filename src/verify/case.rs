@@ -31,6 +31,7 @@ fn case_system(
         output_schedule: vec![],
         tolerance,
         input_interpolation: true,
+        mode: Default::default(),
     };
     let mut parameters = o.parameters.clone();
     if let Some(t) = tolerance {
