@@ -76,7 +76,8 @@ pub struct Experiment {
     /// (`canInterpolateInputs`) carries the output's derivative at each communication point
     /// into `fmi2SetRealInputDerivatives`, so that the target extrapolates the input over the
     /// step (second-order coupling error instead of the zero-order hold's first order).
-    /// Default true; false holds every input over the step.
+    /// Default true; false holds every input over the step. Co-simulation only: model
+    /// exchange passes every connection at every right-hand side.
     #[serde(default = "yes")]
     pub input_interpolation: bool,
     /// How the FMUs are driven: `"co-simulation"` (default: each FMU steps itself on the

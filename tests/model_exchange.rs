@@ -488,3 +488,50 @@ path = "{}"
         "{err}"
     );
 }
+
+/// `aem cosim` in both modes on Van der Pol: summary.json has the mode and
+/// `simulation_wall_time_s` (> 0, no timing asserted), results.csv the run; the ME run's
+/// last row matches the high-accuracy solution (rtol 1e-8: within 1000 rtol, as above).
+#[test]
+fn aem_cosim_reports_the_mode_and_the_simulation_wall_time() {
+    let reference = vdp_rk4();
+    for mode in ["model-exchange", "co-simulation"] {
+        let path = write_system(
+            &format!("cli-{mode}"),
+            &vdp_system(1e-8).replace("model-exchange", mode),
+        );
+        let out_dir = path.parent().unwrap().join("out");
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_aem"))
+            .arg("cosim")
+            .arg(&path)
+            .arg("--out")
+            .arg(&out_dir)
+            .arg("--allow-incomplete")
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(o.status.success(), "{mode}: {stderr}");
+        assert!(stderr.contains("outcome time_limit"), "{stderr}");
+        let summary: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out_dir.join("summary.json")).unwrap()).unwrap();
+        assert_eq!(summary["mode"], mode);
+        assert_eq!(summary["outcome"], "time_limit");
+        let wall = summary["simulation_wall_time_s"].as_f64().unwrap();
+        assert!(wall > 0.0, "{mode}: {summary}");
+        let (header, rows) = parse_csv(&std::fs::read(out_dir.join("results.csv")).unwrap());
+        assert_eq!(rows.len(), 2001);
+        let last = rows.last().unwrap();
+        assert_eq!(last[0], 20.0);
+        if mode == "model-exchange" {
+            assert!(summary["integrator_steps"].as_u64().unwrap() > 0);
+            let x0 = last[column(&header, "vdp.x0")];
+            assert!((x0 - reference[2000][0]).abs() < 1e-5, "x0(20) = {x0}");
+        } else {
+            // The FMU's own co-simulation is its forward Euler: the reference CSV's last row.
+            let text = std::fs::read(source_file("VanDerPol", "VanDerPol_out.csv")).unwrap();
+            let (_, csv_rows) = parse_csv(&text);
+            let x0 = last[column(&header, "vdp.x0")];
+            assert!((x0 - csv_rows[2000][1]).abs() < 1e-12, "x0(20) = {x0}");
+        }
+    }
+}

@@ -30,10 +30,12 @@ fn build(model: &str, cs_only: bool) -> PathBuf {
         return p.clone();
     }
     let src = sources();
-    let out = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join(format!("reference-fmus-{}", std::process::id()));
+    // One folder for every test process: each builds under names of its own and renames
+    // the finished FMU into place (atomic), so concurrent test binaries never see half a file.
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("reference-fmus");
     std::fs::create_dir_all(&out).unwrap();
-    let so = out.join(format!("{model}.so"));
+    let pid = std::process::id();
+    let so = out.join(format!("{key}.{pid}.so"));
     let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
     let status = Command::new(&cc)
         .args(["-shared", "-fPIC", "-O2", "-fvisibility=hidden"])
@@ -61,7 +63,10 @@ fn build(model: &str, cs_only: bool) -> PathBuf {
         xml.replace_range(a..b, "");
     }
     let fmu = out.join(format!("{key}.fmu"));
-    aem_fmu::package_fmu(&xml, &so, model, "", &fmu).unwrap();
+    let partial = out.join(format!("{key}.{pid}.fmu.part"));
+    aem_fmu::package_fmu(&xml, &so, model, "", &partial).unwrap();
+    std::fs::rename(&partial, &fmu).unwrap();
+    std::fs::remove_file(&so).unwrap();
     built.push((key, fmu.clone()));
     fmu
 }
