@@ -535,3 +535,61 @@ fn aem_cosim_reports_the_mode_and_the_simulation_wall_time() {
         }
     }
 }
+
+/// `aem sweep` runs a model-exchange system like any other: Dahlquist's final x for three k
+/// against e^(-k t_end).
+#[test]
+fn a_sweep_runs_in_model_exchange() {
+    let path = write_system(
+        "sweep",
+        &format!(
+            r#"
+[experiment]
+stop_time = 3.0
+step_size = 0.5
+tolerance = 1e-8
+mode = "model-exchange"
+
+[fmus.d]
+path = "{}"
+
+[metrics]
+x_final = "final:d.x"
+"#,
+            fmu("Dahlquist")
+        ),
+    );
+    let out_dir = path.parent().unwrap().join("sweep");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_aem"))
+        .args(["sweep", "--system"])
+        .arg(&path)
+        .args(["--param", "d.k=0.5,1,2", "--metric", "x_final", "--out"])
+        .arg(&out_dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (header, rows) =
+        parse_csv_text(&std::fs::read_to_string(out_dir.join("sweep.csv")).unwrap());
+    let (ck, cx) = (column(&header, "d.k"), column(&header, "x_final"));
+    assert_eq!(rows.len(), 3);
+    for row in &rows {
+        let k: f64 = row[ck].parse().unwrap();
+        let x: f64 = row[cx].parse().unwrap();
+        let exact = (-k * 3.0).exp();
+        assert!(
+            (x - exact).abs() < 100.0 * (1e-8 * exact + 1e-8),
+            "k = {k}: {x} vs {exact}"
+        );
+    }
+}
+
+/// (header, rows) of a CSV as text fields (a sweep's `error` column is empty text).
+fn parse_csv_text(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header = r.headers().unwrap().iter().map(String::from).collect();
+    let rows = r
+        .records()
+        .map(|rec| rec.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
