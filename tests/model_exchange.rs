@@ -446,6 +446,25 @@ to = "f1.Float64_continuous_input"
         "{err}"
     );
     assert!(prepare_file(&write_system("ring-cs", &ring("co-simulation"))).is_ok());
+
+    // A ring of three with a tail out of it (listed first): the message names the ring only.
+    let mut text = format!(
+        "[experiment]\nstop_time = 1.0\nstep_size = 0.1\nmode = \"model-exchange\"\n{}",
+        (0..4)
+            .map(|i| format!("[fmus.f{i}]\npath = \"{}\"\n", fmu("Feedthrough")))
+            .collect::<String>()
+    );
+    for (a, b) in [(3, 0), (1, 2), (2, 3), (3, 1)] {
+        text += &format!(
+            "[[connections]]\nfrom = \"f{a}.Float64_continuous_output\"\nto = \"f{b}.Float64_continuous_input\"\n"
+        );
+    }
+    let err = prepare_file(&write_system("ring3", &text))
+        .err()
+        .expect("refused")
+        .to_string();
+    let ring3 = "f3.Float64_continuous_output -> f1.Float64_continuous_input -> f1.Float64_continuous_output -> f2.Float64_continuous_input -> f2.Float64_continuous_output -> f3.Float64_continuous_input -> f3.Float64_continuous_output";
+    assert!(err.contains(&format!("algebraic loop {ring3} (")), "{err}");
 }
 
 /// An FMU without <ModelExchange> in a model-exchange system is refused, named.
