@@ -31,6 +31,10 @@
 //!   integration: `CVodeGetDky` only reads CVODE's history, CVODE's state is not changed, and
 //!   every right-hand side sets the time and states it evaluates at anyway. A grid point on an
 //!   event sees the values after it. Metrics are also updated right after every event.
+//!
+//! Not handled: `nominalsOfContinuousStatesChanged` (the absolute tolerances stay those of
+//! the nominals at the start). An output missing from `<Outputs>` (which FMI 2.0 requires to
+//! list every output) is taken to depend on no input.
 
 use std::ops::Range;
 
