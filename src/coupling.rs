@@ -53,7 +53,7 @@ rtol = 1e-8
 from = "entry.density"
 to = "thermal.density"
 [[connections]]
-from = "entry.velocity"
+from = "entry.airspeed"
 to = "thermal.velocity"
 [[connections]]
 from = "entry.temperature"
