@@ -37,7 +37,9 @@
 //! Boolean first became true, null if never), `terminated` (the time an FMU ended the
 //! simulation, null if it did not), `max_until:t:inst.variable` (maximum up to time t),
 //! `at_fall:inst.boolean:inst.variable` (the variable when the
-//! Boolean first goes from true to false, null if it never does).
+//! Boolean first goes from true to false, null if it never does), `at_rise:inst.boolean:inst.variable`
+//! (the variable when the Boolean first goes from false to true, or is true at the first
+//! communication point; null if never).
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -209,6 +211,8 @@ pub enum MetricSpec {
     AtFall {
         condition: VarRef,
         value: VarRef,
+        /// `at_rise`: when the condition first goes from false to true instead.
+        rising: bool,
     },
 }
 
@@ -237,16 +241,17 @@ impl MetricSpec {
             let t: f64 = t.parse().map_err(|_| bad(format!("'{t}' is not a time")))?;
             return Ok(MetricSpec::MaxUntil(t, var(what)?));
         }
-        if kind == "at_fall" {
+        if kind == "at_fall" || kind == "at_rise" {
             let (cond, what) = target.split_once(':').ok_or_else(|| {
                 bad(format!(
-                    "expected \"at_fall:instance.boolean:instance.variable\", got \"{text}\""
+                    "expected \"{kind}:instance.boolean:instance.variable\", got \"{text}\""
                 ))
             })?;
             let condition = var(cond)?;
             return Ok(MetricSpec::AtFall {
                 condition,
                 value: var(what)?,
+                rising: kind == "at_rise",
             });
         }
         let v = var(target)?;
@@ -256,7 +261,7 @@ impl MetricSpec {
             "min" => Ok(MetricSpec::Min(v)),
             "first_true" => Ok(MetricSpec::FirstTrue(v)),
             other => Err(bad(format!(
-                "unknown kind '{other}' (expected final, max, max_until, min, first_true, at_fall or terminated)"
+                "unknown kind '{other}' (expected final, max, max_until, min, first_true, at_fall, at_rise or terminated)"
             ))),
         }
     }

@@ -609,3 +609,126 @@ fn a_member_drawn_outside_its_declared_range_fails_unrun_and_is_listed_in_stats_
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     assert!(text(&o.stderr).contains("montecarlo: member 2 (v0 = "));
 }
+
+/// SplitMix64's first output for member `i` of a campaign with `seed` (Vigna's reference
+/// algorithm, written out here independently of the crate's generator).
+fn splitmix_first(seed: u64, i: u64) -> u64 {
+    let mut z = seed
+        .wrapping_add(i.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+        .wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+#[test]
+fn montecarlo_disperses_the_turbulence_seed_sigma_and_tau() {
+    require_fmus();
+    let dir = tmp("mc-turbulence");
+    let system =
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/entry_venus_turbulence.toml");
+    let mc = |name: &str, system: &Path, seed: &str, dists: &[&str]| {
+        let out = dir.join(name);
+        let mut cmd = aem();
+        cmd.args(["montecarlo", "--system"]).arg(system).args([
+            "--members",
+            "6",
+            "--seed",
+            seed,
+            "--jobs",
+            "2",
+        ]);
+        for d in dists {
+            cmd.args(["--dist", d]);
+        }
+        let o = cmd.arg("--out").arg(&out).output().unwrap();
+        (o, out)
+    };
+    let ok = |(o, out): (Output, PathBuf)| {
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        read_csv(&out.join("members.csv"))
+    };
+    // seed=member: each member's seed is the top 31 bits of its stream's first draw.
+    let (header, rows) = ok(mc("a", &system, "3", &["seed=member"]));
+    let (_, again) = ok(mc("b", &system, "3", &["seed=member"]));
+    assert_eq!(
+        rows, again,
+        "the same campaign seed reproduces every member bit for bit"
+    );
+    let seeds = column(&header, &rows, "seed");
+    for (i, s) in seeds.iter().enumerate() {
+        assert_eq!(s.parse::<u64>().unwrap(), splitmix_first(3, i as u64) >> 33);
+    }
+    let times: Vec<f64> = column(&header, &rows, "useful_time_s")
+        .iter()
+        .map(|t| t.parse().unwrap())
+        .collect();
+    for (i, a) in times.iter().enumerate() {
+        for b in &times[i + 1..] {
+            assert_ne!(
+                a, b,
+                "members with different seeds have different winds: {times:?}"
+            );
+        }
+    }
+    let (_, other) = ok(mc("c", &system, "4", &["seed=member"]));
+    assert_ne!(rows, other, "another campaign seed, other members");
+
+    // sigma = 0: every member is the deterministic descent of examples/entry_venus.toml.
+    let (h0, r0) = ok(mc(
+        "still",
+        &system,
+        "3",
+        &["seed=member", "entry.turbulence_sigma=fixed:0"],
+    ));
+    let plain = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/entry_venus.toml");
+    let (hp, rp) = ok(mc("plain", &plain, "3", &["density_scale=fixed:1"]));
+    let deterministic = column(&hp, &rp, "useful_time_s")[0];
+    let band: f64 = deterministic.parse().unwrap();
+    assert!(
+        (band - 5981.6).abs() < 0.1,
+        "the paper's case, 5,982 s: {band}"
+    );
+    for t in column(&h0, &r0, "useful_time_s") {
+        assert_eq!(
+            t, deterministic,
+            "sigma = 0: no turbulence, whatever the seed"
+        );
+    }
+
+    // sigma and tau drawn as Reals, within their draws' bounds, with a seed each.
+    let (h, r) = ok(mc(
+        "sigma-tau",
+        &system,
+        "5",
+        &[
+            "seed=uniform_int:1:1000",
+            "entry.turbulence_sigma=uniform:0.5:2",
+            "entry.turbulence_time=uniform:500:2000",
+        ],
+    ));
+    for s in column(&h, &r, "seed") {
+        let s: i64 = s.parse().unwrap();
+        assert!((1..=1000).contains(&s), "{s}");
+    }
+    for (name, lo, hi) in [
+        ("entry.turbulence_sigma", 0.5, 2.0),
+        ("entry.turbulence_time", 500.0, 2000.0),
+    ] {
+        let v: Vec<f64> = column(&h, &r, name)
+            .iter()
+            .map(|x| x.parse().unwrap())
+            .collect();
+        assert!(v.iter().all(|x| (lo..hi).contains(x)), "{name}: {v:?}");
+        assert!(v.windows(2).any(|w| w[0] != w[1]), "{name} is drawn");
+    }
+
+    // An Integer variable refuses a continuous distribution, naming it and the forms it takes.
+    let (o, _) = mc("bad", &system, "3", &["seed=normal:5:1"]);
+    assert!(!o.status.success());
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("'seed' is an Integer variable") && e.contains("uniform_int:LOW:HIGH"),
+        "{e}"
+    );
+}

@@ -9,8 +9,11 @@
 //! Member `i` of a Monte Carlo run with seed `s` draws from its own SplitMix64 stream started at
 //! `s + i · 0x9E3779B97F4A7C15` (wrapping). Uniforms are `(x >> 11) · 2⁻⁵³`; normals use
 //! Box–Muller on two uniforms, `√(−2 ln(1 − u1)) · cos(2π u2)`; log-normals are `exp` of a
-//! normal. Distributions are drawn in the order they are given. The Python example implements
-//! the same generator, so the same seed gives the same members.
+//! normal. `uniform_int:low:high` is `low + floor(u · (high − low + 1))`; `member` (a seed of
+//! its own per member, for an Integer such as the turbulence `seed`) is `x >> 33`, one draw;
+//! `fixed:v` draws nothing. Distributions are drawn in the order they are given. The Python
+//! example implements the same generator and the first three kinds, so the same seed gives the
+//! same members.
 
 #![allow(non_snake_case)]
 
@@ -81,16 +84,26 @@ pub struct ParamRef {
     /// The declared range of each target (parallel to `targets`; default for a non-Real
     /// variable).
     pub ranges: Vec<DeclaredRange>,
+    /// Whether a target is an Integer variable (e.g. ChipSatEntry's turbulence `seed`): its
+    /// values are then whole numbers, set as Integers.
+    pub integer: bool,
 }
 
 impl ParamRef {
     /// Adds this parameter's value to a set of overrides.
+    /// An Integer parameter receives whole values as Integers (a fractional value stays Real
+    /// and is refused by the system's check, naming the variable).
     pub fn apply(&self, overrides: &mut Overrides, v: f64) {
+        let value = if self.integer && v.fract() == 0.0 && v.abs() <= i32::MAX as f64 {
+            ParamValue::Int(v as i64)
+        } else {
+            ParamValue::Real(v)
+        };
         for (inst, var) in &self.targets {
             overrides
                 .entry(inst.clone())
                 .or_default()
-                .insert(var.clone(), ParamValue::Real(v));
+                .insert(var.clone(), value.clone());
         }
     }
 }
@@ -128,8 +141,12 @@ pub fn resolve_param(prepared: &Prepared, name: &str) -> Result<ParamRef, Campai
         }
     }
     let mut ranges = Vec::new();
+    let mut integer = false;
     for (inst, var) in &targets {
         let unit = prepared.units.iter().find(|u| &u.name == inst);
+        integer |= unit
+            .and_then(|u| u.var(var))
+            .is_some_and(|v| v.ty == crate::master::VarType::Integer);
         let declared = match unit {
             Some(u) => declared_ranges(u)?.remove(var).unwrap_or_default(),
             None => DeclaredRange::default(),
@@ -140,6 +157,7 @@ pub fn resolve_param(prepared: &Prepared, name: &str) -> Result<ParamRef, Campai
         targets,
         column: name.to_string(),
         ranges,
+        integer,
     })
 }
 

@@ -133,11 +133,17 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<MonteCarloOutput, CampaignErr
     let mut params = Vec::new();
     let mut dists = Vec::new();
     for (name, spec) in &args.dists {
-        params.push(resolve_param(&prepared, name)?);
-        dists.push(
-            Distribution::parse(spec)
-                .map_err(|e| CampaignError::Invalid(format!("--dist {name}: {e}")))?,
-        );
+        let param = resolve_param(&prepared, name)?;
+        let dist = Distribution::parse(spec)
+            .map_err(|e| CampaignError::Invalid(format!("--dist {name}: {e}")))?;
+        if param.integer && !dist.is_integer() {
+            return Err(CampaignError::Invalid(format!(
+                "--dist {name}={spec}: '{name}' is an Integer variable: draw it with member (a \
+                 seed of its own for each member), uniform_int:LOW:HIGH or fixed:N"
+            )));
+        }
+        params.push(param);
+        dists.push(dist);
     }
     let runs = draw_members(&dists, args.members, args.seed);
     let metric_names = check_campaign(
@@ -251,6 +257,48 @@ mod tests {
     }
 
     #[test]
+    fn integer_member_and_fixed_draws() {
+        let mut r = SplitMix64::new(9);
+        let d = Distribution::parse("uniform_int:-2:3").unwrap();
+        let mut counts = [0usize; 6];
+        for _ in 0..60_000 {
+            let x = d.draw(&mut r);
+            assert_eq!(x.fract(), 0.0);
+            counts[(x + 2.0) as usize] += 1;
+        }
+        // Each of the 6 values 1/6 of the time: 10,000 +- 4.5 standard deviations (91).
+        assert!(
+            counts.iter().all(|c| c.abs_diff(10_000) < 410),
+            "{counts:?}"
+        );
+        assert_eq!(
+            Distribution::parse("uniform_int:4:4").unwrap().draw(&mut r),
+            4.0
+        );
+        // member: the top 31 bits of the stream's next output.
+        let mut a = SplitMix64::for_member(5, 2);
+        let mut b = a.clone();
+        let m = Distribution::parse("member").unwrap();
+        assert_eq!(m.draw(&mut a), (b.next_u64() >> 33) as f64);
+        assert!(m.is_integer() && d.is_integer());
+        let f = Distribution::parse("fixed:0.5").unwrap();
+        assert_eq!(f.draw(&mut a), 0.5);
+        assert_eq!(a.next_u64(), b.next_u64(), "fixed draws nothing");
+        assert!(!f.is_integer() && Distribution::parse("fixed:3").unwrap().is_integer());
+        assert!(!Distribution::parse("normal:0:1").unwrap().is_integer());
+        for bad in [
+            "uniform_int:3:2",
+            "uniform_int:0.5:2",
+            "uniform_int:0:4294967296",
+            "fixed:x",
+            "fixed:inf",
+            "member:1",
+        ] {
+            assert!(Distribution::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
     fn value_lists_and_spacings() {
         assert_eq!(parse_values("1,2.5,3").unwrap(), vec![1.0, 2.5, 3.0]);
         assert_eq!(
@@ -291,6 +339,7 @@ mod tests {
             targets: vec![("entry".into(), "v0".into())],
             column: "v0".into(),
             ranges: vec![Default::default()],
+            integer: false,
         };
         let records = [
             member(Some(390.0), None),

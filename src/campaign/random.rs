@@ -54,17 +54,52 @@ pub enum Distribution {
         mu: f64,
         sigma: f64,
     },
+    /// Whole numbers uniform in [low, high], both included.
+    UniformInt {
+        low: i64,
+        high: i64,
+    },
+    /// A seed of its own for each member: a whole number uniform in [0, 2^31 - 1] (the range
+    /// of a non-negative FMI Integer), the top 31 bits of one draw of the member's stream.
+    Member,
+    /// The same value for every member (draws nothing).
+    Fixed(f64),
 }
 
 impl Distribution {
-    /// Parses `uniform:low:high`, `normal:mean:std` or `lognormal:mu:sigma`.
+    /// Parses `uniform:low:high`, `normal:mean:std`, `lognormal:mu:sigma`,
+    /// `uniform_int:low:high`, `member` or `fixed:value`.
     pub fn parse(spec: &str) -> Result<Distribution, CampaignError> {
         let parts: Vec<&str> = spec.split(':').collect();
         let bad = |m: &str| CampaignError::Invalid(format!("distribution '{spec}': {m}"));
+        const KINDS: &str = "expected uniform:low:high, normal:mean:std, lognormal:mu:sigma, \
+             uniform_int:low:high, member or fixed:value";
+        match parts.as_slice() {
+            ["member"] => return Ok(Distribution::Member),
+            ["fixed", v] => {
+                return match v.parse::<f64>() {
+                    Ok(x) if x.is_finite() => Ok(Distribution::Fixed(x)),
+                    _ => Err(bad("the value is not a finite number")),
+                }
+            }
+            ["uniform_int", a, b] => {
+                let (Ok(low), Ok(high)) = (a.parse::<i64>(), b.parse::<i64>()) else {
+                    return Err(bad("uniform_int takes two whole numbers"));
+                };
+                if high < low {
+                    return Err(bad("high must be >= low"));
+                }
+                if low < i32::MIN as i64 || high > i32::MAX as i64 {
+                    return Err(bad(
+                        "the bounds must lie in the FMI Integer range [-2^31, 2^31 - 1]",
+                    ));
+                }
+                return Ok(Distribution::UniformInt { low, high });
+            }
+            _ => {}
+        }
         if parts.len() != 3 {
-            return Err(bad(
-                "expected uniform:low:high, normal:mean:std or lognormal:mu:sigma",
-            ));
+            return Err(bad(KINDS));
         }
         let a: f64 = parts[1]
             .parse()
@@ -81,7 +116,16 @@ impl Distribution {
             "normal" if b >= 0.0 => Ok(Distribution::Normal { mean: a, std: b }),
             "lognormal" if b >= 0.0 => Ok(Distribution::LogNormal { mu: a, sigma: b }),
             "normal" | "lognormal" => Err(bad("the spread must be >= 0")),
-            other => Err(bad(&format!("unknown kind '{other}'"))),
+            other => Err(bad(&format!("unknown kind '{other}'; {KINDS}"))),
+        }
+    }
+
+    /// Whether every value drawn is a whole number (what an Integer variable accepts).
+    pub fn is_integer(&self) -> bool {
+        match self {
+            Distribution::UniformInt { .. } | Distribution::Member => true,
+            Distribution::Fixed(x) => x.fract() == 0.0,
+            _ => false,
         }
     }
 
@@ -90,6 +134,13 @@ impl Distribution {
             Distribution::Uniform { low, high } => low + (high - low) * rng.uniform(),
             Distribution::Normal { mean, std } => mean + std * rng.normal(),
             Distribution::LogNormal { mu, sigma } => (mu + sigma * rng.normal()).exp(),
+            Distribution::UniformInt { low, high } => {
+                // u < 1, so floor(u n) <= n - 1; min() guards the rounding of u n to n.
+                let n = (high - low + 1) as f64;
+                (low as f64 + (rng.uniform() * n).floor()).min(high as f64)
+            }
+            Distribution::Member => (rng.next_u64() >> 33) as f64,
+            Distribution::Fixed(x) => x,
         }
     }
 }

@@ -152,6 +152,7 @@ mod tests {
                     offset: 0.0,
                 }),
             }],
+            integer: false,
         }
     }
 

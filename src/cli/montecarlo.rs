@@ -27,9 +27,10 @@ pub struct Args {
     #[arg(long, default_value_t = 1, value_name = "N")]
     seed: u64,
     /// A drawn parameter or input, NAME=DIST; repeat (drawn in the order given). NAME as for
-    /// `aem sweep --param`; DIST is uniform:LOW:HIGH, normal:MEAN:STD or lognormal:MU:SIGMA
-    /// (exp of a normal of mean MU and std SIGMA). Default: density_scale=lognormal:0:0.1 and
-    /// v0=normal:7237:20.
+    /// `aem sweep --param`; DIST is uniform:LOW:HIGH, normal:MEAN:STD, lognormal:MU:SIGMA
+    /// (exp of a normal of mean MU and std SIGMA), uniform_int:LOW:HIGH, member (a seed of
+    /// its own for each member, e.g. seed=member for the turbulence) or fixed:VALUE. Default:
+    /// density_scale=lognormal:0:0.1 and v0=normal:7237:20.
     #[arg(long = "dist", value_name = "NAME=DIST")]
     dists: Vec<String>,
     /// Metric shown in the histogram (one of the system's metrics).
@@ -54,6 +55,15 @@ Distributions (--dist NAME=...):
   uniform:LOW:HIGH      uniform in [LOW, HIGH), HIGH > LOW
   normal:MEAN:STD       normal, STD >= 0
   lognormal:MU:SIGMA    exp(normal(MU, SIGMA)), SIGMA >= 0; median exp(MU)
+  uniform_int:LOW:HIGH  whole numbers uniform in [LOW, HIGH], both included
+  member                a seed of its own for each member: a whole number in [0, 2^31 - 1]
+                        drawn from the member's stream (reproducible from --seed)
+  fixed:VALUE           VALUE for every member (draws nothing)
+An Integer variable (ChipSatEntry's turbulence seed) takes uniform_int, member or a whole
+fixed value. Each member draws its values, in the order given, from its own SplitMix64
+stream (the campaign seed plus the member's index times 0x9E3779B97F4A7C15).
+Wind Monte Carlo: --system examples/entry_venus_turbulence.toml --dist seed=member
+[--dist entry.turbulence_sigma=fixed:0.5 --dist entry.turbulence_time=fixed:1000].
 A member whose drawn value lies outside the variable's declared min/max fails without running.
 
 The thermal fraction counts the members whose chip temperature peak in the entry pulse

@@ -19,8 +19,8 @@ enum Metric {
     Min(usize, VarInfo),
     FirstTrue(usize, VarInfo),
     Terminated(usize),
-    /// (condition unit, condition var, unit, var)
-    AtFall(usize, VarInfo, usize, VarInfo),
+    /// (condition unit, condition var, unit, var, on the rise rather than the fall)
+    AtFall(usize, VarInfo, usize, VarInfo, bool),
 }
 
 /// The metric variables of one FMU and type, read with one fmi2Get* call after each step into
@@ -80,7 +80,9 @@ fn metric_reads(metrics: &[Metric]) -> MetricReads {
             | Metric::Min(u, v)
             | Metric::FirstTrue(u, v) => [slot_of(&mut r, *u, v), none],
             Metric::Terminated(_) => [none, none],
-            Metric::AtFall(cu, cv, wu, wv) => [slot_of(&mut r, *cu, cv), slot_of(&mut r, *wu, wv)],
+            Metric::AtFall(cu, cv, wu, wv, _) => {
+                [slot_of(&mut r, *cu, cv), slot_of(&mut r, *wu, wv)]
+            }
         };
         r.slots.push(s);
     }
@@ -125,12 +127,17 @@ impl MetricSet {
                         config_error(format!("{what}: no FMU instance named '{inst}'"))
                     })?)
                 }
-                MetricSpec::AtFall { condition, value } => {
+                MetricSpec::AtFall {
+                    condition,
+                    value,
+                    rising,
+                } => {
+                    let kind = if *rising { "at_rise" } else { "at_fall" };
                     let (cu, cvar) = lookup(&what, condition)?;
                     let (wu, wvar) = lookup(&what, value)?;
                     if cvar.ty != VarType::Boolean {
                         return Err(config_error(format!(
-                            "{what}: at_fall needs a Boolean condition, '{condition}' is {}",
+                            "{what}: {kind} needs a Boolean condition, '{condition}' is {}",
                             cvar.ty
                         )));
                     }
@@ -140,7 +147,7 @@ impl MetricSet {
                             wvar.ty
                         )));
                     }
-                    Metric::AtFall(cu, cvar, wu, wvar)
+                    Metric::AtFall(cu, cvar, wu, wvar, *rising)
                 }
                 MetricSpec::FirstTrue(r) => {
                     let (u, var) = lookup(&what, r)?;
@@ -196,7 +203,7 @@ impl MetricSet {
                 | Metric::Max(_, v)
                 | Metric::MaxUntil(_, _, v)
                 | Metric::Min(_, v)
-                | Metric::AtFall(_, _, _, v) => of(v),
+                | Metric::AtFall(_, _, _, v, _) => of(v),
             })
             .collect()
     }
@@ -289,9 +296,17 @@ impl MetricSet {
                         }
                     }
                 }
-                Metric::AtFall(..) => {
+                Metric::AtFall(.., rising) => {
                     let c = values[a] != 0.0;
-                    if slot.is_none() && cond_prev[k] && !c {
+                    // The fall: true -> false; the rise: false -> true (the condition is taken
+                    // as false before the first point, so a condition true at the start rises
+                    // there).
+                    let edge = if *rising {
+                        !cond_prev[k] && c
+                    } else {
+                        cond_prev[k] && !c
+                    };
+                    if slot.is_none() && edge {
                         *slot = Some(values[b]);
                     }
                     cond_prev[k] = c;
