@@ -341,6 +341,34 @@ fn check_venus_results(text: &str, metrics: &serde_json::Value) {
     }
 }
 
+/// The sensitivity table's row of `file` (its system-file cell) against the run's summary.json:
+/// the useful time, the peak entry-pulse chip temperature and, where the row states it, the
+/// drift across the band (downrange leaving at 47 km minus entering at 51 km).
+fn check_sensitivity_row(text: &str, file: &str, summary: &serde_json::Value) {
+    let rows = table_rows(text, "| effect | system file |");
+    let row = rows
+        .iter()
+        .find(|r| r[1] == format!("`{file}`"))
+        .unwrap_or_else(|| panic!("README: no sensitivity row for {file}"));
+    let number = |cell: &str| leading_number(cell).unwrap_or_else(|| panic!("{row:?}"));
+    let f = |key: &str| {
+        summary[key]
+            .as_f64()
+            .unwrap_or_else(|| panic!("summary.json: {key}"))
+    };
+    assert_as_printed("useful time", f("useful_time_s"), number(&row[2]));
+    assert_as_printed(
+        "peak entry-pulse chip temperature",
+        f("peak_entry_chip_temperature_K"),
+        number(&row[4]),
+    );
+    if let Some((_, drift)) = row[3].split_once("drift across the band ") {
+        let drift_m = f("downrange_at_47km_m") - f("downrange_at_51km_m");
+        let (v, ulp) = number(drift);
+        assert_as_printed("drift across the band [km]", drift_m / 1e3, (v, ulp));
+    }
+}
+
 #[test]
 fn every_readme_example_runs_and_gives_the_numbers_the_readme_states() {
     let text = readme();
@@ -400,6 +428,16 @@ fn every_readme_example_runs_and_gives_the_numbers_the_readme_states() {
                 let out = out_of("--out").unwrap();
                 check_table8(&text, &out.join("sweep.csv"));
                 check_setting_row(&text, "`constant` (default) [h]", &out.join("sweep.csv"));
+            }
+            "mission"
+                if ex
+                    .args
+                    .iter()
+                    .any(|a| a.starts_with("examples/sensitivity/")) =>
+            {
+                let file = &ex.args[ex.args.iter().position(|a| a == "--system").unwrap() + 1];
+                let out = out_of("--out").unwrap();
+                check_sensitivity_row(&text, file, &json(&out.join("summary.json")));
             }
             "simulate" if ex.args[1] == "examples/chipsat_venus.toml" => {
                 check_venus_results(&text, &json(&out_of("--json").unwrap()));
