@@ -253,8 +253,11 @@ impl<'a> Case<'a> {
         };
         let mut c: sys::fmi2Component = std::ptr::null_mut();
         let (lib, fmu) = (self.lib(), self.fmu);
-        // NULL is the expected answer: reported as Error.
-        self.call(text.into(), ERR, || {
+        // NULL is the expected answer, reported as Error; an FMU that is also Model Exchange
+        // must give an ME instance (freed at once: the fuzzer drives Co-Simulation).
+        let me_ok = ty == sys::fmi2Type_fmi2ModelExchange && fmu.md.model_exchange;
+        let expected = if me_ok { OK } else { ERR };
+        self.call(text.into(), expected, || {
             // SAFETY: every pointer argument is a valid NUL-terminated string or the callback
             // struct, alive for the call.
             c = unsafe {
@@ -271,6 +274,10 @@ impl<'a> Case<'a> {
             if c.is_null() {
                 3
             } else {
+                if me_ok {
+                    // SAFETY: `c` is the live ME instance just created, freed once.
+                    unsafe { lib.fmi2FreeInstance(c) };
+                }
                 0
             }
         })?;

@@ -99,6 +99,8 @@ pub struct ModelDescription {
     pub can_get_set_state: bool,
     pub can_serialize_state: bool,
     pub can_interpolate_inputs: bool,
+    /// It declares `<ModelExchange>` too (the fuzzer drives the Co-Simulation interface).
+    pub model_exchange: bool,
     pub max_output_derivative_order: u32,
     pub log_categories: Vec<String>,
     pub variables: Vec<Variable>,
@@ -137,6 +139,7 @@ impl ModelDescription {
             can_get_set_state: false,
             can_serialize_state: false,
             can_interpolate_inputs: false,
+            model_exchange: false,
             max_output_derivative_order: 0,
             log_categories: Vec::new(),
             variables: Vec::new(),
@@ -177,6 +180,7 @@ impl ModelDescription {
                         .and_then(|s| s.parse().ok())
                         .unwrap_or(0);
                 }
+                b"ModelExchange" => md.model_exchange = true,
                 b"Category" => md.log_categories.extend(a.get("name").cloned()),
                 b"SimpleType" if !empty => simple_type = a.get("name").cloned(),
                 b"ScalarVariable" if !empty => var = Some(a),
