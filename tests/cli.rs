@@ -241,7 +241,10 @@ fn a_custom_planet_needs_its_constants_and_a_table() {
     }
     // non-physical constants are named by the model's validation
     let e = run_bad("mars-g0", &mars_with("g0_m_s2 = 3.71", "g0_m_s2 = -3.71"));
-    assert!(e.contains("planet.g0_m_s2") && e.contains("in (0, 1000] m/s2, got -3.71"), "{e}");
+    assert!(
+        e.contains("planet.g0_m_s2") && e.contains("in (0, 1000] m/s2, got -3.71"),
+        "{e}"
+    );
     // any name with constants and a table is a planet
     let dir = tmp("titan");
     let path = dir.join("titan.toml");

@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{17fecb55-ad25-2f2a-d88d-26922143ee8e}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{aac96e31-29c5-b43a-0aa6-6481f87e8445}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="11">
+  <ModelExchange modelIdentifier="ChipSatEntry" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1">
@@ -39,6 +40,12 @@
     <Unit name="K">
       <BaseUnit K="1"/>
       <DisplayUnit name="degC" offset="-273.15"/>
+    </Unit>
+    <Unit name="1/s">
+      <BaseUnit s="-1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
     </Unit>
     <Unit name="m/s2">
       <BaseUnit m="1" s="-2"/>
@@ -198,16 +205,16 @@
       <Real declaredType="Temperature" start="300.0" unit="K" displayUnit="degC" min="0.0" max="10000.0"/>
     </ScalarVariable>
     <ScalarVariable name="altitude" valueReference="100" description="Altitude above the reference radius" causality="output" variability="continuous">
-      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
+      <Real declaredType="Altitude" unit="m" displayUnit="km" nominal="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="velocity" valueReference="101" description="Ground speed (relative to the rotating surface; the airspeed is airspeed)" causality="output" variability="continuous">
-      <Real unit="m/s"/>
+      <Real unit="m/s" nominal="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="flight_path_angle" valueReference="102" description="Flight-path angle of the ground velocity, positive below the horizontal (with wind it may leave [-pi/2, pi/2]: pi = flying backwards, carried by a headwind)" causality="output" variability="continuous">
-      <Real declaredType="Angle" unit="rad" displayUnit="deg"/>
+      <Real declaredType="Angle" unit="rad" displayUnit="deg" nominal="1e-6"/>
     </ScalarVariable>
     <ScalarVariable name="downrange" valueReference="103" description="Ground track at the reference radius, over the rotating surface" causality="output" variability="continuous">
-      <Real declaredType="Altitude" unit="m" displayUnit="km"/>
+      <Real declaredType="Altitude" unit="m" displayUnit="km" nominal="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="mach" valueReference="104" description="Mach number of the airspeed" causality="output" variability="continuous">
       <Real unit="1"/>
@@ -287,6 +294,51 @@
     <ScalarVariable name="escaped" valueReference="118" description="The vehicle escaped the planet (climbing out of the atmosphere unbound, or towards an apoapsis beyond 100 planet radii); the run ends there, as at impact, and the log says why (true at initialization if the start itself escapes: at or above the table's top, not descending)" causality="output" variability="discrete">
       <Boolean/>
     </ScalarVariable>
+    <ScalarVariable name="der_altitude" valueReference="150" description="d altitude/dt = -v sin(gamma)" causality="local" variability="continuous">
+      <Real derivative="43" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_velocity" valueReference="151" description="d velocity/dt: drag and gravity along the path" causality="local" variability="continuous">
+      <Real derivative="44" unit="m/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_flight_path_angle" valueReference="152" description="d flight_path_angle/dt: gravity, lift and the curvature of the planet" causality="local" variability="continuous">
+      <Real derivative="45" unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="der_downrange" valueReference="153" description="d downrange/dt = v cos(gamma) R0 / (R0 + h)" causality="local" variability="continuous">
+      <Real derivative="46" unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="ground_indicator" valueReference="160" description="Event indicator: altitude; ground impact at 0 (terminates)" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="band_high_indicator" valueReference="161" description="Event indicator: altitude - band_high; entering or leaving the band at 0" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="band_low_indicator" valueReference="162" description="Event indicator: altitude - band_low; leaving or entering the band at 0" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="kn10_indicator" valueReference="163" description="Event indicator: ln(mean free path) - ln(10 L s); Kn = 10 at 0 (free molecular to transitional, Storch's coefficients frozen)" causality="local" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="kn01_indicator" valueReference="164" description="Event indicator: ln(mean free path) - ln(0.1 L s); Kn = 0.1 at 0 (transitional to continuum)" causality="local" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="mach1_indicator" valueReference="165" description="Event indicator: Mach - 1" causality="local" variability="continuous">
+      <Real unit="1"/>
+    </ScalarVariable>
+    <ScalarVariable name="table_top_indicator" valueReference="166" description="Event indicator: altitude - the atmosphere table's top (+-1 after it fired until 1 km away); the escape check when climbing through it" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="ceiling_indicator" valueReference="167" description="Event indicator: altitude - the escape ceiling (100 planet radii)" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="altitude_event_indicator" valueReference="168" description="Event indicator: altitude - 100 km (the library's event altitude)" causality="local" variability="continuous">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="speed_event_indicator" valueReference="169" description="Event indicator: velocity - 1 m/s (the library's event speed)" causality="local" variability="continuous">
+      <Real unit="m/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="load_rate_indicator" valueReference="170" description="Event indicator: d acceleration_load/dt along the trajectory (the regime held); a peak of the load at a decreasing 0 (peak_acceleration_load is exact there)" causality="local" variability="continuous">
+      <Real unit="1/s"/>
+    </ScalarVariable>
     <ScalarVariable name="vehicle_mass" valueReference="200" description="Mass of the vehicle (flat plate: (material_density * thickness + shield_density * shield_thickness) * side_length^2)" causality="calculatedParameter" variability="fixed">
       <Real unit="kg"/>
     </ScalarVariable>
@@ -327,6 +379,12 @@
       <Unknown index="71" dependencies=""/>
       <Unknown index="72" dependencies=""/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="43" dependencies="23"/>
       <Unknown index="44" dependencies="24"/>
@@ -358,8 +416,12 @@
       <Unknown index="70" dependencies=""/>
       <Unknown index="71" dependencies=""/>
       <Unknown index="72" dependencies="2 3 4 23 24 25 29 30"/>
-      <Unknown index="73" dependencies="5 10 11 12 17 18 19"/>
-      <Unknown index="74" dependencies="5 10 20"/>
+      <Unknown index="73"/>
+      <Unknown index="74"/>
+      <Unknown index="75"/>
+      <Unknown index="76"/>
+      <Unknown index="88" dependencies="5 10 11 12 17 18 19"/>
+      <Unknown index="89" dependencies="5 10 20"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

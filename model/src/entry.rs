@@ -1314,6 +1314,9 @@ pub struct EntrySim {
     pending_root: Option<f64>,
     pending_sample: Option<(f64, f64, f64)>,
     stats_before_reinit: SolverStats,
+    /// Model Exchange: the event indicators at the last event (or the first evaluation after a
+    /// start or restore); a sign change since is a root.
+    me_last_indicators: Option<Vec<f64>>,
 }
 
 impl EntrySim {
@@ -1445,6 +1448,7 @@ impl EntrySim {
             pending_root: None,
             pending_sample: None,
             stats_before_reinit: SolverStats::default(),
+            me_last_indicators: None,
         };
         debug_assert_eq!(n_roots, sim.cv.system().roots.len());
         let s = sim.sample(cfg.t0_s, &y0);
@@ -1630,6 +1634,20 @@ impl EntrySim {
     fn handle_root(&mut self, tr: f64) -> Result<(), ModelError> {
         let info: Vec<i32> = self.cv.root_info().to_vec();
         let y: [f64; 4] = self.cv.state().try_into().expect("4 states");
+        let reinit = self.apply_roots(tr, y, &info)?;
+        if reinit && !self.impact && !self.escaped {
+            self.restart_integrator(false)?;
+        }
+        Ok(())
+    }
+
+    /// The discrete changes of the roots `info` (CVODE's root directions, in the order of the
+    /// root vector: -1 decreasing, +1 increasing, 0 none) at (tr, y): regime switches (with
+    /// the Kn = 10 freeze of the coefficients), band flags and band time, crossings, impact,
+    /// escape. Returns whether the right-hand side changed (the regime). Shared by the
+    /// Co-Simulation driver ([`EntrySim::advance_to`]) and Model Exchange
+    /// ([`EntrySim::me_event`]).
+    fn apply_roots(&mut self, tr: f64, y: [f64; 4], info: &[i32]) -> Result<bool, ModelError> {
         let (h, v) = (y[0], y[1]);
         let airspeed = self.cv.system().air(tr, &y).speed;
         let mut escape = None;
@@ -1729,10 +1747,7 @@ impl EntrySim {
                 self.metrics.outcome = Some(Outcome::Escaped);
             }
         }
-        if reinit && !self.impact && !self.escaped {
-            self.restart_integrator(false)?;
-        }
-        Ok(())
+        Ok(reinit)
     }
 
     /// The escape at (tr, y), if the chip, climbing there above the table's top, escapes
@@ -2097,7 +2112,310 @@ impl EntrySim {
         self.climbed_above_top = s.climbed_above_top;
         self.peak = s.peak;
         self.metrics = s.metrics.clone();
+        self.me_last_indicators = None;
         self.restart_integrator(true)
+    }
+}
+
+/// Model Exchange: the number of continuous states (h, v, γ, downrange).
+pub const ME_STATES: usize = 4;
+
+/// Model Exchange: the lowest altitude a state vector may have [m]. The ground is at 0, but a
+/// master's integrator steps a little past the impact before it locates it (as CVODE does in
+/// Co-Simulation), so a small overshoot is evaluated (the atmosphere at 0 m); below this a
+/// state vector is refused.
+pub const ME_MIN_ALTITUDE_M: f64 = -10e3;
+
+/// What an event of Model Exchange did ([`EntrySim::me_event`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MeEvent {
+    /// The vehicle hit the ground (the simulation ends).
+    pub impact: bool,
+    /// The vehicle escaped (the simulation ends).
+    pub escaped: bool,
+    /// The flow regime switched (the right-hand side changed).
+    pub regime_switched: bool,
+}
+
+/// Model Exchange: the master integrates the state (h, v, γ, downrange) with the right-hand
+/// side CVODE integrates in [`EntrySim::advance_to`] ([`OdeSystem::rhs`] of the same
+/// `EntryRhs`), the roots of Co-Simulation are the event indicators, and the discrete changes
+/// at a root are those of Co-Simulation (the same code). The internal CVODE instance is not
+/// stepped.
+impl EntrySim {
+    /// The number of event indicators: the roots of Co-Simulation (ground, band high and low,
+    /// Kn = 10 and 0.1, Mach 1, the table's top, the escape ceiling, then the event altitudes
+    /// and speeds).
+    pub fn me_indicator_count(&self) -> usize {
+        self.cv.system().roots.len() + 1
+    }
+
+    /// The time derivative of the acceleration load along the trajectory at (t, y), the flow
+    /// regime held: a central difference along the right-hand side's tangent (the step
+    /// changes the fastest-moving state by 1e-6 of its scale). Its decreasing zero is a peak.
+    fn load_rate(&mut self, t: f64, y: &[f64; 4]) -> f64 {
+        let mut d = [0.0; 4];
+        if self.cv.system_mut().rhs(t, y, &mut d) != RhsResult::Ok {
+            return 0.0;
+        }
+        const SCALE: [f64; 4] = [1.0, 1e-3, 1e-6, 1.0];
+        let speed = (0..4)
+            .map(|i| d[i].abs() / y[i].abs().max(SCALE[i]))
+            .fold(0.0, f64::max);
+        if speed == 0.0 {
+            return 0.0;
+        }
+        let tau = 1e-6 / speed;
+        let at = |k: f64| {
+            let mut z = *y;
+            for i in 0..4 {
+                z[i] += k * tau * d[i];
+            }
+            z
+        };
+        let (p, m) = (at(1.0), at(-1.0));
+        let rhs = self.cv.system_mut();
+        if rhs.windy {
+            rhs.wind.prepare(t + tau);
+        }
+        let lp = self.load(t + tau, &p);
+        let rhs = self.cv.system_mut();
+        if rhs.windy {
+            rhs.wind.prepare(t - tau);
+        }
+        let lm = self.load(t - tau, &m);
+        let rhs = self.cv.system_mut();
+        if rhs.windy {
+            rhs.wind.prepare(t);
+        }
+        (lp - lm) / (2.0 * tau)
+    }
+
+    /// Sets the time (`fmi2SetTime`); it may go backwards (a master's step rejected).
+    pub fn me_set_time(&mut self, t_s: f64) -> Result<(), ModelError> {
+        if !t_s.is_finite() {
+            return Err(ModelError::InvalidParameter {
+                name: "time",
+                reason: format!("must be finite, got {t_s} s"),
+            });
+        }
+        self.t = t_s;
+        Ok(())
+    }
+
+    /// Sets the inputs (density scale, wind inputs, wall temperature) without an integrator
+    /// restart (the master integrates). A new density scale re-evaluates the flow regime at the
+    /// current state, as [`EntrySim::set_density_scale`] does.
+    #[allow(non_snake_case)]
+    pub fn me_set_inputs(
+        &mut self,
+        density_scale: f64,
+        wind_horizontal_m_s: f64,
+        wind_vertical_m_s: f64,
+        wall_temperature_K: f64,
+    ) -> Result<(), ModelError> {
+        check_density_scale(density_scale)?;
+        for (name, x) in [
+            ("wind_horizontal", wind_horizontal_m_s),
+            ("wind_vertical", wind_vertical_m_s),
+        ] {
+            if !(x.is_finite() && x.abs() <= MAX_WIND_M_S) {
+                return Err(ModelError::InvalidParameter {
+                    name,
+                    reason: format!(
+                        "must be in [-{MAX_WIND_M_S}, {MAX_WIND_M_S}] m/s, got {x} m/s"
+                    ),
+                });
+            }
+        }
+        if !(wall_temperature_K.is_finite() && wall_temperature_K > 0.0) {
+            return Err(ModelError::InvalidParameter {
+                name: "wall_temperature",
+                reason: format!("must be > 0 K, got {wall_temperature_K} K"),
+            });
+        }
+        let (t, y) = (self.t, self.y);
+        let rhs = self.cv.system_mut();
+        rhs.wall_temperature = wall_temperature_K;
+        if (wind_horizontal_m_s, wind_vertical_m_s)
+            != (rhs.wind.horizontal_input_m_s, rhs.wind.vertical_input_m_s)
+        {
+            rhs.wind.horizontal_input_m_s = wind_horizontal_m_s;
+            rhs.wind.vertical_input_m_s = wind_vertical_m_s;
+            rhs.windy = rhs.wind_can_blow();
+        }
+        if density_scale != rhs.density_scale && !self.impact && !self.escaped {
+            rhs.set_density_scale(density_scale);
+            if rhs.windy {
+                rhs.wind.prepare(t);
+            }
+            let airspeed = rhs.air(t, &y).speed;
+            rhs.start_mode(y[0].max(0.0), airspeed)?;
+            self.me_last_indicators = None;
+        }
+        Ok(())
+    }
+
+    /// Sets the continuous state (`fmi2SetContinuousStates`): 4 finite values with the
+    /// altitude at or above [`ME_MIN_ALTITUDE_M`]; otherwise an error naming the culprit and
+    /// nothing changes.
+    pub fn me_set_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        const NAMES: [&str; 4] = ["altitude", "velocity", "flight_path_angle", "downrange"];
+        const UNITS: [&str; 4] = ["m", "m/s", "rad", "m"];
+        if x.len() != ME_STATES {
+            return Err(ModelError::InvalidParameter {
+                name: "state vector",
+                reason: format!(
+                    "must have {ME_STATES} values (altitude, velocity, flight_path_angle, downrange), got {}",
+                    x.len()
+                ),
+            });
+        }
+        for i in 0..ME_STATES {
+            if !x[i].is_finite() {
+                return Err(ModelError::InvalidParameter {
+                    name: NAMES[i],
+                    reason: format!("state must be finite, got {} {}", x[i], UNITS[i]),
+                });
+            }
+        }
+        if x[0] < ME_MIN_ALTITUDE_M {
+            return Err(ModelError::InvalidParameter {
+                name: "altitude",
+                reason: format!(
+                    "state must be >= {ME_MIN_ALTITUDE_M} m (the ground is at 0 m; a small overshoot before the impact is located is allowed), got {} m",
+                    x[0]
+                ),
+            });
+        }
+        self.y.copy_from_slice(x);
+        Ok(())
+    }
+
+    /// The right-hand side at the current time and state: `EntryRhs::rhs`, the function CVODE
+    /// calls in Co-Simulation. On the ground after impact the state is at rest (0).
+    pub fn me_derivatives(&mut self) -> Result<[f64; 4], ModelError> {
+        let mut d = [0.0; 4];
+        if self.impact || self.escaped {
+            return Ok(d);
+        }
+        let (t, y) = (self.t, self.y);
+        match self.cv.system_mut().rhs(t, &y, &mut d) {
+            RhsResult::Ok => Ok(d),
+            _ => Err(ModelError::InvalidParameter {
+                name: "state vector",
+                reason: format!(
+                    "the right-hand side is not finite at t = {t} s, (h, v, gamma, x) = {y:?}"
+                ),
+            }),
+        }
+    }
+
+    /// The event indicators at the current time and state, into `z`
+    /// ([`EntrySim::me_indicator_count`] values): the root functions of Co-Simulation.
+    pub fn me_event_indicators(&mut self, z: &mut [f64]) -> Result<(), ModelError> {
+        let n = self.me_indicator_count();
+        if z.len() != n {
+            return Err(ModelError::InvalidParameter {
+                name: "event indicators",
+                reason: format!("{n} of them, asked for {}", z.len()),
+            });
+        }
+        let (t, y) = (self.t, self.y);
+        let (roots, peak) = z.split_at_mut(n - 1);
+        self.cv.system_mut().roots(t, &y, roots);
+        // Armed while the load is above half the peak so far (a new peak must rise above the
+        // old one): in the slow terminal descent, where the load stays near 1 g0 and its rate
+        // is at the level of the difference's noise, it is the constant -1.
+        peak[0] = if self.impact || self.escaped || self.load(t, &y) < 0.5 * self.peak.best.1 {
+            -1.0
+        } else {
+            self.load_rate(t, &y)
+        };
+        if self.me_last_indicators.is_none() {
+            self.me_last_indicators = Some(z.to_vec());
+        }
+        Ok(())
+    }
+
+    /// The outputs at the current time and state (the wind prepared at that time).
+    pub fn me_outputs(&mut self) -> EntryOutputs {
+        let t = self.t;
+        let rhs = self.cv.system_mut();
+        if rhs.windy {
+            rhs.wind.prepare(t);
+        }
+        self.outputs_at(self.t, &self.y)
+    }
+
+    /// An integrator step was accepted at the current time and state: the acceleration load
+    /// is sampled there for its peak (as at CVODE's steps in Co-Simulation) and the table-top
+    /// root re-armed far enough from the top.
+    pub fn me_completed_step(&mut self) {
+        if self.impact || self.escaped {
+            return;
+        }
+        let (t, y) = (self.t, self.y);
+        let rhs = self.cv.system_mut();
+        if rhs.windy {
+            rhs.wind.prepare(t);
+        }
+        if rhs.top_disarmed != 0.0 && (y[0] - rhs.atm.top_m()) * rhs.top_disarmed > TOP_REARM_M {
+            rhs.top_disarmed = 0.0;
+        }
+        // The largest sample (no parabola: the samples are the master's, maybe far apart; the
+        // load-rate indicator locates a peak between them exactly).
+        let s = self.sample(t, &y);
+        if s.1 > self.peak.best.1 {
+            self.peak.best = s;
+        }
+        self.update_metrics();
+    }
+
+    /// Event Mode (`fmi2NewDiscreteStates`) at the current time and state: every indicator
+    /// whose sign changed since the last event is a root of that direction, and its discrete
+    /// change is the one of Co-Simulation (regime switch with the Kn = 10 freeze, band flags
+    /// and band time, the crossing metrics, impact, escape).
+    pub fn me_event(&mut self) -> Result<MeEvent, ModelError> {
+        let mut z = vec![0.0; self.me_indicator_count()];
+        self.me_event_indicators(&mut z)?;
+        let last = self.me_last_indicators.take().unwrap_or_else(|| z.clone());
+        let info: Vec<i32> = last
+            .iter()
+            .zip(&z)
+            .map(|(&a, &b)| match (a > 0.0, b > 0.0) {
+                (true, false) => -1,
+                (false, true) => 1,
+                _ => 0,
+            })
+            .collect();
+        let mut ev = MeEvent::default();
+        if info.iter().any(|&d| d != 0) && !self.impact && !self.escaped {
+            let (t, y) = (self.t, self.y);
+            let rhs = self.cv.system_mut();
+            if rhs.windy {
+                rhs.wind.prepare(t);
+            }
+            let n = info.len() - 1;
+            if info[n] < 0 {
+                // A peak of the acceleration load: the exact maximum there.
+                let s = self.sample(t, &y);
+                if s.1 > self.peak.best.1 {
+                    self.peak.best = s;
+                }
+            }
+            ev.regime_switched = self.apply_roots(t, y, &info[..n])?;
+            ev.impact = self.impact;
+            ev.escaped = self.escaped;
+        }
+        if ev.regime_switched || info.iter().any(|&d| d != 0) {
+            // The indicators after the change (the top root disarmed, a regime switched).
+            self.me_last_indicators = None;
+            self.me_event_indicators(&mut z)?;
+        }
+        self.me_last_indicators = Some(z);
+        self.update_metrics();
+        Ok(ev)
     }
 }
 

@@ -27,9 +27,9 @@ pub use attitude::Attitude;
 pub use continuum::ContinuumDrag;
 pub use entry::{
     check_density_scale, simulate, Advance, EntryConfig, EntryOutputs, EntrySim, EntrySnapshot,
-    Escape, Extrapolation, Metrics, ModelError, Outcome, Vehicle, DENSITY_SCALE_RANGE,
+    Escape, Extrapolation, MeEvent, Metrics, ModelError, Outcome, Vehicle, DENSITY_SCALE_RANGE,
     ESCAPE_CEILING_RADII, EXTRAPOLATION_LIMIT_SCALE_HEIGHTS, MAX_PLANET_RADIUS_M,
-    MAX_SURFACE_GRAVITY_M_S2,
+    MAX_SURFACE_GRAVITY_M_S2, ME_MIN_ALTITUDE_M, ME_STATES,
 };
 pub use parameters::EntryParameters;
 pub use planet::Planet;

@@ -128,6 +128,21 @@ static UNITS: &[UnitDef] = &[
     )
     .display(&[aem_fmu::DEG_C]),
     unit(
+        "1/s",
+        BaseUnit {
+            s: -1,
+            ..BaseUnit::ONE
+        },
+    ),
+    unit(
+        "rad/s",
+        BaseUnit {
+            rad: 1,
+            s: -1,
+            ..BaseUnit::ONE
+        },
+    ),
+    unit(
         "m/s2",
         BaseUnit {
             m: 1,
@@ -270,6 +285,57 @@ impl Record {
     }
 }
 
+/// Model Exchange: the time derivatives of the continuous states (altitude, velocity,
+/// flight-path angle, downrange), from `EntryRhs::rhs` (the function CVODE integrates in
+/// Co-Simulation).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[allow(non_snake_case)]
+pub struct Rates {
+    pub altitude_m_s: f64,
+    pub velocity_m_s2: f64,
+    pub flight_path_angle_rad_s: f64,
+    pub downrange_m_s: f64,
+}
+
+/// Model Exchange: the event indicators, the root functions of Co-Simulation in their order.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[allow(non_snake_case)]
+pub struct Indicators {
+    pub ground_m: f64,
+    pub band_high_m: f64,
+    pub band_low_m: f64,
+    pub kn10_margin: f64,
+    pub kn01_margin: f64,
+    pub mach1_margin: f64,
+    pub table_top_m: f64,
+    pub ceiling_m: f64,
+    pub altitude_event_m: f64,
+    pub speed_event_m_s: f64,
+    /// d acceleration_load/dt [1/s].
+    pub load_rate_1_s: f64,
+}
+
+/// The number of event indicators ([`Indicators`]).
+pub const INDICATORS: usize = 11;
+
+impl Indicators {
+    fn of(z: &[f64; INDICATORS]) -> Self {
+        Indicators {
+            ground_m: z[0],
+            band_high_m: z[1],
+            band_low_m: z[2],
+            kn10_margin: z[3],
+            kn01_margin: z[4],
+            mach1_margin: z[5],
+            table_top_m: z[6],
+            ceiling_m: z[7],
+            altitude_event_m: z[8],
+            speed_event_m_s: z[9],
+            load_rate_1_s: z[10],
+        }
+    }
+}
+
 /// The calculated parameters: the vehicle the parameters describe.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[allow(non_snake_case)]
@@ -360,12 +426,12 @@ aem_fmu::bind! {
     // density_scale acts from the next step).
     outputs outputs: EntryOutputs {
         .. time_s;
-        altitude_m => altitude = 100: .unit("m").declared_type("Altitude").initial_deps(&[vr::H0]).output_deps(deps::NONE)
+        altitude_m => altitude = 100: .unit("m").declared_type("Altitude").initial_deps(&[vr::H0]).output_deps(deps::NONE).nominal(1.0)
             .describe("Altitude above the reference radius"),
-        velocity_m_s => velocity = 101: .unit("m/s").initial_deps(&[vr::V0]).output_deps(deps::NONE).describe("Ground speed (relative to the rotating surface; the airspeed is airspeed)"),
-        flight_path_angle_rad => flight_path_angle = 102: .unit("rad").declared_type("Angle").initial_deps(&[vr::GAMMA0]).output_deps(deps::NONE)
+        velocity_m_s => velocity = 101: .unit("m/s").initial_deps(&[vr::V0]).output_deps(deps::NONE).nominal(1e-3).describe("Ground speed (relative to the rotating surface; the airspeed is airspeed)"),
+        flight_path_angle_rad => flight_path_angle = 102: .unit("rad").declared_type("Angle").initial_deps(&[vr::GAMMA0]).output_deps(deps::NONE).nominal(1e-6)
             .describe("Flight-path angle of the ground velocity, positive below the horizontal (with wind it may leave [-pi/2, pi/2]: pi = flying backwards, carried by a headwind)"),
-        downrange_m => downrange = 103: .unit("m").declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE)
+        downrange_m => downrange = 103: .unit("m").declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE).nominal(1.0)
             .describe("Ground track at the reference radius, over the rotating surface"),
         mach => mach = 104: .unit("1").initial_deps(deps::STATE_ATM).output_deps(deps::NONE).describe("Mach number of the airspeed"),
         knudsen => knudsen = 105: .unit("1").initial_deps(deps::KN).output_deps(deps::NONE)
@@ -417,6 +483,43 @@ aem_fmu::bind! {
             .describe("Altitude of the first downward Kn = 0.1 crossing; -1 until it happens"),
         escaped => escaped = 118: .initial_deps(deps::ESCAPE).output_deps(deps::NONE)
             .describe("The vehicle escaped the planet (climbing out of the atmosphere unbound, or towards an apoapsis beyond 100 planet radii); the run ends there, as at impact, and the log says why (true at initialization if the start itself escapes: at or above the table's top, not descending)"),
+    }
+    // Model Exchange: the derivatives of the states (the outputs altitude, velocity,
+    // flight_path_angle, downrange) and the event indicators; in Co-Simulation they hold their
+    // start values.
+    locals rates: Rates {
+        altitude_m_s => der_altitude = 150: .unit("m/s").derivative_of(vr::ALTITUDE)
+            .describe("d altitude/dt = -v sin(gamma)"),
+        velocity_m_s2 => der_velocity = 151: .unit("m/s2").derivative_of(vr::VELOCITY)
+            .describe("d velocity/dt: drag and gravity along the path"),
+        flight_path_angle_rad_s => der_flight_path_angle = 152: .unit("rad/s").derivative_of(vr::FLIGHT_PATH_ANGLE)
+            .describe("d flight_path_angle/dt: gravity, lift and the curvature of the planet"),
+        downrange_m_s => der_downrange = 153: .unit("m/s").derivative_of(vr::DOWNRANGE)
+            .describe("d downrange/dt = v cos(gamma) R0 / (R0 + h)"),
+    }
+    locals indicators: Indicators {
+        ground_m => ground_indicator = 160: .unit("m").event_indicator()
+            .describe("Event indicator: altitude; ground impact at 0 (terminates)"),
+        band_high_m => band_high_indicator = 161: .unit("m").event_indicator()
+            .describe("Event indicator: altitude - band_high; entering or leaving the band at 0"),
+        band_low_m => band_low_indicator = 162: .unit("m").event_indicator()
+            .describe("Event indicator: altitude - band_low; leaving or entering the band at 0"),
+        kn10_margin => kn10_indicator = 163: .unit("1").event_indicator()
+            .describe("Event indicator: ln(mean free path) - ln(10 L s); Kn = 10 at 0 (free molecular to transitional, Storch's coefficients frozen)"),
+        kn01_margin => kn01_indicator = 164: .unit("1").event_indicator()
+            .describe("Event indicator: ln(mean free path) - ln(0.1 L s); Kn = 0.1 at 0 (transitional to continuum)"),
+        mach1_margin => mach1_indicator = 165: .unit("1").event_indicator()
+            .describe("Event indicator: Mach - 1"),
+        table_top_m => table_top_indicator = 166: .unit("m").event_indicator()
+            .describe("Event indicator: altitude - the atmosphere table's top (+-1 after it fired until 1 km away); the escape check when climbing through it"),
+        ceiling_m => ceiling_indicator = 167: .unit("m").event_indicator()
+            .describe("Event indicator: altitude - the escape ceiling (100 planet radii)"),
+        altitude_event_m => altitude_event_indicator = 168: .unit("m").event_indicator()
+            .describe("Event indicator: altitude - 100 km (the library's event altitude)"),
+        speed_event_m_s => speed_event_indicator = 169: .unit("m/s").event_indicator()
+            .describe("Event indicator: velocity - 1 m/s (the library's event speed)"),
+        load_rate_1_s => load_rate_indicator = 170: .unit("1/s").event_indicator()
+            .describe("Event indicator: d acceleration_load/dt along the trajectory (the regime held); a peak of the load at a decreasing 0 (peak_acceleration_load is exact there)"),
     }
     calculated vehicle: VehicleSummary {
         mass_kg => vehicle_mass = 200: .unit("kg").initial_deps(deps::MASS_DEPS)
@@ -760,6 +863,10 @@ impl Model for Entry {
         Ok(())
     }
 
+    fn model_exchange(&mut self) -> Option<&mut dyn aem_fmu::ModelExchange> {
+        Some(self)
+    }
+
     fn save_state(&mut self) -> Vec<u8> {
         // Taking a snapshot restarts the integrator at the current point, so that continuing
         // and restoring follow bit-identical paths.
@@ -799,6 +906,141 @@ impl Model for Entry {
                 Ok(())
             }
         }
+    }
+}
+
+impl Entry {
+    fn running(&mut self) -> Result<&mut Running, ModelError> {
+        self.run
+            .as_mut()
+            .ok_or_else(|| ModelError::error("the model is not initialized"))
+    }
+
+    /// Model Exchange: the master's time and the inputs in the store, into the simulation.
+    fn me_sync(&mut self, t: f64, s: &Values) -> Result<&mut Running, ModelError> {
+        let run = self.running()?;
+        let i = inputs::read(s)?;
+        run.sim.me_set_time(t).map_err(model_error)?;
+        run.sim
+            .me_set_inputs(
+                i.density_scale,
+                i.wind_horizontal_m_s,
+                i.wind_vertical_m_s,
+                i.wall_temperature_K,
+            )
+            .map_err(model_error)?;
+        Ok(run)
+    }
+}
+
+/// Model Exchange: the master integrates (altitude, velocity, flight_path_angle, downrange)
+/// with `EntryRhs::rhs`, the right-hand side CVODE integrates in Co-Simulation
+/// ([`EntrySim::me_derivatives`]); the event indicators are Co-Simulation's roots and the load's rate (its peak), and the
+/// discrete changes at an event are Co-Simulation's ([`EntrySim::me_event`]).
+impl aem_fmu::ModelExchange for Entry {
+    fn get_states(&self, x: &mut [f64]) -> Result<(), ModelError> {
+        let run = self
+            .run
+            .as_ref()
+            .ok_or_else(|| ModelError::error("the model is not initialized"))?;
+        x.copy_from_slice(&run.sim.state());
+        Ok(())
+    }
+
+    fn set_states(&mut self, x: &[f64], _s: &Values) -> Result<(), ModelError> {
+        self.running()?.sim.me_set_states(x).map_err(model_error)
+    }
+
+    fn derivatives(&mut self, t: f64, s: &Values, dx: &mut [f64]) -> Result<(), ModelError> {
+        let run = self.me_sync(t, s)?;
+        dx.copy_from_slice(&run.sim.me_derivatives().map_err(model_error)?);
+        Ok(())
+    }
+
+    fn event_indicators(&mut self, t: f64, s: &Values, z: &mut [f64]) -> Result<(), ModelError> {
+        let run = self.me_sync(t, s)?;
+        if run.sim.me_indicator_count() != INDICATORS || z.len() != INDICATORS {
+            return Err(ModelError::error(format!(
+                "Model Exchange declares {INDICATORS} event indicators; this configuration has {}",
+                run.sim.me_indicator_count()
+            )));
+        }
+        run.sim.me_event_indicators(z).map_err(model_error)
+    }
+
+    fn write_outputs(&mut self, t: f64, s: &mut Values) -> Result<(), ModelError> {
+        let run = self.me_sync(t, s)?;
+        outputs::write(&run.sim.me_outputs(), s);
+        let record = Record::of(&run.sim);
+        record::write(&record, s);
+        run.written = Some(record);
+        let mut z = [0.0; INDICATORS];
+        if run.sim.me_indicator_count() == INDICATORS {
+            run.sim.me_event_indicators(&mut z).map_err(model_error)?;
+            indicators::write(&Indicators::of(&z), s);
+        }
+        if let Ok(d) = run.sim.me_derivatives() {
+            rates::write(
+                &Rates {
+                    altitude_m_s: d[0],
+                    velocity_m_s2: d[1],
+                    flight_path_angle_rad_s: d[2],
+                    downrange_m_s: d[3],
+                },
+                s,
+            );
+        }
+        Ok(())
+    }
+
+    fn completed_integrator_step(
+        &mut self,
+        t: f64,
+        s: &mut Values,
+        _log: &mut Logger,
+    ) -> Result<bool, ModelError> {
+        let run = self.me_sync(t, s)?;
+        run.sim.me_completed_step();
+        let record = Record::of(&run.sim);
+        if run.written != Some(record) {
+            record::write(&record, s);
+            run.written = Some(record);
+        }
+        Ok(false)
+    }
+
+    fn event_update(
+        &mut self,
+        t: f64,
+        s: &mut Values,
+        log: &mut Logger,
+    ) -> Result<aem_fmu::EventUpdate, ModelError> {
+        let run = self.me_sync(t, s)?;
+        let ev = run.sim.me_event().map_err(model_error)?;
+        run.log_warnings(log);
+        if ev.impact {
+            log.event(&format!(
+                "ground impact at t = {t} s (v = {} m/s)",
+                run.sim.state()[1]
+            ));
+        }
+        if ev.escaped {
+            let why = run
+                .sim
+                .metrics()
+                .escape
+                .as_ref()
+                .map(|e| e.reason())
+                .unwrap_or_default();
+            log.event(&format!("escaped at t = {t} s: {why}"));
+        }
+        let record = Record::of(&run.sim);
+        record::write(&record, s);
+        run.written = Some(record);
+        Ok(aem_fmu::EventUpdate {
+            terminate_simulation: ev.impact || ev.escaped || run.sim.outcome().is_some(),
+            ..Default::default()
+        })
     }
 }
 

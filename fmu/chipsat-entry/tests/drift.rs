@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{17fecb55-ad25-2f2a-d88d-26922143ee8e}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{aac96e31-29c5-b43a-0aa6-6481f87e8445}");
 }
 
 #[test]

@@ -13,3 +13,15 @@ fn fmpy_validates_and_simulates_packaged_fmu() {
         std::path::Path::new(script),
     );
 }
+
+/// Model Exchange: FMPy's CVODE run of the packaged FMU reproduces its Co-Simulation run over
+/// the whole descent (tests/model_exchange.py: metrics to 1e-5, event times to 1e-6 relative).
+#[test]
+fn fmpy_model_exchange_matches_co_simulation() {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/model_exchange.py");
+    aem_fmu_testkit::fmpy_check(
+        "ChipSatEntry",
+        &aem_fmu::guid(&aem_chipsat_entry::INFO),
+        std::path::Path::new(script),
+    );
+}
