@@ -75,6 +75,7 @@ fn every_benchmark_case_passes_and_junit_is_written() {
         "thermal_analytic",
         "power_analytic",
         "venus_mission",
+        "venus_mission_me",
     ] {
         assert!(stdout.contains(case), "case {case} ran:\n{stdout}");
     }
@@ -85,7 +86,7 @@ fn every_benchmark_case_passes_and_junit_is_written() {
     );
     let (top, suites) = read_junit(&junit);
     assert_eq!([&top["failures"], &top["errors"]], ["0", "0"]);
-    assert_eq!(suites.len(), 7);
+    assert_eq!(suites.len(), 8);
     let testcases: Vec<&TestCase> = suites.iter().flat_map(|s| &s.cases).collect();
     assert_eq!(
         testcases.len(),
@@ -195,6 +196,19 @@ fn a_missing_reference_fails_the_case() {
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{stdout}");
     assert!(stdout.contains("reference.csv"), "{stdout}");
+}
+
+/// The Model Exchange case's system file is the example's, byte for byte.
+#[test]
+fn the_model_exchange_case_runs_a_copy_of_the_example_mission() {
+    let case = repo().join("tests/benchmarks/venus_mission_me");
+    assert!(
+        std::fs::read(repo().join("examples/venus_mission_me.toml")).unwrap()
+            == std::fs::read(case.join("venus_mission_me.toml")).unwrap(),
+        "copy examples/venus_mission_me.toml to {} (and regenerate the case's reference with \
+         `aem verify --generate`)",
+        case.display()
+    );
 }
 
 /// The coupled case carries its own copy of the mission's system file, so that the benchmark

@@ -58,7 +58,9 @@ fn case_system(
         (None, Some(path)) => {
             let path = case_dir.join(path);
             let mut sys = SystemFile::load(&path)?;
-            sys.experiment = experiment;
+            // The system file's mode (co-simulation or model exchange) is the case's.
+            let mode = std::mem::take(&mut sys.experiment.mode);
+            sys.experiment = Experiment { mode, ..experiment };
             for f in sys.fmus.values_mut() {
                 if let Some(id) = f.fmu.take() {
                     f.path = Some(fmu_dir.join(format!("{id}.fmu")));
