@@ -1,5 +1,6 @@
 //! `ChipSatEntry`: the AEM entry model ([`aem_model::EntrySim`]) as an FMI 2.0
-//! Co-Simulation FMU on the `aem-fmu` export layer.
+//! Co-Simulation and Model Exchange FMU on the `aem-fmu` export layer (Model Exchange: see
+//! the `ModelExchange` impl and README.md).
 //!
 //! The binding below ([`aem_fmu::bind!`]) is a public contract: value references are pinned
 //! constants ([`vr`]) and are never renumbered or reused.
