@@ -15,10 +15,11 @@ use aem_solver::rosenbrock::{
 };
 use serde::{Deserialize, Serialize};
 
-/// The smallest store the model takes, F (1 pF, far below any on-chip supercapacitor: 80 uF/cm2
-/// on 1 mm2 is 0.8 uF). Below it 1/C and the energies q^2/2C leave f64 (a denormal capacitance
-/// gives an infinite derating energy).
-pub const MIN_CAPACITANCE_F: f64 = 1e-12;
+/// The smallest store the model takes, F (1 aF, far below any real capacitor, so that every
+/// positive areal capacitance and area of a sane size is accepted): below it, in the denormal
+/// range, 1/C and the energies q^2/2C leave f64 (a denormal capacitance gave an infinite
+/// derating energy).
+pub const MIN_CAPACITANCE_F: f64 = 1e-18;
 
 /// Parameters of the power model. Every field has a default (see [`Default`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -16,13 +16,13 @@ fn an_areal_capacitance_of_dbl_max_is_refused_at_initialization() {
     assert_eq!(fmu.exit(), ERROR);
     assert_logged(&[
         "fmi2ExitInitializationMode: ",
-        "parameter 'areal_capacitance' with area = 1e-4 and max_voltage = 2.7 must give a finite capacitance >= 1e-12 F and stored energy",
+        "parameter 'areal_capacitance' with area = 1e-4 and max_voltage = 2.7 must give a finite capacitance >= 1e-18 F and stored energy",
     ]);
 }
 
 /// The fuzzer's case 7010836: area = 5e-324 m2 (a denormal, > 0) gave a denormal capacitance,
 /// an infinite 1/C and a NaN derating_energy after an OK initialization. The capacitance must
-/// be at least 1 pF.
+/// be at least 1 aF.
 #[test]
 fn a_denormal_area_is_refused_at_initialization() {
     let fmu = Fmu::instantiate();
@@ -33,7 +33,7 @@ fn a_denormal_area_is_refused_at_initialization() {
     assert_eq!(fmu.exit(), ERROR);
     assert_logged(&[
         "fmi2ExitInitializationMode: ",
-        "parameter 'areal_capacitance' with area = 5e-324 and max_voltage = 2.7 must give a finite capacitance >= 1e-12 F and stored energy, got 0.805 F/m2 (capacitance 5e-324 F",
+        "parameter 'areal_capacitance' with area = 5e-324 and max_voltage = 2.7 must give a finite capacitance >= 1e-18 F and stored energy, got 0.805 F/m2 (capacitance 5e-324 F",
     ]);
 }
 
