@@ -176,6 +176,15 @@ pub fn run(system_path: &Path, out: &Path, progress: bool) -> Result<RunOutcome,
         "simulation_wall_time_s".into(),
         json!(outcome.simulation_wall_time_s),
     );
+    if outcome.integrator_steps > 0 {
+        // model exchange: the master's CVODE
+        summary.insert("integrator_steps".into(), json!(outcome.integrator_steps));
+        summary.insert("rhs_evaluations".into(), json!(outcome.rhs_evaluations));
+        summary.insert(
+            "event_indicator_evaluations".into(),
+            json!(outcome.event_indicator_evaluations),
+        );
+    }
     summary.insert("terminated_by".into(), json!(outcome.terminated_by));
     summary.insert(
         "error".into(),

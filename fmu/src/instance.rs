@@ -54,9 +54,27 @@ pub struct Instance<M: Model> {
     checked: Vec<(usize, &'static Variable)>,
     /// Instantiated as `fmi2ModelExchange` (else Co-Simulation).
     model_exchange: bool,
-    /// Model Exchange: time, states or inputs changed since the model last evaluated the
-    /// outputs, derivatives and event indicators.
-    me_dirty: bool,
+    /// Model Exchange: what the model has evaluated at the current time, states and inputs
+    /// ([`fresh`] bits; 0 after any change). Each is evaluated when asked for: a master's
+    /// right-hand side needs the outputs and derivatives, its root function the indicators.
+    me_fresh: u8,
+    /// The table's continuous states, derivatives and event indicators (in table order),
+    /// computed once.
+    me_states: Vec<Option<&'static Variable>>,
+    me_derivatives: Vec<&'static Variable>,
+    me_indicators: Vec<&'static Variable>,
+    /// Scratch for the model's derivatives and indicators (no allocation per evaluation).
+    me_scratch: Vec<f64>,
+}
+
+/// What a Model Exchange evaluation covers (`Instance::me_fresh`).
+mod fresh {
+    /// The outputs and locals (the model's `write_outputs`).
+    pub const OUTPUTS: u8 = 1;
+    /// The derivative variables.
+    pub const DERIVATIVES: u8 = 2;
+    /// The event indicator variables.
+    pub const INDICATORS: u8 = 4;
 }
 
 /// The next FMU-state handle: unique in the process, so that a handle of another instance (or
@@ -192,7 +210,11 @@ impl<M: Model> Instance<M> {
             states: HashMap::new(),
             checked: Vec::new(),
             model_exchange: !co_simulation,
-            me_dirty: true,
+            me_fresh: 0,
+            me_states: info.states(),
+            me_derivatives: info.derivatives(),
+            me_indicators: info.event_indicators(),
+            me_scratch: Vec::new(),
         };
         inst.checked = info
             .variables
@@ -385,7 +407,7 @@ impl<M: Model> Instance<M> {
                 } else {
                     State::StepComplete
                 };
-                self.me_dirty = true;
+                self.me_fresh = 0;
                 self.last_successful_time = self.time;
                 self.log
                     .event(&format!("{F}: initialized at t={}", self.time));
@@ -417,7 +439,7 @@ impl<M: Model> Instance<M> {
         self.last_successful_time = 0.0;
         self.last_step_status = Status::Ok;
         self.init_dirty = true;
-        self.me_dirty = true;
+        self.me_fresh = 0;
         self.set_time(0.0);
         Status::Ok
     }
@@ -490,7 +512,17 @@ impl<M: Model> Instance<M> {
             return s;
         }
         if self.in_me_mode() {
-            if let Err(s) = self.me_refresh(fname) {
+            // the outputs, and the derivatives or indicators if one of them is asked for
+            let mut need = fresh::OUTPUTS;
+            for vr in vrs {
+                match self.resolve(fname, *vr, ty) {
+                    Ok((v, _)) if v.derivative_of.is_some() => need |= fresh::DERIVATIVES,
+                    Ok((v, _)) if v.event_indicator => need |= fresh::INDICATORS,
+                    Ok(_) => {}
+                    Err(s) => return s,
+                }
+            }
+            if let Err(s) = self.me_refresh(fname, need) {
                 return s;
             }
         }
@@ -636,7 +668,7 @@ impl<M: Model> Instance<M> {
         if !step_mode {
             if self.in_me_mode() {
                 // Model Exchange: the model reads the inputs at its next evaluation
-                self.me_dirty = true;
+                self.me_fresh = 0;
             } else {
                 self.init_dirty = true;
             }
@@ -1082,7 +1114,7 @@ impl<M: Model> Instance<M> {
         self.setup.stop_time = s.experiment.stop_time;
         self.setup.tolerance = s.experiment.tolerance;
         self.init_dirty = true;
-        self.me_dirty = true;
+        self.me_fresh = 0;
         Status::Ok
     }
 
@@ -1218,36 +1250,66 @@ impl<M: Model> Instance<M> {
         })
     }
 
-    /// Evaluate the model at the current time, states and inputs if anything changed since
-    /// the last evaluation: the outputs, then the derivatives and event indicators into their
-    /// variables. Every Real output, derivative and indicator must be finite.
-    fn me_refresh(&mut self, fname: &str) -> Result<(), Status> {
-        if !self.me_dirty {
+    /// Evaluate what `need` asks for ([`fresh`] bits) at the current time, states and inputs,
+    /// unless the model has since nothing changed: the outputs (every Real output and
+    /// calculated parameter must be finite), the derivatives or the event indicators into
+    /// their variables (each must be finite).
+    fn me_refresh(&mut self, fname: &str, need: u8) -> Result<(), Status> {
+        let todo = need & !self.me_fresh;
+        if todo == 0 {
             return Ok(());
         }
-        let info = M::info();
-        let derivatives = info.derivatives();
-        let indicators = info.event_indicators();
-        let (dx, z) = self.with_me(fname, |me, store, _, t| {
-            me.write_outputs(t, store)?;
-            let mut dx = vec![0.0; derivatives.len()];
-            me.derivatives(t, store, &mut dx)?;
-            let mut z = vec![0.0; indicators.len()];
-            me.event_indicators(t, store, &mut z)?;
-            Ok((dx, z))
-        })?;
-        for (v, x) in derivatives.iter().zip(&dx).chain(indicators.iter().zip(&z)) {
-            if !x.is_finite() {
-                return Err(self.error(&format!(
-                    "{fname}: at t={} the model gave {} = {x}, which is not finite",
+        if todo & fresh::OUTPUTS != 0 {
+            self.with_me(fname, |me, store, _, t| me.write_outputs(t, store))?;
+            self.check_finite(fname)?;
+            self.me_fresh |= fresh::OUTPUTS;
+        }
+        for (bit, derivatives) in [(fresh::DERIVATIVES, true), (fresh::INDICATORS, false)] {
+            if todo & bit == 0 {
+                continue;
+            }
+            let vars = if derivatives {
+                std::mem::take(&mut self.me_derivatives)
+            } else {
+                std::mem::take(&mut self.me_indicators)
+            };
+            let mut x = std::mem::take(&mut self.me_scratch);
+            x.clear();
+            x.resize(vars.len(), 0.0);
+            let r = self.with_me(fname, |me, store, _, t| {
+                if derivatives {
+                    me.derivatives(t, store, &mut x)
+                } else {
+                    me.event_indicators(t, store, &mut x)
+                }
+            });
+            let bad = vars.iter().zip(&x).find(|(_, xi)| !xi.is_finite());
+            let r = match (r, bad) {
+                (Err(s), _) => Err(Ok(s)),
+                (Ok(()), Some((v, xi))) => Err(Err(format!(
+                    "{fname}: at t={} the model gave {} = {xi}, which is not finite",
                     self.time,
                     var_id(v)
-                )));
+                ))),
+                (Ok(()), None) => {
+                    for (v, xi) in vars.iter().zip(&x) {
+                        self.store.set_real(v.vr, *xi);
+                    }
+                    Ok(())
+                }
+            };
+            if derivatives {
+                self.me_derivatives = vars;
+            } else {
+                self.me_indicators = vars;
             }
-            self.store.set_real(v.vr, *x);
+            self.me_scratch = x;
+            match r {
+                Ok(()) => self.me_fresh |= bit,
+                Err(Ok(s)) => return Err(s),
+                Err(Err(msg)) => return Err(self.error(&msg)),
+            }
         }
-        self.check_finite(fname)?;
-        self.me_dirty = false;
         Ok(())
     }
 
@@ -1268,7 +1330,7 @@ impl<M: Model> Instance<M> {
         }
         if t != self.time {
             self.set_time(t);
-            self.me_dirty = true;
+            self.me_fresh = 0;
         }
         Status::Ok
     }
@@ -1280,11 +1342,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_me(mask::SET_CONTINUOUS_STATES, F) {
             return s;
         }
-        let states = M::info().states();
-        if let Err(s) = self.check_len(F, "nx", x.len(), states.len()) {
+        if let Err(s) = self.check_len(F, "nx", x.len(), self.me_states.len()) {
             return s;
         }
-        for (i, (v, xi)) in states.iter().zip(x).enumerate() {
+        for (i, (v, xi)) in self.me_states.iter().zip(x).enumerate() {
             let Some(v) = v else { continue };
             if !xi.is_finite() {
                 return self.error(&format!(
@@ -1305,7 +1366,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.with_me(F, |me, store, _, _| me.set_states(x, store)) {
             return s;
         }
-        self.me_dirty = true;
+        self.me_fresh = 0;
         Status::Ok
     }
 
@@ -1315,7 +1376,7 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_me(mask::GET_CONTINUOUS_STATES, F) {
             return s;
         }
-        let n = M::info().derivatives().len();
+        let n = self.me_derivatives.len();
         if let Err(s) = self.check_len(F, "nx", out.len(), n) {
             return s;
         }
@@ -1334,14 +1395,13 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_me(mask::GET_DERIVATIVES, F) {
             return s;
         }
-        let derivatives = M::info().derivatives();
-        if let Err(s) = self.check_len(F, "nx", out.len(), derivatives.len()) {
+        if let Err(s) = self.check_len(F, "nx", out.len(), self.me_derivatives.len()) {
             return s;
         }
-        if let Err(s) = self.me_refresh(F) {
+        if let Err(s) = self.me_refresh(F, fresh::DERIVATIVES) {
             return s;
         }
-        for (o, v) in out.iter_mut().zip(&derivatives) {
+        for (o, v) in out.iter_mut().zip(&self.me_derivatives) {
             *o = self.store.real(v.vr);
         }
         Status::Ok
@@ -1353,17 +1413,16 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_me(mask::GET_EVENT_INDICATORS, F) {
             return s;
         }
-        let indicators = M::info().event_indicators();
-        if let Err(s) = self.check_len(F, "ni", out.len(), indicators.len()) {
+        if let Err(s) = self.check_len(F, "ni", out.len(), self.me_indicators.len()) {
             return s;
         }
         if let Err(s) = self.compute_initial_values(F) {
             return s;
         }
-        if let Err(s) = self.me_refresh(F) {
+        if let Err(s) = self.me_refresh(F, fresh::INDICATORS) {
             return s;
         }
-        for (o, v) in out.iter_mut().zip(&indicators) {
+        for (o, v) in out.iter_mut().zip(&self.me_indicators) {
             *o = self.store.real(v.vr);
         }
         Status::Ok
@@ -1375,11 +1434,10 @@ impl<M: Model> Instance<M> {
         if let Err(s) = self.check_me(mask::GET_NOMINALS_OF_CONTINUOUS_STATES, F) {
             return s;
         }
-        let states = M::info().states();
-        if let Err(s) = self.check_len(F, "nx", out.len(), states.len()) {
+        if let Err(s) = self.check_len(F, "nx", out.len(), self.me_states.len()) {
             return s;
         }
-        for (o, v) in out.iter_mut().zip(&states) {
+        for (o, v) in out.iter_mut().zip(&self.me_states) {
             *o = v.and_then(|v| v.nominal).unwrap_or(1.0);
         }
         Status::Ok
@@ -1414,7 +1472,7 @@ impl<M: Model> Instance<M> {
                 )));
             }
         }
-        self.me_dirty = true;
+        self.me_fresh = 0;
         if update.terminate_simulation {
             self.terminated = true;
             self.last_successful_time = self.time;
@@ -1448,11 +1506,11 @@ impl<M: Model> Instance<M> {
         const F: &str = "fmi2CompletedIntegratorStep";
         self.check_me(mask::COMPLETED_INTEGRATOR_STEP, F)?;
         // the model sees the accepted point's outputs
-        self.me_refresh(F)?;
+        self.me_refresh(F, fresh::OUTPUTS)?;
         let enter = self.with_me(F, |me, store, log, t| {
             me.completed_integrator_step(t, store, log)
         })?;
-        self.me_dirty = true;
+        self.me_fresh = 0;
         self.last_successful_time = self.time;
         Ok((enter, false))
     }

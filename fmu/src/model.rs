@@ -118,7 +118,9 @@ pub trait ModelExchange {
     }
 
     /// Every output (and calculated local) at `t` with the current states and inputs, into the
-    /// store.
+    /// store. Not the derivative and event indicator variables: the layer writes those from
+    /// [`ModelExchange::derivatives`] and [`ModelExchange::event_indicators`], each evaluated
+    /// only when a master asks for it (a right-hand side needs no indicators).
     fn write_outputs(&mut self, t: f64, store: &mut Values) -> Result<(), ModelError>;
 
     /// `fmi2CompletedIntegratorStep` at time `t`: the master accepted a step there (a model

@@ -80,6 +80,8 @@ fn cosim(system: &Path, out: &Path) -> Result<RunOutcome, Error> {
         "mode": prepared.system.experiment.mode,
         "simulation_wall_time_s": outcome.simulation_wall_time_s,
         "integrator_steps": outcome.integrator_steps,
+        "rhs_evaluations": outcome.rhs_evaluations,
+        "event_indicator_evaluations": outcome.event_indicator_evaluations,
         "events": outcome.event_times.len(),
     });
     let summary_path = out.join("summary.json");

@@ -176,6 +176,9 @@ struct Coupled<'a> {
     /// The error of the last failed right-hand side or root function (reported if CVODE
     /// gives up).
     failure: Option<MasterError>,
+    /// Right-hand side and root function evaluations (`RunOutcome::rhs_evaluations`, ...).
+    n_rhs: u64,
+    n_g: u64,
 }
 
 /// What an event iteration ended with.
@@ -364,6 +367,7 @@ impl Coupled<'_> {
 
 impl OdeSystem for Coupled<'_> {
     fn rhs(&mut self, t: f64, y: &[f64], ydot: &mut [f64]) -> RhsResult {
+        self.n_rhs += 1;
         match self.derivatives(t, y, ydot) {
             Ok(()) => RhsResult::Ok,
             Err(e) => self.fail(e),
@@ -375,6 +379,7 @@ impl OdeSystem for Coupled<'_> {
     }
 
     fn roots(&mut self, t: f64, y: &[f64], g: &mut [f64]) -> RhsResult {
+        self.n_g += 1;
         match self.indicators(t, y, g) {
             Ok(()) => RhsResult::Ok,
             Err(e) => self.fail(e),
@@ -520,6 +525,8 @@ impl Prepared {
             ints: Vec::new(),
             n_z,
             failure: None,
+            n_rhs: 0,
+            n_g: 0,
         };
         // Initialization Mode: every connection, sources first; then the initial event
         // iteration (after fmi2ExitInitializationMode an ME FMU is in Event Mode).
@@ -694,6 +701,8 @@ impl Prepared {
                 .set_stop_time(stop_for(next_event))
                 .map_err(|e| solver_error(e, None, t))?;
         }
+        out.rhs_evaluations = cvode.system().n_rhs;
+        out.event_indicator_evaluations = cvode.system().n_g;
         let sys = std::mem::take(&mut cvode.system_mut().fmus);
         drop(cvode);
         self.finish_me(sys, rec, out)

@@ -121,6 +121,11 @@ pub struct RunOutcome {
     pub simulation_wall_time_s: f64,
     /// Model exchange: the internal steps of the master's CVODE (0 in co-simulation).
     pub integrator_steps: u64,
+    /// Model exchange: evaluations of the coupled right-hand side (every FMU's derivatives,
+    /// the connections passed), CVODE's difference-quotient Jacobian included.
+    pub rhs_evaluations: u64,
+    /// Model exchange: evaluations of every FMU's event indicators (CVODE's root function).
+    pub event_indicator_evaluations: u64,
     /// Model exchange: the times of the events handled (state, time and step events, in
     /// order; empty in co-simulation).
     pub event_times: Vec<f64>,
@@ -350,6 +355,8 @@ impl Prepared {
             outcome: Outcome::Error,
             simulation_wall_time_s: 0.0,
             integrator_steps: 0,
+            rhs_evaluations: 0,
+            event_indicator_evaluations: 0,
             event_times: Vec::new(),
         };
         let overrides = match self.resolve_overrides(overrides) {
@@ -670,6 +677,8 @@ mod tests {
             error,
             simulation_wall_time_s: 0.0,
             integrator_steps: 0,
+            rhs_evaluations: 0,
+            event_indicator_evaluations: 0,
             event_times: vec![],
         }
     }

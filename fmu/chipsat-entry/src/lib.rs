@@ -319,24 +319,6 @@ pub struct Indicators {
 /// The number of event indicators ([`Indicators`]).
 pub const INDICATORS: usize = 11;
 
-impl Indicators {
-    fn of(z: &[f64; INDICATORS]) -> Self {
-        Indicators {
-            ground_m: z[0],
-            band_high_m: z[1],
-            band_low_m: z[2],
-            kn10_margin: z[3],
-            kn01_margin: z[4],
-            mach1_margin: z[5],
-            table_top_m: z[6],
-            ceiling_m: z[7],
-            altitude_event_m: z[8],
-            speed_event_m_s: z[9],
-            load_rate_1_s: z[10],
-        }
-    }
-}
-
 /// The calculated parameters: the vehicle the parameters describe.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[allow(non_snake_case)]
@@ -973,23 +955,9 @@ impl aem_fmu::ModelExchange for Entry {
         let run = self.me_sync(t, s)?;
         outputs::write(&run.sim.me_outputs(), s);
         let record = Record::of(&run.sim);
-        record::write(&record, s);
-        run.written = Some(record);
-        let mut z = [0.0; INDICATORS];
-        if run.sim.me_indicator_count() == INDICATORS {
-            run.sim.me_event_indicators(&mut z).map_err(model_error)?;
-            indicators::write(&Indicators::of(&z), s);
-        }
-        if let Ok(d) = run.sim.me_derivatives() {
-            rates::write(
-                &Rates {
-                    altitude_m_s: d[0],
-                    velocity_m_s2: d[1],
-                    flight_path_angle_rad_s: d[2],
-                    downrange_m_s: d[3],
-                },
-                s,
-            );
+        if run.written != Some(record) {
+            record::write(&record, s);
+            run.written = Some(record);
         }
         Ok(())
     }
