@@ -2380,15 +2380,7 @@ impl EntrySim {
         let mut z = vec![0.0; self.me_indicator_count()];
         self.me_event_indicators(&mut z)?;
         let last = self.me_last_indicators.take().unwrap_or_else(|| z.clone());
-        let info: Vec<i32> = last
-            .iter()
-            .zip(&z)
-            .map(|(&a, &b)| match (a > 0.0, b > 0.0) {
-                (true, false) => -1,
-                (false, true) => 1,
-                _ => 0,
-            })
-            .collect();
+        let info: Vec<i32> = last.iter().zip(&z).map(|(&a, &b)| crossing(a, b)).collect();
         let mut ev = MeEvent::default();
         if info.iter().any(|&d| d != 0) && !self.impact && !self.escaped {
             let (t, y) = (self.t, self.y);
@@ -2413,9 +2405,28 @@ impl EntrySim {
             self.me_last_indicators = None;
             self.me_event_indicators(&mut z)?;
         }
+        // An indicator that reached exactly zero from below has crossed: it is kept on the
+        // positive side, so that its move on to z > 0 is not a second crossing.
+        for (zi, (&a, &d)) in z.iter_mut().zip(last.iter().zip(&info)) {
+            if *zi == 0.0 && a < 0.0 && d > 0 {
+                *zi = f64::MIN_POSITIVE;
+            }
+        }
         self.me_last_indicators = Some(z);
         self.update_metrics();
         Ok(ev)
+    }
+}
+
+/// The direction an event indicator crossed in between `a`, its value after the last event,
+/// and `b`, its value now: FMI's domains z > 0 and z ≤ 0, except that an exact zero reached
+/// from below counts as crossed upwards. A master's root finder (CVODE's) can stop exactly on
+/// z = 0, and after its restart there the move on to z > 0 is no longer a root.
+fn crossing(a: f64, b: f64) -> i32 {
+    match (a > 0.0, b > 0.0 || (b == 0.0 && a < 0.0)) {
+        (true, false) => -1,
+        (false, true) => 1,
+        _ => 0,
     }
 }
 
@@ -2462,4 +2473,24 @@ pub fn simulate(
     let mut metrics = sim.metrics().clone();
     metrics.outcome.get_or_insert(Outcome::TimeLimit);
     Ok((metrics, sim.stats()))
+}
+
+#[cfg(test)]
+mod crossing_tests {
+    use super::crossing;
+
+    /// FMI's domains z > 0 and z <= 0, and the root finder's exact zero from below.
+    #[test]
+    fn an_exact_zero_from_below_is_an_upward_crossing_and_from_above_a_downward_one() {
+        assert_eq!(crossing(-1.0, 2.0), 1);
+        assert_eq!(crossing(2.0, -1.0), -1);
+        assert_eq!(crossing(-1.0, 0.0), 1);
+        assert_eq!(crossing(1.0, 0.0), -1);
+        assert_eq!(crossing(-1.0, -0.5), 0);
+        assert_eq!(crossing(1.0, 0.5), 0);
+        // After an upward crossing onto zero, me_event keeps the indicator on the positive
+        // side (f64::MIN_POSITIVE): moving on is no second crossing.
+        assert_eq!(crossing(f64::MIN_POSITIVE, 3.0), 0);
+        assert_eq!(crossing(0.0, 0.0), 0);
+    }
 }

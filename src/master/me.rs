@@ -179,6 +179,11 @@ struct Coupled<'a> {
     /// Right-hand side and root function evaluations (`RunOutcome::rhs_evaluations`, ...).
     n_rhs: u64,
     n_g: u64,
+    /// The time and states every FMU has, with the continuous connections passed there
+    /// (`None` after anything else changed an FMU: an event, states read back): a second
+    /// evaluation at the same point, such as CVODE's root function at the end of a step and
+    /// then `fmi2CompletedIntegratorStep` there, sets nothing again.
+    at: Option<(f64, Vec<f64>)>,
 }
 
 /// What an event iteration ended with.
@@ -194,6 +199,15 @@ struct Iterated {
 impl Coupled<'_> {
     /// Every FMU at time `t` with its states from `y`, and the continuous connections passed.
     fn set_point(&mut self, t: f64, y: &[f64]) -> Result<(), MasterError> {
+        if let Some((ta, ya)) = &self.at {
+            let same = ta.to_bits() == t.to_bits()
+                && ya.len() == y.len()
+                && ya.iter().zip(y).all(|(a, b)| a.to_bits() == b.to_bits());
+            if same {
+                return Ok(());
+            }
+        }
+        let mut at = self.at.take().unwrap_or_default();
         for (u, f) in self.units.iter().zip(self.fmus.iter_mut()) {
             fmi_call(&u.name, "fmi2SetTime", f.inst.set_time(t))?;
             if !f.x.is_empty() {
@@ -213,6 +227,10 @@ impl Coupled<'_> {
                 &mut self.ints,
             )?;
         }
+        at.0 = t;
+        at.1.clear();
+        at.1.extend_from_slice(y);
+        self.at = Some(at);
         Ok(())
     }
 
@@ -258,6 +276,7 @@ impl Coupled<'_> {
 
     /// Every connection passed; the values passed, in order (Integers and Booleans as f64).
     fn pass_all(&mut self, all: &[LinkGroup], seen: &mut Vec<f64>) -> Result<(), MasterError> {
+        self.at = None;
         seen.clear();
         for g in all {
             pass_group(
@@ -277,6 +296,7 @@ impl Coupled<'_> {
 
     /// `fmi2EnterEventMode` for every FMU.
     fn enter_event_mode(&mut self) -> Result<(), MasterError> {
+        self.at = None;
         for (u, f) in self.units.iter().zip(self.fmus.iter_mut()) {
             fmi_call(&u.name, "fmi2EnterEventMode", f.inst.enter_event_mode())?;
         }
@@ -340,6 +360,7 @@ impl Coupled<'_> {
 
     /// `fmi2EnterContinuousTimeMode` for every FMU.
     fn enter_continuous_time_mode(&mut self) -> Result<(), MasterError> {
+        self.at = None;
         for (u, f) in self.units.iter().zip(self.fmus.iter_mut()) {
             fmi_call(
                 &u.name,
@@ -352,6 +373,7 @@ impl Coupled<'_> {
 
     /// The states of the FMUs `which` selects, read into `y`.
     fn read_states(&mut self, y: &mut [f64], which: &[bool]) -> Result<(), MasterError> {
+        self.at = None;
         for ((u, f), &read) in self.units.iter().zip(self.fmus.iter_mut()).zip(which) {
             if read && !f.x.is_empty() {
                 fmi_call(
@@ -527,6 +549,7 @@ impl Prepared {
             failure: None,
             n_rhs: 0,
             n_g: 0,
+            at: None,
         };
         // Initialization Mode: every connection, sources first; then the initial event
         // iteration (after fmi2ExitInitializationMode an ME FMU is in Event Mode).

@@ -1361,7 +1361,11 @@ impl ThermalModel {
         let t = self.y[0];
         let c = &self.sys.config;
         self.peak_chip_temperature_K = self.peak_chip_temperature_K.max(t);
-        let over = t > c.temperature_limit_K;
+        // Exactly on the limit (a master's root finder can stop on the indicator's zero, and
+        // after its restart there the crossing on is no longer a root): the side the chip
+        // temperature is heading to.
+        let over = t > c.temperature_limit_K
+            || (t == c.temperature_limit_K && self.me_derivatives().is_ok_and(|d| d[0] > 0.0));
         let crossed = over != self.chip_over_limit;
         self.chip_over_limit = over;
         let melt_now = !self.melted && t >= c.melting_temperature_K * (1.0 - 1e-12);

@@ -1108,3 +1108,35 @@ fn bad_environment_parameters_are_refused_by_name() {
     );
     assert!("vacuum".parse::<AerogelConductivityModel>().is_err());
 }
+
+/// Model Exchange: a master's root finder may stop with the chip temperature exactly on the
+/// limit (CVODE did in the coupled mission at rtol 1e-7: limit_margin = 0.0 at the root).
+/// The event there sets the flag when the chip is heating, clears it when it is cooling.
+#[test]
+fn an_event_exactly_on_the_limit_takes_the_side_the_chip_is_heading_to() {
+    let limit = ThermalConfig::default().temperature_limit_K;
+    for (q, over_after) in [(5e4, true), (0.0, false)] {
+        let mut m = ThermalModel::new(bare_fixed_sink(3.0)).unwrap();
+        let v = 7000.0;
+        let rho = q / (0.5 * v * v * v);
+        m.me_set_time_and_inputs(10.0, fm_inputs(rho, v, 200.0))
+            .unwrap();
+        // Below the limit first (heating) or above it (cooling): the flag on that side.
+        let start = if over_after { limit - 1.0 } else { limit + 1.0 };
+        m.me_set_states(&[start, 0.0, 0.0, 0.0]).unwrap();
+        m.me_event();
+        assert_eq!(m.chip_over_limit(), !over_after);
+        // The root, exactly on the limit.
+        m.me_set_states(&[limit, 0.0, 0.0, 0.0]).unwrap();
+        let rate = m.me_derivatives().unwrap()[0];
+        assert_eq!(rate > 0.0, over_after, "heating rate {rate} K/s");
+        assert_eq!(m.me_event_indicators().unwrap()[1], 0.0);
+        let (crossed, melted) = m.me_event();
+        assert!(crossed && !melted);
+        assert_eq!(m.chip_over_limit(), over_after);
+        // Moving on past the limit is no second crossing.
+        let past = if over_after { limit + 1.0 } else { limit - 1.0 };
+        m.me_set_states(&[past, 0.0, 0.0, 0.0]).unwrap();
+        assert_eq!(m.me_event(), (false, false));
+    }
+}

@@ -466,6 +466,18 @@ impl From<[f64; aem_power::ME_INDICATORS]> for Indicators {
 }
 
 impl Sim {
+    /// The outputs and the record (not the Model Exchange rates and indicators: in Model
+    /// Exchange the layer writes those when a master asks for them).
+    fn write_outputs_and_record(&self, s: &mut Values) {
+        outputs::write(&self.phys.outputs(), s);
+        record::write(
+            &Record {
+                brownout_time_s: self.brownout_time(),
+            },
+            s,
+        );
+    }
+
     /// Model Exchange: the master's time and the inputs in the store, into the physics.
     fn me_sync(&mut self, t: f64, s: &Values) -> Result<(), ModelError> {
         self.phys
@@ -501,7 +513,7 @@ impl aem_fmu::ModelExchange for Sim {
 
     fn write_outputs(&mut self, t: f64, s: &mut Values) -> Result<(), ModelError> {
         self.me_sync(t, s)?;
-        <Self as OneStepPhysics>::write_outputs(self, s);
+        self.write_outputs_and_record(s);
         Ok(())
     }
 
@@ -595,13 +607,7 @@ impl OneStepPhysics for Sim {
     }
 
     fn write_outputs(&self, s: &mut Values) {
-        outputs::write(&self.phys.outputs(), s);
-        record::write(
-            &Record {
-                brownout_time_s: self.brownout_time(),
-            },
-            s,
-        );
+        self.write_outputs_and_record(s);
         // the Model Exchange variables at the communication point
         if let Ok(d) = self.phys.me_derivatives() {
             rates::write(&Rates::from(d), s);

@@ -476,6 +476,18 @@ impl Sim {
     fn peak_flux(&self) -> f64 {
         self.peak_heat_flux.max(self.phys.heat_flux_W_m2())
     }
+
+    /// The outputs and the record (not the Model Exchange rates and indicators: in Model
+    /// Exchange the layer writes those when a master asks for them).
+    fn write_outputs_and_record(&self, s: &mut Values) {
+        outputs::write(&self.phys.outputs(), s);
+        let record = Record {
+            peak_heat_flux_W_m2: self.peak_flux(),
+            limit_crossings: self.limit_crossings,
+            melt_time_s: self.phys.melt_time_s().map_or(0.0, |t| self.start_time + t),
+        };
+        record::write(&record, s);
+    }
 }
 
 /// What a saved state holds.
@@ -556,13 +568,7 @@ impl OneStepPhysics for Sim {
     }
 
     fn write_outputs(&self, s: &mut Values) {
-        outputs::write(&self.phys.outputs(), s);
-        let record = Record {
-            peak_heat_flux_W_m2: self.peak_flux(),
-            limit_crossings: self.limit_crossings,
-            melt_time_s: self.phys.melt_time_s().map_or(0.0, |t| self.start_time + t),
-        };
-        record::write(&record, s);
+        self.write_outputs_and_record(s);
         // the Model Exchange variables at the communication point (the bare chip's)
         if let (Ok(d), Ok(z)) = (self.phys.me_derivatives(), self.phys.me_event_indicators()) {
             rates::write(&Rates::from(d), s);
@@ -656,7 +662,7 @@ impl aem_fmu::ModelExchange for Sim {
 
     fn write_outputs(&mut self, t: f64, s: &mut Values) -> Result<(), ModelError> {
         self.me_sync(t, s)?;
-        <Self as OneStepPhysics>::write_outputs(self, s);
+        self.write_outputs_and_record(s);
         s.set_real(
             vr::PEAK_CHIP_TEMPERATURE,
             self.phys.me_peak_chip_temperature_K(),
