@@ -23,14 +23,17 @@
 //!   (`CVodeReInit`). `terminateSimulation` (from an event or a completed step) ends the run as
 //!   a co-simulation FMU's Discard with `fmi2Terminated` does: the same [`Termination`] and
 //!   outcome.
-//! - **Output** on the grid t = start + n·step_size (metrics at every point, CSV rows as
-//!   `output_interval`/`output_schedule` say) by interpolation: CVODE steps freely and the
-//!   states at a grid point inside the last step come from `CVodeGetDky`. The FMUs get that
-//!   time and those states, the connections are passed and the outputs read; then the FMUs get
-//!   the step's end point back before `fmi2CompletedIntegratorStep`. This does not disturb the
-//!   integration: `CVodeGetDky` only reads CVODE's history, CVODE's state is not changed, and
+//! - **Output** on the grid t = start + n·step_size (the points where
+//!   `output_interval`/`output_schedule` write a CSV row, and the last) by interpolation:
+//!   CVODE steps freely and the states at a grid point inside the last step come from
+//!   `CVodeGetDky`. Grid points without a row are not evaluated: the metrics are sampled at
+//!   the rows, at the end of every accepted step and right after every event, so that a
+//!   1 s grid over a 69 h descent costs nothing where it writes one row a minute. The FMUs
+//!   get that time and those states, the connections are passed and the outputs read; then
+//!   the FMUs get the step's end point back before `fmi2CompletedIntegratorStep`. This does
+//!   not disturb the integration: `CVodeGetDky` only reads CVODE's history, CVODE's state is not changed, and
 //!   every right-hand side sets the time and states it evaluates at anyway. A grid point on an
-//!   event sees the values after it. Metrics are also updated right after every event.
+//!   event sees the values after it.
 //!
 //! Not handled: `nominalsOfContinuousStatesChanged` (the absolute tolerances stay those of
 //! the nominals at the start). An output missing from `<Outputs>` (which FMI 2.0 requires to
@@ -637,16 +640,18 @@ impl Prepared {
             };
             out.integrator_steps += 1;
             let t = ev.time();
-            // The grid points inside the step, by interpolation.
+            // The grid points inside the step that write a CSV row, by interpolation (the
+            // metrics are sampled there, at every step's end and after every event).
             while n <= n_steps && cvode.reached(grid(n)) && !cvode.is_at(grid(n)) {
                 let tg = grid(n);
-                cvode
-                    .dky(tg, 0, &mut y_grid)
-                    .map_err(|e| solver_error(e, None, tg))?;
-                let sys = cvode.system_mut();
-                sys.set_point(tg, &y_grid)?;
-                let row = self.system.writes_row(n, tg) || n == n_steps;
-                self.record_me(&mut rec, &mut sys.fmus, tg, row, out)?;
+                if self.system.writes_row(n, tg) || n == n_steps {
+                    cvode
+                        .dky(tg, 0, &mut y_grid)
+                        .map_err(|e| solver_error(e, None, tg))?;
+                    let sys = cvode.system_mut();
+                    sys.set_point(tg, &y_grid)?;
+                    self.record_me(&mut rec, &mut sys.fmus, tg, true, out)?;
+                }
                 out.steps = n;
                 out.final_time = tg;
                 if n.is_multiple_of(report_every) {
@@ -677,7 +682,12 @@ impl Prepared {
                 break;
             }
             let at_grid = n <= n_steps && cvode.is_at(grid(n));
-            if matches!(ev, StepEvent::Root(_)) || time_event || step_event {
+            let event = matches!(ev, StepEvent::Root(_)) || time_event || step_event;
+            if !event && !at_grid {
+                let fmus = &mut cvode.system_mut().fmus;
+                self.record_me(&mut rec, fmus, t, false, out)?;
+            }
+            if event {
                 let sys = cvode.system_mut();
                 sys.enter_event_mode()?;
                 let it = sys.event_iteration(&plan.all, t)?;
