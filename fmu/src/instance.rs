@@ -445,21 +445,33 @@ impl<M: Model> Instance<M> {
     }
 
     /// Resolve `vr` to a variable of type `ty`, or log why not.
+    #[inline(always)]
     fn resolve(
         &mut self,
         fname: &str,
         vr: u32,
         ty: VarType,
     ) -> Result<(&'static Variable, usize), Status> {
+        match self.store.lookup_typed(vr, ty) {
+            Some(x) => Ok(x),
+            None => Err(self.unresolved(fname, vr, ty)),
+        }
+    }
+
+    /// Why `vr` is not a variable of type `ty`, logged.
+    #[cold]
+    #[inline(never)]
+    fn unresolved(&mut self, fname: &str, vr: u32, ty: VarType) -> Status {
         match self.store.lookup(vr) {
-            None => Err(self.error(&format!("{fname}: unknown value reference {vr}"))),
-            Some((v, _)) if v.ty != ty => Err(self.error(&format!(
+            None => self.error(&format!("{fname}: unknown value reference {vr}")),
+            Some((v, _)) if v.ty != ty => self.error(&format!(
                 "{fname}: {} is of type {}, not {}",
                 var_id(v),
                 v.ty.as_str(),
                 ty.as_str()
-            ))),
-            Some(x) => Ok(x),
+            )),
+            // not reached: lookup_typed found no such variable of this type
+            Some((v, _)) => self.error(&format!("{fname}: {} cannot be resolved", var_id(v))),
         }
     }
 

@@ -127,6 +127,19 @@ impl Values {
             .map(|s| (&self.info.variables[s.var as usize], s.pos as usize))
     }
 
+    /// The table entry and typed position of `vr` if it exists and is of type `ty` (the
+    /// FMI layer's hot path: one index, one compare).
+    #[inline(always)]
+    pub fn lookup_typed(&self, vr: u32, ty: VarType) -> Option<(&'static Variable, usize)> {
+        match self.by_vr.get(vr as usize) {
+            Some(&i) if i != NONE => {
+                let s = self.slots[i as usize];
+                (s.ty == ty).then(|| (&self.info.variables[s.var as usize], s.pos as usize))
+            }
+            _ => None,
+        }
+    }
+
     /// Typed position of `vr`: the hot path of every model's reads and writes (a few
     /// instructions, inlined); a wrong vr or type goes to the cold panic path.
     #[inline(always)]
