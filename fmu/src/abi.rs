@@ -128,16 +128,17 @@ unsafe fn instance<'a, M: Model>(c: C) -> Option<&'a mut Instance<M>> {
 }
 
 /// Call `f` on the instance behind `c` (fmi2Error if NULL/invalid), inside
-/// the instance's panic guard.
+/// the instance's panic guard (one `catch_unwind`: finding the instance, a NULL check and
+/// a compare, cannot panic).
 ///
 /// # Safety
 /// As [`instance`].
 unsafe fn with<M: Model>(c: C, fname: &str, f: impl FnOnce(&mut Instance<M>) -> Status) -> S {
     // SAFETY: the caller's obligations are those of `instance`.
-    outer(ERROR, || match unsafe { instance::<M>(c) } {
+    match unsafe { instance::<M>(c) } {
         Some(i) => i.guard(fname, f).raw(),
         None => ERROR,
-    })
+    }
 }
 
 /// A string argument that is not valid UTF-8.
