@@ -1357,11 +1357,17 @@ impl ThermalModel {
     /// Model Exchange, Event Mode: the peak (the chip temperature now, exact at a maximum's
     /// event), the limit flag and the melt (latched, at this time). Returns (the limit flag
     /// changed, the chip melted now).
+    ///
+    /// The limit's root is often located exactly on it (CVODE's root finding stops where the
+    /// indicator is 0.0): the chip temperature is then the limit to the last bit, and the flag
+    /// follows the heating rate, over when the chip is heating. Otherwise the crossing would
+    /// be lost, the indicator no longer changing sign after it.
     pub fn me_event(&mut self) -> (bool, bool) {
         let t = self.y[0];
+        let heating = self.me_derivatives().is_ok_and(|d| d[0] > 0.0);
         let c = &self.sys.config;
         self.peak_chip_temperature_K = self.peak_chip_temperature_K.max(t);
-        let over = t > c.temperature_limit_K;
+        let over = t > c.temperature_limit_K || (t == c.temperature_limit_K && heating);
         let crossed = over != self.chip_over_limit;
         self.chip_over_limit = over;
         let melt_now = !self.melted && t >= c.melting_temperature_K * (1.0 - 1e-12);

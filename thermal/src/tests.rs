@@ -1108,3 +1108,34 @@ fn bad_environment_parameters_are_refused_by_name() {
     );
     assert!("vacuum".parse::<AerogelConductivityModel>().is_err());
 }
+
+#[test]
+fn an_me_event_exactly_on_the_limit_follows_the_heating_rate() {
+    // CVODE often locates the limit's root where the indicator is exactly 0.0.
+    let cfg = bare_fixed_sink(0.0);
+    let limit = cfg.temperature_limit_K;
+    let mut m = ThermalModel::new(cfg).unwrap();
+    let q = 2.0 * 0.8 * STEFAN_BOLTZMANN * 1900f64.powi(4);
+    let v = 7000.0;
+    let rho = q / (0.5 * v * v * v);
+    // Heating through the limit: over it from the event on.
+    m.me_set_time_and_inputs(10.0, fm_inputs(rho, v, 200.0))
+        .unwrap();
+    m.me_set_states(&[limit, 0.0, 0.0, 0.0]).unwrap();
+    assert_eq!(m.me_event_indicators().unwrap()[1], 0.0);
+    assert!(m.me_derivatives().unwrap()[0] > 0.0);
+    assert!(!m.chip_over_limit());
+    assert_eq!(m.me_event(), (true, false));
+    assert!(m.chip_over_limit());
+    // Cooling through it (no flux, radiating): under it from the event on.
+    m.me_set_time_and_inputs(20.0, ThermalInputs::vacuum(200.0))
+        .unwrap();
+    m.me_set_states(&[limit, 0.0, 0.0, 0.0]).unwrap();
+    assert!(m.me_derivatives().unwrap()[0] < 0.0);
+    assert_eq!(m.me_event(), (true, false));
+    assert!(!m.chip_over_limit());
+    // Off the limit the temperature decides, whatever the rate.
+    m.me_set_states(&[limit + 1e-9, 0.0, 0.0, 0.0]).unwrap();
+    assert_eq!(m.me_event(), (true, false));
+    assert!(m.chip_over_limit());
+}
