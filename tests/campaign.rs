@@ -3,7 +3,8 @@
 //! their users: failed runs (exit status, the list on stderr, summary.json, the `error`
 //! column), values against the FMUs' declared ranges (the clamp of an end point within 1e-9,
 //! the error beyond), 12-digit grid values, the thermal criterion, an unknown --metric, plain
-//! progress lines when stderr is a pipe, the files written, and --help.
+//! progress lines when stderr is a pipe, the files written, and --help; and both in Model
+//! Exchange against the same runs in Co-Simulation (the last section).
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -349,6 +350,7 @@ fn a_failed_run_makes_the_sweep_fail_unless_keep_going_and_is_listed_everywhere(
         summary,
         serde_json::json!({
             "runs": 3,
+            "mode": "co-simulation",
             "failed_runs": 1,
             "failed": [{"index": 1, "values": {"thickness": 0.0}, "error": THICKNESS_ERROR}],
         })
@@ -731,4 +733,303 @@ fn montecarlo_disperses_the_turbulence_seed_sigma_and_tau() {
         e.contains("'seed' is an Integer variable") && e.contains("uniform_int:LOW:HIGH"),
         "{e}"
     );
+}
+
+// ------------------------------------------------------------------ the two modes
+//
+// `aem montecarlo` and `aem sweep` on the coupled mission in Model Exchange
+// (`examples/venus_mission_me.toml`) against the same members in Co-Simulation
+// (`examples/venus_mission.toml`, 1 s steps): the same members drawn, the same counts and
+// failures reported, and every metric of every member within what the co-simulation's
+// coupling error allows (the ME run integrates the coupled system without the zero-order hold
+// and is the more accurate one).
+//
+// The tolerances (`TOLERANCES`) come from the CS error at 1 s steps against the ZOH-free
+// reference (CS at 0.05 s over the entry pulse, BENCHMARKS.md "The mission in Model
+// Exchange"): peak heat flux 5.4e-4 relative, heat load 2.5e-5, peak chip temperature 4.3e-5;
+// ME itself is within 1.1e-5 of that reference. A time that the co-simulation can only see at
+// a communication point (the brown-out, the first time over the limit) is within two steps,
+// 2 s: one for the grid, one for the zero-order hold's delay of the inputs. The flags and
+// counts agree exactly.
+
+fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("examples")
+        .join(name)
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// How far a member's metric may be between the modes.
+#[derive(Clone, Copy, Debug)]
+enum Tol {
+    /// |me - cs| <= x |cs|.
+    Rel(f64),
+    /// |me - cs| <= x (in the metric's unit).
+    Abs(f64),
+    /// Equal.
+    Exact,
+}
+
+/// Every metric of the mission systems, with its tolerance (see the module doc).
+const TOLERANCES: [(&str, Tol); 14] = [
+    ("bits_transmitted", Tol::Exact),
+    ("brownout", Tol::Exact),
+    ("brownout_at_47km", Tol::Exact),
+    // Times CS sees at a communication point: one 1 s step for the grid, one for the
+    // zero-order hold, which delays every input by up to a step.
+    ("brownout_time_s", Tol::Abs(2.0)),
+    ("first_over_limit_s", Tol::Abs(2.0)),
+    // 5.4e-4 for CS at 1 s, with the members' spread of entry speed and density.
+    ("heat_load_J_m2", Tol::Rel(1e-4)),
+    ("melted", Tol::Exact),
+    ("peak_acceleration_load", Tol::Rel(1e-4)),
+    ("peak_chip_temperature_K", Tol::Rel(1e-4)),
+    ("peak_entry_chip_temperature_K", Tol::Rel(1e-4)),
+    ("peak_heat_flux_W_m2", Tol::Rel(1e-3)),
+    // The capacitor is empty at 47 km: 0 J in CS, a rounding error of CVODE's (below
+    // 1e-18 J) in ME.
+    ("stored_energy_at_47km_J", Tol::Abs(1e-12)),
+    // The descent's length and the band time: 1e-5 and 7e-6 between the modes (the
+    // master's CVODE tolerances, rtol 1e-6, and the CS's ZOH of the chip temperature).
+    ("time_to_ground_s", Tol::Rel(1e-4)),
+    ("useful_time_s", Tol::Rel(1e-4)),
+];
+
+fn within(tol: Tol, cs: f64, me: f64) -> bool {
+    match tol {
+        Tol::Rel(r) => (me - cs).abs() <= r * cs.abs(),
+        Tol::Abs(a) => (me - cs).abs() <= a,
+        Tol::Exact => me == cs,
+    }
+}
+
+/// Compares two campaigns' row files (members.csv or sweep.csv) column by column: the
+/// parameter columns (`n_params`) and the error column equal, every metric within its
+/// tolerance. Returns the number of values compared.
+fn compare_rows(cs: &Path, me: &Path, n_params: usize) -> usize {
+    let (hc, rc) = read_csv(cs);
+    let (hm, rm) = read_csv(me);
+    assert_eq!(hc, hm, "the same columns in both modes");
+    assert_eq!(rc.len(), rm.len(), "the same number of runs");
+    let mut bad = Vec::new();
+    let mut compared = 0;
+    for (k, (a, b)) in rc.iter().zip(&rm).enumerate() {
+        assert_eq!(a[..n_params], b[..n_params], "run {k}: the same parameters");
+        assert_eq!(a.last(), b.last(), "run {k}: the same error column");
+        for (c, name) in hc.iter().enumerate().skip(n_params) {
+            if name == "error" {
+                continue;
+            }
+            let tol = TOLERANCES
+                .iter()
+                .find(|(m, _)| m == name)
+                .unwrap_or_else(|| panic!("no tolerance for the metric {name}"))
+                .1;
+            match (a[c].is_empty(), b[c].is_empty()) {
+                (true, true) => {}
+                (false, false) => {
+                    let (x, y): (f64, f64) = (a[c].parse().unwrap(), b[c].parse().unwrap());
+                    compared += 1;
+                    if !within(tol, x, y) {
+                        bad.push(format!("run {k}, {name}: CS {x}, ME {y} ({tol:?})"));
+                    }
+                }
+                _ => bad.push(format!("run {k}, {name}: CS '{}', ME '{}'", a[c], b[c])),
+            }
+        }
+    }
+    assert!(bad.is_empty(), "CS and ME disagree:\n{}", bad.join("\n"));
+    compared
+}
+
+/// The first line printed, `head` and the mode in brackets, for the CS and the ME campaign.
+fn first_lines_name_the_modes(out_cs: &str, out_me: &str, head: &str) {
+    for (out, mode) in [(out_cs, "co-simulation"), (out_me, "model-exchange")] {
+        assert_eq!(
+            out.lines().next(),
+            Some(format!("{head} ({mode})").as_str()),
+            "{out}"
+        );
+    }
+}
+
+fn run_on(args: &[&str], system: &Path, out: &Path) -> String {
+    let o = aem()
+        .args(args)
+        .arg("--system")
+        .arg(system)
+        .arg("--out")
+        .arg(out)
+        .env("AEM_FMU_DIR", fmu_dir())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "aem {args:?} --system {}: {}",
+        system.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn mission_montecarlo(system: &str, out: &Path, members: &str) -> String {
+    run_on(
+        &[
+            "montecarlo",
+            "--members",
+            members,
+            "--seed",
+            "1",
+            "--jobs",
+            "2",
+        ],
+        &example(system),
+        out,
+    )
+}
+
+#[test]
+fn montecarlo_of_the_mission_in_model_exchange_matches_co_simulation() {
+    require_fmus();
+    let dir = tmp("modes-mc");
+    let (cs, me) = (dir.join("cs"), dir.join("me"));
+    let out_cs = mission_montecarlo("venus_mission.toml", &cs, "3");
+    let out_me = mission_montecarlo("venus_mission_me.toml", &me, "3");
+    // Member 2 (density_scale 0.7788, v0 7238.75 m/s) passes the limit at 371.998 s, where
+    // CVODE's root lands with the chip temperature exactly on it: ME must still see it then
+    // (CS at 373 s), not at the next event, the peak at 434.6 s.
+    let n = compare_rows(&cs.join("members.csv"), &me.join("members.csv"), 2);
+    assert!(n >= 3 * 12, "every member's metrics compared: {n}");
+    let (sc, sm) = (json(&cs.join("stats.json")), json(&me.join("stats.json")));
+    assert_eq!(sc["mode"], "co-simulation");
+    assert_eq!(sm["mode"], "model-exchange");
+    for f in [
+        "members",
+        "seed",
+        "failed_runs",
+        "failed",
+        "thermal_criterion",
+        "fraction_under_thermal_limits",
+        "fraction_with_power_at_47km",
+    ] {
+        assert_eq!(sc[f], sm[f], "stats.json {f}");
+    }
+    assert_eq!(sm["members"], 3);
+    assert_eq!(sm["failed_runs"], 0);
+    // Each mode says so in the table's header line; the ME capacitor energy at 47 km (a
+    // rounding error above 0 J) is printed in scientific notation, not as 25 zeros.
+    first_lines_name_the_modes(&out_cs, &out_me, "3 members, seed 1, 0 failed");
+    let row = out_me
+        .lines()
+        .find(|l| l.starts_with("stored_energy_at_47km_J "))
+        .unwrap();
+    assert!(
+        row.split_whitespace().skip(1).all(|c| c.len() <= 11),
+        "every cell fits its column: {row}"
+    );
+    assert!(!out_me.contains("0.0000000"), "{out_me}");
+}
+
+#[test]
+fn sweep_of_the_mission_in_model_exchange_matches_co_simulation() {
+    require_fmus();
+    let dir = tmp("modes-sweep");
+    let (cs, me) = (dir.join("cs"), dir.join("me"));
+    // Three chip thicknesses (the thermal FMU's with the entry's): thinner falls slower
+    // and heats more slowly.
+    let args = [
+        "sweep",
+        "--param",
+        "entry.thickness+thermal.chip_thickness=25e-6,50e-6,100e-6",
+        "--metric",
+        "peak_entry_chip_temperature_K",
+    ];
+    let out_cs = run_on(&args, &example("venus_mission.toml"), &cs);
+    let out_me = run_on(&args, &example("venus_mission_me.toml"), &me);
+    let n = compare_rows(&cs.join("sweep.csv"), &me.join("sweep.csv"), 1);
+    assert!(n >= 3 * 12, "every run's metrics compared: {n}");
+    let (sc, sm) = (
+        json(&cs.join("summary.json")),
+        json(&me.join("summary.json")),
+    );
+    assert_eq!(sc["mode"], "co-simulation");
+    assert_eq!(sm["mode"], "model-exchange");
+    for f in ["runs", "failed_runs", "failed"] {
+        assert_eq!(sc[f], sm[f], "summary.json {f}");
+    }
+    assert_eq!(sm["runs"], 3);
+    first_lines_name_the_modes(&out_cs, &out_me, "3 runs, 0 failed");
+    // The sweep moves the result: the thicker chip falls faster, with a shorter band time.
+    let (h, rows) = read_csv(&me.join("sweep.csv"));
+    let iu = h.iter().position(|c| c == "useful_time_s").unwrap();
+    let u: Vec<f64> = rows.iter().map(|r| r[iu].parse().unwrap()).collect();
+    assert!(u[0] > u[1] && u[1] > u[2], "{u:?}");
+}
+
+/// A failed member is reported the same way in both modes: its row, its error, the count.
+#[test]
+fn a_member_out_of_range_fails_the_same_way_in_both_modes() {
+    require_fmus();
+    let dir = tmp("modes-mc-fail");
+    let mut errors = Vec::new();
+    for (system, mode) in [
+        ("venus_mission.toml", "co-simulation"),
+        ("venus_mission_me.toml", "model-exchange"),
+    ] {
+        let out = dir.join(mode);
+        // A negative scale is outside density_scale's declared range [1e-30, 1e3]: seed 5
+        // draws 0.547, 2.009, -0.069, -0.603, so members 2 and 3 fail unrun and 0 and 1 run
+        // (the first 600 s, to keep it quick).
+        let text = std::fs::read_to_string(example(system))
+            .unwrap()
+            .replace("stop_time = 300000.0", "stop_time = 600.0");
+        let sys = dir.join(format!("{mode}.toml"));
+        std::fs::write(&sys, text).unwrap();
+        let o = aem()
+            .args([
+                "montecarlo",
+                "--members",
+                "4",
+                "--seed",
+                "5",
+                "--dist",
+                "density_scale=uniform:-1:3",
+                "--keep-going",
+                "--system",
+            ])
+            .arg(&sys)
+            .arg("--out")
+            .arg(&out)
+            .env("AEM_FMU_DIR", fmu_dir())
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let st = json(&out.join("stats.json"));
+        assert_eq!(st["mode"], mode);
+        let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+        errors.push((st, stderr));
+    }
+    let (cs, me) = (&errors[0], &errors[1]);
+    assert_eq!(cs.0["failed_runs"], 2, "{}", cs.0);
+    let index = |f: &serde_json::Value| f["index"].as_u64().unwrap();
+    let failed: Vec<u64> = me.0["failed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(index)
+        .collect();
+    assert_eq!(failed, [2, 3]);
+    assert_eq!(cs.0["failed"], me.0["failed"], "the same failed members");
+    assert_eq!(cs.0["failed_runs"], me.0["failed_runs"]);
+    let lines = |s: &str| -> Vec<String> {
+        s.lines()
+            .filter(|l| l.starts_with("montecarlo: member ") || l.contains("members failed"))
+            .map(String::from)
+            .collect()
+    };
+    assert_eq!(lines(&cs.1), lines(&me.1), "the same report on stderr");
+    assert!(!lines(&me.1).is_empty(), "{}", me.1);
 }

@@ -38,7 +38,7 @@ pub use montecarlo::{
     THERMAL_METRIC,
 };
 pub use random::{Distribution, SplitMix64};
-pub use range::{metric_unit, round_significant, short_number};
+pub use range::{metric_unit, round_significant, short_number, table_number};
 pub use stats::{percentile, stats, Stats};
 pub use sweep::{parse_values, sweep, SweepArgs, SweepOutput, TABLE8};
 

@@ -6,6 +6,7 @@ use super::random::{Distribution, SplitMix64};
 use super::stats::{stats, Stats};
 use super::{check_campaign, failed_runs, load_system, resolve_param, run_and_write, write_json};
 use super::{CampaignError, FailedRun, ParamRef, RunRecord, Running};
+use crate::system::Mode;
 
 /// The metric of the thermal criterion: the chip's peak temperature in the entry pulse (the
 /// first hour), not over the whole descent (whose peak is the Venus surface's 735 K).
@@ -41,6 +42,9 @@ pub fn draw_members(dists: &[Distribution], members: usize, seed: u64) -> Vec<Ve
 pub struct CampaignStats {
     pub members: usize,
     pub seed: u64,
+    /// How the members ran: "co-simulation" or "model-exchange" (the system file's
+    /// `experiment.mode`).
+    pub mode: &'static str,
     pub failed_runs: usize,
     /// Every failed member: its index, parameter values and error.
     pub failed: Vec<FailedRun>,
@@ -61,7 +65,7 @@ pub fn campaign_stats(
     params: &[ParamRef],
     records: &[RunRecord],
     metric_names: &[String],
-    seed: u64,
+    (seed, mode): (u64, Mode),
     temperature_limit_K: f64,
 ) -> CampaignStats {
     let ok: Vec<&RunRecord> = records.iter().filter(|r| r.error.is_none()).collect();
@@ -101,6 +105,7 @@ pub fn campaign_stats(
     CampaignStats {
         members: records.len(),
         seed,
+        mode: mode.as_str(),
         failed_runs: records.len() - ok.len(),
         failed: failed_runs(params, records),
         metrics,
@@ -160,7 +165,7 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<MonteCarloOutput, CampaignErr
         &params,
         &records,
         &metric_names,
-        args.seed,
+        (args.seed, system.experiment.mode),
         args.temperature_limit_K,
     );
     let rows = st.metrics.iter().map(|(m, s)| match s {
@@ -349,7 +354,13 @@ mod tests {
             member(None, Some("entry: fmi2DoStep: returned fmi2Error")),
         ];
         let names = [THERMAL_METRIC.to_string()];
-        let st = campaign_stats(std::slice::from_ref(&p), &records, &names, 1, 398.15);
+        let st = campaign_stats(
+            std::slice::from_ref(&p),
+            &records,
+            &names,
+            (1, Mode::ModelExchange),
+            398.15,
+        );
         // 2 of the 4 members that ran: at the limit counts as under; undefined does not.
         assert_eq!(st.fraction_under_thermal_limits, Some(0.5));
         assert_eq!(
@@ -357,12 +368,19 @@ mod tests {
             Some("peak_entry_chip_temperature_K <= 398.15 K")
         );
         assert_eq!(st.failed_runs, 1);
+        assert_eq!(st.mode, "model-exchange");
         assert_eq!(st.failed.len(), 1);
         assert_eq!(st.failed[0].index, 4);
         assert_eq!(st.failed[0].label, "v0 = 1");
         // Without the metric: no criterion, no fraction.
         let other = [member(Some(300.0), None)];
-        let st = campaign_stats(&[p], &other, &["useful_time_s".to_string()], 1, 398.15);
+        let st = campaign_stats(
+            &[p],
+            &other,
+            &["useful_time_s".to_string()],
+            (1, Mode::CoSimulation),
+            398.15,
+        );
         assert_eq!(st.thermal_criterion, None);
         assert_eq!(st.fraction_under_thermal_limits, None);
     }

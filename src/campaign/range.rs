@@ -23,6 +23,18 @@ pub fn short_number(x: f64) -> String {
     round_significant(x, 12).to_string()
 }
 
+/// A statistic in a table cell: 4 significant digits in plain notation (`572.2`, `0.1729`,
+/// `243017`), but a magnitude below 10⁻³ in scientific notation (`2.209e-19`: a capacitor's
+/// energy that Model Exchange integrates to a rounding error above 0 J would otherwise fill
+/// 25 columns with zeros). 0 and non-finite values as Rust prints them.
+pub fn table_number(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && x.abs() < 1e-3 {
+        format!("{x:.3e}")
+    } else {
+        crate::progress::significant(x, 4)
+    }
+}
+
 /// The unit of a metric from its key's suffix (`_s` → s, `_K` → K, `_W_m2` → W/m2, ...);
 /// "-" for none (a count, a flag or a ratio).
 pub fn metric_unit(key: &str) -> &'static str {
@@ -137,6 +149,17 @@ mod tests {
     use super::*;
     use crate::master::ranges::DisplayUnit;
     use std::f64::consts::FRAC_PI_2;
+
+    #[test]
+    fn table_numbers_are_plain_unless_tiny() {
+        assert_eq!(table_number(572.2488), "572.2");
+        assert_eq!(table_number(0.1729), "0.1729");
+        assert_eq!(table_number(243017.4), "243017");
+        assert_eq!(table_number(0.001), "0.001000");
+        assert_eq!(table_number(0.0), "0");
+        assert_eq!(table_number(2.2093e-19), "2.209e-19");
+        assert_eq!(table_number(-4.4186e-4), "-4.419e-4");
+    }
 
     fn angle() -> ParamRef {
         ParamRef {

@@ -127,6 +127,8 @@ pub struct SweepArgs {
 #[derive(Debug, Clone)]
 pub struct SweepOutput {
     pub params: Vec<ParamRef>,
+    /// "co-simulation" or "model-exchange" (the system file's `experiment.mode`).
+    pub mode: &'static str,
     pub records: Vec<RunRecord>,
     pub failed: Vec<FailedRun>,
     /// The files written: sweep.csv, summary.json, the PNG.
@@ -137,6 +139,8 @@ pub struct SweepOutput {
 #[derive(serde::Serialize)]
 struct Summary<'a> {
     runs: usize,
+    /// "co-simulation" or "model-exchange" (the system file's `experiment.mode`).
+    mode: &'static str,
     failed_runs: usize,
     failed: &'a [FailedRun],
 }
@@ -195,6 +199,7 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepOutput, CampaignError> {
         &summary,
         &Summary {
             runs: records.len(),
+            mode: system.experiment.mode.as_str(),
             failed_runs: failed.len(),
             failed: &failed,
         },
@@ -208,6 +213,7 @@ pub fn sweep(args: &SweepArgs) -> Result<SweepOutput, CampaignError> {
     )?);
     Ok(SweepOutput {
         params,
+        mode: system.experiment.mode.as_str(),
         records,
         failed,
         written,

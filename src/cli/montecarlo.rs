@@ -3,8 +3,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use aem::campaign::{metric_unit, CampaignStats, THERMAL_METRIC};
-use aem::progress::significant;
+use aem::campaign::{metric_unit, table_number, CampaignStats, THERMAL_METRIC};
 
 use super::{default_jobs, split_pairs, system_or, Error};
 
@@ -117,10 +116,11 @@ pub fn run(a: &Args) -> Result<ExitCode, Error> {
 /// fractions with their criteria.
 fn print_stats(st: &CampaignStats) {
     aem::outln!(
-        "{} members, seed {}, {} failed",
+        "{} members, seed {}, {} failed ({})",
         st.members,
         st.seed,
-        st.failed_runs
+        st.failed_runs,
+        st.mode
     );
     let width = st.metrics.keys().map(String::len).max().unwrap_or(6).max(6);
     aem::outln!(
@@ -138,7 +138,7 @@ fn print_stats(st: &CampaignStats) {
         let unit = metric_unit(m);
         match s {
             Some(s) => {
-                let cells = [s.mean, s.std, s.p5, s.p50, s.p95].map(|x| significant(x, 4));
+                let cells = [s.mean, s.std, s.p5, s.p50, s.p95].map(table_number);
                 aem::outln!(
                     "{m:<width$} {unit:>5} {:>6} {:>11} {:>11} {:>11} {:>11} {:>11}",
                     s.count,

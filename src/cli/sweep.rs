@@ -101,7 +101,12 @@ fn sweep(
             }
         }
     } else {
-        aem::outln!("{} runs, {} failed", records.len(), swept.failed.len());
+        aem::outln!(
+            "{} runs, {} failed ({})",
+            records.len(),
+            swept.failed.len(),
+            swept.mode
+        );
     }
     aem::campaign::print_written(&swept.written);
     aem::campaign::print_failed("sweep", "run", &swept.failed, records.len(), keep_going);
