@@ -31,8 +31,12 @@ What it does:
     peak_entry_chip_temperature_K <= limit) and fraction_with_power_at_47km
     (brownout_at_47km == 0), and DIR/dask_workers.json: which worker ran which member.
 
+The system may be in either mode of the Rust master: with `mode = "model-exchange"` in its
+[experiment] (examples/venus_mission_me.toml) the runner loads the FMUs as Model Exchange and
+integrates the coupled system with one CVODE (FMPy's SUNDIALS), as `aem montecarlo` does.
+
 The same seed and distributions give the same members and statistics as `aem montecarlo`
-(same FMU binaries); results do not depend on the number of workers.
+(same FMU binaries, either mode); results do not depend on the number of workers.
 """
 
 from __future__ import annotations
@@ -196,7 +200,7 @@ THERMAL_METRIC = "peak_entry_chip_temperature_K"
 
 
 def campaign_stats(records, metric_names, seed: int, temperature_limit: float,
-                   columns=(), runs=()) -> dict:
+                   columns=(), runs=(), mode: str = "co-simulation") -> dict:
     ok = [r for r in records if r["error"] is None]
     metrics = {}
     for m in sorted(metric_names):
@@ -222,6 +226,7 @@ def campaign_stats(records, metric_names, seed: int, temperature_limit: float,
     return {
         "members": len(records),
         "seed": seed,
+        "mode": mode,
         "failed_runs": len(records) - len(ok),
         "failed": [{"index": i, "values": dict(zip(columns, values)),
                     "error": r["error"].replace("\n", " | ")}
@@ -392,8 +397,9 @@ def main(argv=None) -> int:
     elapsed = time.perf_counter() - started
 
     out = Path(args.out)
+    mode = system["experiment"].get("mode", "co-simulation")
     st = campaign_stats(records, metric_names, args.seed, args.temperature_limit,
-                        [name for name, _ in pairs], runs)
+                        [name for name, _ in pairs], runs, mode)
     write_outputs(out, [name for name, _ in pairs], metric_names, runs, records, st)
     by_worker: dict = {}
     for i in range(len(runs)):
@@ -402,7 +408,7 @@ def main(argv=None) -> int:
         {"workers": n_workers, "members_by_worker": dict(sorted(by_worker.items()))},
         indent=2) + "\n")
     print(f"{st['members']} members, seed {st['seed']}, {st['failed_runs']} failed "
-          f"({n_workers} Dask workers, {elapsed:.1f} s)")
+          f"({mode}, {n_workers} Dask workers, {elapsed:.1f} s)")
     for w, ms in sorted(by_worker.items()):
         print(f"  {w}: {len(ms)} members")
     print(f"{'metric':<30} {'mean':>12} {'std':>12} {'p5':>12} {'p50':>12} {'p95':>12}")

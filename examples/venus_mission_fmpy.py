@@ -32,6 +32,16 @@ What it does:
     DIR/summary.json (metrics, final_time_s, communication_steps, terminated_by, error: the
     fields of `aem cosim`'s summary).
 
+With `mode = "model-exchange"` in [experiment] (examples/venus_mission_me.toml) the FMUs are
+loaded as Model Exchange (`fmpy.fmi2.FMU2Model`) and the run follows the Rust master's
+src/master/me.rs instead: one CVODE (FMPy's SUNDIALS; BDF, dense, rtol = experiment.tolerance
+or 1e-6, atol = rtol x each state's nominal) over the concatenated states; every FMU's time
+and states set and the continuous connections passed at each right-hand side and root
+function; the metrics on the grid by CVodeGetDky; event iteration with fmi2NewDiscreteStates
+at roots, time and step events; terminateSimulation ends the run. Same FMUs, same numbers as
+the Rust master (tests/python_examples.rs). Unlike the master it does not check for
+algebraic loops (the connections are passed sources first).
+
 `--stop-time T` overrides experiment.stop_time (for quick tests). Floats are written like Rust's
 `{}` formatting (shortest round-trip digits, no exponent), so the numbers can be compared with
 the Rust master's CSV.
@@ -59,7 +69,9 @@ from pathlib import Path
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
+    FMU2Model,
     FMU2Slave,
+    fmi2EventInfo,
     calloc,
     fmi2Boolean,
     fmi2CallbackAllocateMemoryTYPE,
@@ -78,6 +90,8 @@ from fmpy.fmi2 import (
 )
 
 REPO = Path(__file__).resolve().parent.parent
+MODES = ("co-simulation", "model-exchange")
+DEFAULT_RTOL = 1e-6  # the Rust master's CVODE tolerance without experiment.tolerance (me.rs)
 DEFAULT_SYSTEM = REPO / "examples" / "venus_mission.toml"
 
 _DISCARD = 2
@@ -123,6 +137,9 @@ def load_system(path: str | os.PathLike) -> dict:
     if not isinstance(exp, dict) or "stop_time" not in exp or "step_size" not in exp:
         raise config_error(f"{path}: [experiment] needs stop_time and step_size")
     exp.setdefault("start_time", 0.0)
+    mode = exp.setdefault("mode", "co-simulation")
+    if mode not in MODES:
+        raise config_error(f"{path}: experiment.mode = {mode!r}: expected \"co-simulation\" or \"model-exchange\"")
     if not system.get("fmus"):
         raise config_error(f"{path}: no [fmus]")
     for name, f in system["fmus"].items():
@@ -198,7 +215,7 @@ def rust_round(x: float) -> int:
     return int(r + 1 if x - r >= 0.5 else r)
 
 
-def n_steps(exp: dict) -> int:
+def n_steps_of(exp: dict) -> int:
     span = exp["stop_time"] - exp["start_time"]
     ratio = span / exp["step_size"]
     if abs(ratio - rust_round(ratio)) < 1e-9 * max(ratio, 1.0):
@@ -239,24 +256,32 @@ class Var:
 class Unit:
     """One FMU of the system: extracted once, its library loaded once, instantiated per run."""
 
-    def __init__(self, name: str, path: Path, unzip_root: Path):
+    def __init__(self, name: str, path: Path, unzip_root: Path, mode: str = "co-simulation"):
         self.name = name
         self.path = Path(path)
         if not self.path.is_file():
             raise config_error(f"fmus.{name}: FMU file {self.path} does not exist")
         self.md = read_model_description(str(self.path))
-        if self.md.coSimulation is None:
+        self.me = mode == "model-exchange"
+        if self.me and self.md.modelExchange is None:
+            raise config_error(f"fmus.{name}: {self.path} is not a Model Exchange FMU "
+                               "(experiment.mode = \"model-exchange\")")
+        if not self.me and self.md.coSimulation is None:
             raise config_error(f"fmus.{name}: {self.path} is not a Co-Simulation FMU")
         self.unzip_dir = extract(str(self.path), unzipdir=str(Path(unzip_root) / name))
         self.vars = [Var(sv) for sv in self.md.modelVariables]
         self.by_name = {v.name: v for v in self.vars}
         self.log: list[str] = []
-        self.slave = FMU2Slave(
+        # One class per interface: FMU2Model's functions are those of Model Exchange.
+        kind, iface = (FMU2Model, self.md.modelExchange) if self.me else (FMU2Slave, self.md.coSimulation)
+        self.slave = kind(
             guid=self.md.guid,
             unzipDirectory=self.unzip_dir,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            modelIdentifier=iface.modelIdentifier,
             instanceName=name,
         )
+        self.nx = self.md.numberOfContinuousStates if self.me else 0
+        self.nz = (self.md.numberOfEventIndicators or 0) if self.me else 0
         # FMU log messages are kept (and attached to the error of a failing call).
         self._logger = fmi2CallbackLoggerTYPE(self._on_log)
         self.callbacks = fmi2CallbackFunctions()
@@ -323,6 +348,7 @@ class Prepared:
                  unzip_root: str | os.PathLike | None = None):
         self.system = system
         self.exp = system["experiment"]
+        self.me = self.exp.get("mode", "co-simulation") == "model-exchange"
         self._tmp = None
         if unzip_root is None:
             self._tmp = tempfile.mkdtemp(prefix="aem_fmpy_")
@@ -331,7 +357,7 @@ class Prepared:
         try:
             for name in sorted(system["fmus"]):
                 path = (fmu_paths or {}).get(name) or resolve_fmu_path(system["fmus"][name], Path(system_dir))
-                self.units.append(Unit(name, path, Path(unzip_root)))
+                self.units.append(Unit(name, path, Path(unzip_root), self.exp.get("mode", "co-simulation")))
             self._check()
         except BaseException:
             self.close()
@@ -380,6 +406,8 @@ class Prepared:
             # First-order coupling (master.rs's derivative_links): the source's output
             # derivative goes into the target's fmi2SetRealInputDerivatives before each step.
             src_cs, dst_cs = self.units[fu].md.coSimulation, self.units[tu].md.coSimulation
+            if self.me:
+                continue  # Model Exchange passes the connections at every right-hand side
             if (self.exp.get("input_interpolation", True) and fv.type == "Real"
                     and fv.continuous and tv.continuous
                     and (src_cs.maxOutputDerivativeOrder or 0) >= 1 and dst_cs.canInterpolateInputs):
@@ -476,7 +504,10 @@ class Prepared:
         try:
             self.check_overrides(overrides)
             lives = self._instantiate(overrides)
-            self._run_inner(lives, out, csv, all_variables, progress)
+            if self.me:
+                _run_me(self, lives, out, csv, all_variables, progress)
+            else:
+                self._run_inner(lives, out, csv, all_variables, progress)
         except MasterError as e:
             out["error"] = str(e)
         finally:
@@ -504,7 +535,8 @@ class Prepared:
         for u in self.units:
             lv = _Live(u)
             s = u.slave
-            c = s.fmi2Instantiate(u.name.encode("utf-8"), 1, u.md.guid.encode("utf-8"),
+            # fmi2ModelExchange = 0, fmi2CoSimulation = 1
+            c = s.fmi2Instantiate(u.name.encode("utf-8"), 0 if self.me else 1, u.md.guid.encode("utf-8"),
                                   Path(u.unzip_dir, "resources").as_uri().encode("utf-8"),
                                   byref(u.callbacks), fmi2False, fmi2True)
             if not c:
@@ -675,11 +707,9 @@ class Prepared:
 
         return move
 
-    def _run_inner(self, lives, out, csv, all_variables, progress):
-        exp = self.exp
-        start, h, stop = float(exp["start_time"]), float(exp["step_size"]), float(exp["stop_time"])
-        movers = [self._mover(lives, *link) for link in self.links]
-        movers += [self._derivative_mover(lives, *link) for link in self.derivative_links]
+    def _updaters(self, lives, out) -> list:
+        """Per metric (in the sorted name order of the Rust master) a function of the time
+        that updates it from the FMUs' present values."""
         metrics = out["metrics"]
 
         # Metric updaters (in the sorted name order of the Rust master).
@@ -734,6 +764,14 @@ class Prepared:
                         if metrics[name] is None and g() != 0.0:
                             metrics[name] = t
             updaters.append(up)
+        return updaters
+
+    def _run_inner(self, lives, out, csv, all_variables, progress):
+        exp = self.exp
+        start, h, stop = float(exp["start_time"]), float(exp["step_size"]), float(exp["stop_time"])
+        movers = [self._mover(lives, *link) for link in self.links]
+        movers += [self._derivative_mover(lives, *link) for link in self.derivative_links]
+        updaters = self._updaters(lives, out)
 
         write_row = self._row_writer(lives, csv, all_variables) if csv is not None else None
         if write_row:
@@ -741,7 +779,7 @@ class Prepared:
         for up in updaters:
             up(start)
 
-        n_total = n_steps(exp)
+        n_total = n_steps_of(exp)
         report_every = max(n_total // 100, 1)
         steppers = [(lv.unit, lv.s.fmi2DoStep, lv.c, lv.s) for lv in lives]
         for n in range(n_total):
@@ -802,6 +840,319 @@ def _fmin(a: float, b: float) -> float:
     if b != b:
         return a
     return b if b < a else a
+
+
+# ------------------------------------------------------------------ Model Exchange
+
+# CVODE through FMPy's SUNDIALS (the bindings FMPy itself uses), with the few functions FMPy
+# does not bind.
+_CV_ONE_STEP = 2
+_CV_TSTOP_RETURN = 1
+_CV_ROOT_RETURN = 2
+_SUNDIALS = None
+
+
+def _sundials():
+    """FMPy's SUNDIALS bindings plus CVodeGetDky, CVodeSetStopTime, CVodeSetMaxHnilWarns and
+    the destructors (loaded on first use: a co-simulation never needs them)."""
+    global _SUNDIALS
+    if _SUNDIALS is None:
+        from ctypes import POINTER as P, c_double, c_int, c_void_p
+        import fmpy.sundials as sd
+        from fmpy.sundials import libraries as lib
+        from fmpy.sundials.sundials_nvector import N_Vector
+
+        def bind(library, name, argtypes, restype=c_int):
+            f = getattr(library, name, None)
+            if f is None:  # a destructor missing: the few bytes are not freed
+                return lambda *args: None
+            f.argtypes, f.restype = argtypes, restype
+            return f
+
+        sd.CVodeGetDky = bind(lib.sundials_cvode, "CVodeGetDky", [c_void_p, c_double, c_int, N_Vector])
+        sd.CVodeSetStopTime = bind(lib.sundials_cvode, "CVodeSetStopTime", [c_void_p, c_double])
+        sd.CVodeSetMaxHnilWarns = bind(lib.sundials_cvode, "CVodeSetMaxHnilWarns", [c_void_p, c_int])
+        sd.SUNLinSolFree_ = bind(lib.sundials_core, "SUNLinSolFree", [c_void_p])
+        sd.SUNMatDestroy_ = bind(lib.sundials_core, "SUNMatDestroy", [c_void_p], None)
+        sd.N_VDestroy_ = bind(lib.sundials_core, "N_VDestroy", [c_void_p], None)
+        sd.SUNContext_Free_ = bind(lib.sundials_core, "SUNContext_Free", None)
+        _SUNDIALS = sd
+    return _SUNDIALS
+
+
+class _MeFmu:
+    """One Model Exchange FMU of the coupled system: its slices of the state and indicator
+    vectors and its raw FMI functions (status checked here)."""
+
+    def __init__(self, lv: _Live, x0: int, z0: int):
+        self.lv, self.unit, self.c = lv, lv.unit, lv.c
+        self.nx, self.nz = lv.unit.nx, lv.unit.nz
+        self.x0, self.z0 = x0, z0
+        fns = lv.s._functions
+        self.f = {k: fns[k] for k in ("fmi2SetTime", "fmi2SetContinuousStates", "fmi2GetDerivatives",
+                                      "fmi2GetEventIndicators", "fmi2GetContinuousStates",
+                                      "fmi2NewDiscreteStates", "fmi2CompletedIntegratorStep",
+                                      "fmi2EnterEventMode", "fmi2EnterContinuousTimeMode",
+                                      "fmi2GetNominalsOfContinuousStates")}
+        self.info = fmi2EventInfo()
+
+    def call(self, name: str, *args, what: str | None = None):
+        res = self.f[name](self.c, *args)
+        if res > 1:  # worse than fmi2Warning
+            label = _STATUS[res] if 0 <= res < len(_STATUS) else str(res)
+            raise MasterError(f"{self.unit.name}: {what or name}", f"returned {label}", self.unit.take_log())
+
+
+def _run_me(prep: "Prepared", lives, out, csv, all_variables, progress):
+    """The model-exchange run of the Rust master (src/master/me.rs), call for call: one CVODE
+    (BDF, dense, rtol = experiment.tolerance or 1e-6, atol = rtol x each state's nominal) over
+    every FMU's states; at every right-hand side and root function each FMU gets the time and
+    its states and the continuous Real connections are passed (sources first); discrete
+    connections only in event mode. Grid points t = start + n h inside a step come from
+    CVodeGetDky (metrics at every point, CSV rows as the output schedule says); at a root,
+    time or step event every FMU enters event mode and iterates fmi2NewDiscreteStates, and
+    CVODE restarts (CVodeReInit). terminateSimulation ends the run as the entry FMU's impact
+    Discard ends a co-simulation. Unlike me.rs this does not check for algebraic loops."""
+    from ctypes import POINTER as P, c_double, c_int, c_void_p, cast
+
+    sd = _sundials()
+    exp = prep.exp
+    t0, h, stop = float(exp["start_time"]), float(exp["step_size"]), float(exp["stop_time"])
+    rtol = float(exp.get("tolerance") or DEFAULT_RTOL)
+    fmus, nx, nz = [], 0, 0
+    for lv in lives:
+        fmus.append(_MeFmu(lv, nx, nz))
+        nx, nz = nx + lv.unit.nx, nz + lv.unit.nz
+    n = max(nx, 1)  # a system without states integrates one dummy state, x' = 0
+    order = prep._init_order()
+    all_movers = [prep._mover(lives, *prep.links[k]) for k in order]
+    cont_movers = [prep._mover(lives, *prep.links[k]) for k in order
+                   if prep.links[k][1].type == "Real" and prep.links[k][1].continuous
+                   and prep.links[k][3].continuous]
+    all_getters = [prep._getter(lives, prep.links[k][0], prep.links[k][1]) for k in order]
+    updaters = prep._updaters(lives, out)
+    write_row = prep._row_writer(lives, csv, all_variables) if csv is not None else None
+    counts = {"rhs": 0, "g": 0}
+    failure = []
+
+    def set_point(t, base):
+        """Every FMU at t with its states from the doubles at address `base`."""
+        for f in fmus:
+            f.call("fmi2SetTime", c_double(t))
+            if f.nx:
+                f.call("fmi2SetContinuousStates", cast(base + 8 * f.x0, P(c_double)), f.nx)
+        for m in cont_movers:
+            m()
+
+    def read_states(yp, which):
+        for f, w in zip(fmus, which):
+            if f.nx and w:
+                f.call("fmi2GetContinuousStates", cast(yp + 8 * f.x0, P(c_double)), f.nx)
+
+    def record(t, row):
+        for up in updaters:
+            up(t)
+        if row and write_row:
+            write_row(t)
+
+    def event_iteration(t):
+        states_changed = [False] * len(fmus)
+        for _ in range(1000):
+            for m in all_movers:
+                m()
+            before = [g() for g in all_getters]
+            needed, next_event = False, None
+            for i, f in enumerate(fmus):
+                f.call("fmi2NewDiscreteStates", byref(f.info))
+                needed |= bool(f.info.newDiscreteStatesNeeded)
+                states_changed[i] |= bool(f.info.valuesOfContinuousStatesChanged)
+                if f.info.terminateSimulation:
+                    return i, None, states_changed
+                if f.info.nextEventTimeDefined:
+                    te = f.info.nextEventTime
+                    if next_event is None or te < next_event[0]:
+                        next_event = (te, i)
+            if needed:
+                continue
+            for m in all_movers:
+                m()
+            if before == [g() for g in all_getters]:
+                return None, next_event, states_changed
+        raise MasterError(f"event iteration at t = {rust_float(t)} s",
+                          "fmi2NewDiscreteStates did not settle in 1000 rounds")
+
+    def end(i, t):
+        out["terminated_by"] = {"fmu": fmus[i].unit.name, "time_s": t}
+        out["final_time_s"] = t
+        record(t, True)
+
+    def evaluate(t, y, result, name, what, recoverable):
+        """set_point(t, y), then every FMU's `name` (derivatives or event indicators) into its
+        slice of `result` (x0/nx or z0/nz): CVODE's callback status."""
+        try:
+            set_point(t, cast(sd.NV_DATA_S(y), c_void_p).value)
+            base = cast(result, c_void_p).value
+            if what == "x" and nx == 0:
+                cast(base, P(c_double))[0] = 0.0  # the dummy state
+            for f in fmus:
+                k, m = (f.x0, f.nx) if what == "x" else (f.z0, f.nz)
+                if m:
+                    f.call(name, cast(base + 8 * k, P(c_double)), m)
+            return 0
+        except MasterError as e:
+            failure[:] = [e]
+            return 1 if recoverable and e.message == "returned Discard" else -1
+
+    def rhs(t, y, ydot, _ud):
+        counts["rhs"] += 1
+        return evaluate(t, y, sd.NV_DATA_S(ydot), "fmi2GetDerivatives", "x", True)
+
+    def roots(t, y, g, _ud):
+        counts["g"] += 1
+        return evaluate(t, y, g, "fmi2GetEventIndicators", "z", False)
+
+    # Initialization Mode is left by _instantiate; an ME FMU is now in Event Mode.
+    started = time.perf_counter()
+    term, next_event, _ = event_iteration(t0)
+    if term is not None:
+        end(term, t0)
+        return
+    for f in fmus:
+        f.call("fmi2EnterContinuousTimeMode")
+
+    ctx = sd.SUNContext()
+    mem = c_void_p()
+    y = atol = dky = mat = ls = None
+    if sd.SUNContext_Create(sd.SUN_COMM_NULL, byref(ctx)) != 0:
+        raise MasterError("SUNContext_Create", "failed")
+    try:
+        y, atol, dky = (sd.N_VNew_Serial(n, ctx) for _ in range(3))
+        yp = cast(sd.NV_DATA_S(y), c_void_p).value
+        yarr = cast(yp, P(c_double))
+        yarr[0] = 0.0
+        read_states(yp, [True] * len(fmus))
+        nominal = (c_double * n)(*([1.0] * n))
+        for f in fmus:
+            if f.nx:
+                f.call("fmi2GetNominalsOfContinuousStates", cast(cast(nominal, c_void_p).value + 8 * f.x0,
+                                                                 P(c_double)), f.nx)
+        ap = cast(sd.NV_DATA_S(atol), c_void_p).value
+        aarr = cast(ap, P(c_double))
+        for k in range(n):
+            nom = abs(nominal[k])
+            aarr[k] = rtol * (nom if math.isfinite(nom) and nom > 0.0 else 1.0)
+        set_point(t0, yp)
+        record(t0, True)
+
+        def check(name, flag):
+            if flag < 0:
+                if failure:
+                    raise failure[0]
+                raise MasterError(f"CVODE: {name}", f"failed with flag {flag}")
+            return flag
+
+        mem.value = sd.CVodeCreate(sd.CV_BDF, ctx)
+        rhs_c, roots_c = sd.CVRhsFn(rhs), sd.CVRootFn(roots)
+        check("CVodeInit", sd.CVodeInit(mem, rhs_c, t0, y))
+        check("CVodeSetMaxHnilWarns", sd.CVodeSetMaxHnilWarns(mem, -1))
+        check("CVodeSVtolerances", sd.CVodeSVtolerances(mem, rtol, atol))
+        mat = sd.SUNDenseMatrix(n, n, ctx)
+        ls = sd.SUNLinSol_Dense(y, mat, ctx)
+        check("CVodeSetLinearSolver", sd.CVodeSetLinearSolver(mem, ls, mat))
+        check("CVodeSetMaxNumSteps", sd.CVodeSetMaxNumSteps(mem, 100_000))
+        if nz:
+            check("CVodeRootInit", sd.CVodeRootInit(mem, nz, roots_c))
+            check("CVodeSetNoInactiveRootWarn", sd.CVodeSetNoInactiveRootWarn(mem))
+
+        n_steps = n_steps_of(exp)
+
+        def grid(k):
+            return stop if k >= n_steps else t0 + float(k) * h
+
+        def stop_for(ev):
+            return stop if ev is None else min(ev[0], stop)
+
+        report_every = max(n_steps // 100, 1)
+
+        def at_grid_point(k, t):
+            """Grid point k (the FMUs at t): the metrics, a row if due; returns k + 1."""
+            record(t, writes_row(exp, k, t) or k == n_steps)
+            out["communication_steps"], out["final_time_s"] = k, t
+            if progress and k % report_every == 0:
+                progress(k / n_steps)
+            return k + 1
+
+        k = 1
+        tret = c_double(t0)
+        dp = cast(sd.NV_DATA_S(dky), c_void_p).value
+        check("CVodeSetStopTime", sd.CVodeSetStopTime(mem, stop_for(next_event)))
+        while True:
+            for u in prep.units:
+                u.take_log()
+            failure.clear()
+            flag = check("CVode", sd.CVode(mem, stop, y, byref(tret), _CV_ONE_STEP))
+            out["integrator_steps"] = out.get("integrator_steps", 0) + 1
+            t = tret.value
+            # The grid points inside the step, by interpolation.
+            while k <= n_steps and t >= grid(k) and t != grid(k):
+                tg = grid(k)
+                check("CVodeGetDky", sd.CVodeGetDky(mem, tg, 0, dky))
+                set_point(tg, dp)
+                k = at_grid_point(k, tg)
+            time_event = next_event is not None and t >= next_event[0]
+            set_point(t, yp)
+            step_event, ended = False, None
+            enter, terminate = fmi2Boolean(), fmi2Boolean()
+            for i, f in enumerate(fmus):
+                f.call("fmi2CompletedIntegratorStep", fmi2True, byref(enter), byref(terminate))
+                step_event |= bool(enter.value)
+                if terminate.value and ended is None:
+                    ended = i
+            if ended is not None:
+                end(ended, t)
+                break
+            at_grid = k <= n_steps and t == grid(k)
+            if flag == _CV_ROOT_RETURN or time_event or step_event:
+                for f in fmus:
+                    f.call("fmi2EnterEventMode")
+                term, next_event, changed = event_iteration(t)
+                out.setdefault("event_times", []).append(t)
+                if term is not None:
+                    end(term, t)
+                    break
+                for f in fmus:
+                    f.call("fmi2EnterContinuousTimeMode")
+                read_states(yp, changed)
+                if next_event is not None and next_event[0] <= t:
+                    raise MasterError(f"{fmus[next_event[1]].unit.name}: fmi2NewDiscreteStates",
+                                      f"nextEventTime = {next_event[0]} s is not after the event at t = {t} s")
+                set_point(t, yp)
+                if not at_grid:
+                    record(t, False)
+                check("CVodeReInit", sd.CVodeReInit(mem, t, y))
+            if at_grid:
+                k = at_grid_point(k, t)
+            if k > n_steps or t >= stop:
+                break
+            check("CVodeSetStopTime", sd.CVodeSetStopTime(mem, stop_for(next_event)))
+    finally:
+        out["rhs_evaluations"], out["event_indicator_evaluations"] = counts["rhs"], counts["g"]
+        out["simulation_wall_time_s"] = time.perf_counter() - started
+        if mem.value:
+            sd.CVodeFree(byref(mem))
+        if ls:
+            sd.SUNLinSolFree_(ls)
+        if mat:
+            sd.SUNMatDestroy_(mat)
+        for v in (y, atol, dky):
+            if v:
+                sd.N_VDestroy_(v)
+        sd.SUNContext_Free_(byref(ctx))
+    for lv in lives:
+        try:
+            lv.s.fmi2Terminate(lv.c)
+        except Exception:
+            pass
 
 
 # ------------------------------------------------------------------ Monte Carlo members (Dask)

@@ -59,7 +59,12 @@ fn scratch(name: &str) -> PathBuf {
 
 /// examples/venus_mission.toml with another stop time, written into `dir`.
 fn mission_system(dir: &Path, stop_time: Option<f64>) -> PathBuf {
-    let src = workspace().join("examples/venus_mission.toml");
+    example_system(dir, "venus_mission.toml", stop_time)
+}
+
+/// examples/NAME with another stop time, written into `dir`.
+fn example_system(dir: &Path, name: &str, stop_time: Option<f64>) -> PathBuf {
+    let src = workspace().join("examples").join(name);
     let mut table: toml::Table = toml::from_str(&std::fs::read_to_string(&src).unwrap()).unwrap();
     if let Some(stop) = stop_time {
         table["experiment"]
@@ -67,7 +72,7 @@ fn mission_system(dir: &Path, stop_time: Option<f64>) -> PathBuf {
             .unwrap()
             .insert("stop_time".into(), toml::Value::Float(stop));
     }
-    let p = dir.join("venus_mission.toml");
+    let p = dir.join(name);
     std::fs::write(&p, toml::to_string(&table).unwrap()).unwrap();
     p
 }
@@ -232,6 +237,27 @@ fn fmpy_mission_matches_the_rust_master_shortened() {
     let n = compare_csv(&rust_csv, &py_csv);
     eprintln!(
         "shortened mission: {} metrics and {n} CSV values agree",
+        rust.metrics.len()
+    );
+}
+
+/// The mission in Model Exchange (examples/venus_mission_me.toml): FMPy's CVODE over the
+/// three ME FMUs, call for call as the Rust master's (src/master/me.rs), gives its numbers.
+#[test]
+fn fmpy_mission_in_model_exchange_matches_the_rust_master() {
+    let Some(py) = setup(&["fmpy"]) else {
+        return;
+    };
+    let dir = scratch("mission-me");
+    let system = workspace().join("examples/venus_mission_me.toml");
+    // The whole descent, to the entry FMU's terminateSimulation at impact.
+    let (rust, rust_csv) = rust_mission(&system);
+    assert_eq!(rust.outcome, aem::master::Outcome::Impact);
+    let (summary, py_csv) = python_mission(&py, &system, &dir.join("fmpy"), None);
+    compare_summary(&rust, &summary);
+    let n = compare_csv(&rust_csv, &py_csv);
+    eprintln!(
+        "mission in Model Exchange: {} metrics and {n} CSV values agree",
         rust.metrics.len()
     );
 }
@@ -410,7 +436,7 @@ fn compare_campaigns(d1: &Path, d2: &Path) {
         serde_json::from_str(&std::fs::read_to_string(d2.join("stats.json")).unwrap()).unwrap();
     let keys = |v: &serde_json::Value| v.as_object().unwrap().keys().cloned().collect::<Vec<_>>();
     assert_eq!(keys(&s1), keys(&s2), "stats.json fields");
-    for f in ["members", "seed", "failed_runs"] {
+    for f in ["members", "seed", "mode", "failed_runs"] {
         assert_eq!(s1[f], s2[f], "{f}");
     }
     assert_eq!(s1["members"], 4);
@@ -446,6 +472,27 @@ fn members_by_worker(dir: &Path) -> BTreeMap<String, Vec<usize>> {
     serde_json::from_value(v["members_by_worker"].clone()).unwrap()
 }
 
+/// `swarm_dask.py` on a LocalCluster of 2 workers: the 4 members of seed 7 into `out`;
+/// returns its stdout.
+fn swarm_local(py: &Path, system: &Path, out: &Path) -> String {
+    let o = Command::new(py)
+        .arg(workspace().join("examples/swarm_dask.py"))
+        .arg("--system")
+        .arg(system)
+        .args(["--members", "4", "--workers", "2", "--seed", "7", "--out"])
+        .arg(out)
+        .env("AEM_FMU_DIR", fmu_dir())
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "swarm_dask.py failed:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
 #[test]
 fn dask_swarm_matches_aem_montecarlo() {
     let Some(py) = setup(&["fmpy", "dask.distributed"]) else {
@@ -456,21 +503,7 @@ fn dask_swarm_matches_aem_montecarlo() {
     let (d1, d2) = (dir.join("aem"), dir.join("dask"));
     aem_montecarlo(&system, &d1);
     let t0 = Instant::now();
-    let o = Command::new(&py)
-        .arg(workspace().join("examples/swarm_dask.py"))
-        .arg("--system")
-        .arg(&system)
-        .args(["--members", "4", "--workers", "2", "--seed", "7", "--out"])
-        .arg(&d2)
-        .env("AEM_FMU_DIR", fmu_dir())
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "swarm_dask.py failed:\n{}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    swarm_local(&py, &system, &d2);
     let t_dask = t0.elapsed().as_secs_f64();
     compare_campaigns(&d1, &d2);
     let placement = members_by_worker(&d2);
@@ -482,6 +515,29 @@ fn dask_swarm_matches_aem_montecarlo() {
     );
     eprintln!(
         "Dask swarm (4 members, 2 workers, 3600 s): {t_dask:.1} s, identical to aem montecarlo"
+    );
+}
+
+/// The swarm of the mission in Model Exchange (examples/venus_mission_me.toml): the FMPy
+/// runner integrates the coupled system with FMPy's CVODE as the Rust master does, call for
+/// call, so the members agree with `aem montecarlo` as closely as in Co-Simulation.
+#[test]
+fn dask_swarm_in_model_exchange_matches_aem_montecarlo() {
+    let Some(py) = setup(&["fmpy", "dask.distributed"]) else {
+        return;
+    };
+    let dir = scratch("swarm-me");
+    let system = example_system(&dir, "venus_mission_me.toml", Some(3600.0));
+    let (d1, d2) = (dir.join("aem"), dir.join("dask"));
+    aem_montecarlo(&system, &d1);
+    let stdout = swarm_local(&py, &system, &d2);
+    compare_campaigns(&d1, &d2);
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d2.join("stats.json")).unwrap()).unwrap();
+    assert_eq!(stats["mode"], "model-exchange");
+    assert!(
+        stdout.starts_with("4 members, seed 7, 0 failed (model-exchange, "),
+        "{stdout}"
     );
 }
 
