@@ -15,7 +15,8 @@ use super::{default_jobs, split_pairs, system_or, Error};
 #[command(after_help = AFTER_HELP)]
 pub struct Args {
     /// System file (default: examples/venus_mission.toml, the coupled entry, thermal and power
-    /// mission).
+    /// mission), in either mode of the master: examples/venus_mission_me.toml runs every
+    /// member in Model Exchange.
     #[arg(long, value_name = "FILE")]
     system: Option<PathBuf>,
     /// Number of members.

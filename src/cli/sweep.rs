@@ -11,7 +11,9 @@ use super::{default_jobs, split_pairs, system_or, Error};
 #[derive(clap::Args)]
 #[command(after_help = AFTER_HELP)]
 pub struct Args {
-    /// System file (default: examples/entry_venus.toml, the entry FMU alone).
+    /// System file (default: examples/entry_venus.toml, the entry FMU alone), in either mode of
+    /// the master (`mode = "model-exchange"` in its [experiment] runs every run in Model
+    /// Exchange).
     #[arg(long, value_name = "FILE")]
     system: Option<PathBuf>,
     /// A swept parameter, NAME=VALUES; repeat for a grid (every combination, the last
