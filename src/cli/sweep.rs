@@ -11,7 +11,9 @@ use super::{default_jobs, split_pairs, system_or, Error};
 #[derive(clap::Args)]
 #[command(after_help = AFTER_HELP)]
 pub struct Args {
-    /// System file (default: examples/entry_venus.toml, the entry FMU alone).
+    /// System file (default: examples/entry_venus.toml, the entry FMU alone), in either mode of
+    /// the master (`mode = "model-exchange"` in its [experiment] runs every run in Model
+    /// Exchange).
     #[arg(long, value_name = "FILE")]
     system: Option<PathBuf>,
     /// A swept parameter, NAME=VALUES; repeat for a grid (every combination, the last
@@ -101,7 +103,12 @@ fn sweep(
             }
         }
     } else {
-        aem::outln!("{} runs, {} failed", records.len(), swept.failed.len());
+        aem::outln!(
+            "{} runs, {} failed ({})",
+            records.len(),
+            swept.failed.len(),
+            swept.mode
+        );
     }
     aem::campaign::print_written(&swept.written);
     aem::campaign::print_failed("sweep", "run", &swept.failed, records.len(), keep_going);
