@@ -909,7 +909,8 @@ def _run_me(prep: "Prepared", lives, out, csv, all_variables, progress):
     every FMU's states; at every right-hand side and root function each FMU gets the time and
     its states and the continuous Real connections are passed (sources first); discrete
     connections only in event mode. Grid points t = start + n h inside a step come from
-    CVodeGetDky (metrics at every point, CSV rows as the output schedule says); at a root,
+    CVodeGetDky (the points that write a CSV row; the metrics there, at every step's end and
+    after every event); at a root,
     time or step event every FMU enters event mode and iterates fmi2NewDiscreteStates, and
     CVODE restarts (CVodeReInit). terminateSimulation ends the run as the entry FMU's impact
     Discard ends a co-simulation. Unlike me.rs this does not check for algebraic loops."""
@@ -1074,9 +1075,10 @@ def _run_me(prep: "Prepared", lives, out, csv, all_variables, progress):
 
         report_every = max(n_steps // 100, 1)
 
-        def at_grid_point(k, t):
-            """Grid point k (the FMUs at t): the metrics, a row if due; returns k + 1."""
-            record(t, writes_row(exp, k, t) or k == n_steps)
+        def at_grid_point(k, t, row):
+            """Grid point k (the FMUs at t): the metrics and a row, if `row`; returns k + 1."""
+            if row:
+                record(t, True)
             out["communication_steps"], out["final_time_s"] = k, t
             if progress and k % report_every == 0:
                 progress(k / n_steps)
@@ -1093,12 +1095,15 @@ def _run_me(prep: "Prepared", lives, out, csv, all_variables, progress):
             flag = check("CVode", sd.CVode(mem, stop, y, byref(tret), _CV_ONE_STEP))
             out["integrator_steps"] = out.get("integrator_steps", 0) + 1
             t = tret.value
-            # The grid points inside the step, by interpolation.
+            # The grid points inside the step that write a row, by interpolation (the metrics
+            # are sampled there, at every step's end and after every event).
             while k <= n_steps and t >= grid(k) and t != grid(k):
                 tg = grid(k)
-                check("CVodeGetDky", sd.CVodeGetDky(mem, tg, 0, dky))
-                set_point(tg, dp)
-                k = at_grid_point(k, tg)
+                row = writes_row(exp, k, tg) or k == n_steps
+                if row:
+                    check("CVodeGetDky", sd.CVodeGetDky(mem, tg, 0, dky))
+                    set_point(tg, dp)
+                k = at_grid_point(k, tg, row)
             time_event = next_event is not None and t >= next_event[0]
             set_point(t, yp)
             step_event, ended = False, None
@@ -1112,7 +1117,10 @@ def _run_me(prep: "Prepared", lives, out, csv, all_variables, progress):
                 end(ended, t)
                 break
             at_grid = k <= n_steps and t == grid(k)
-            if flag == _CV_ROOT_RETURN or time_event or step_event:
+            event = flag == _CV_ROOT_RETURN or time_event or step_event
+            if not event and not at_grid:
+                record(t, False)
+            if event:
                 for f in fmus:
                     f.call("fmi2EnterEventMode")
                 term, next_event, changed = event_iteration(t)
@@ -1131,7 +1139,7 @@ def _run_me(prep: "Prepared", lives, out, csv, all_variables, progress):
                     record(t, False)
                 check("CVodeReInit", sd.CVodeReInit(mem, t, y))
             if at_grid:
-                k = at_grid_point(k, t)
+                k = at_grid_point(k, t, True)
             if k > n_steps or t >= stop:
                 break
             check("CVodeSetStopTime", sd.CVodeSetStopTime(mem, stop_for(next_event)))
