@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{aac96e31-29c5-b43a-0aa6-6481f87e8445}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="11">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatEntry" guid="{7a51d08b-d1d4-f163-b709-6ae97faff506}" description="ChipSat atmospheric entry: planar point mass, rarefied-flow flat-plate aerodynamics, tabulated atmospheres (Vivenzio, Fries and Welch, IAC 2019), integrated by CVODE" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="11">
   <ModelExchange modelIdentifier="ChipSatEntry" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ChipSatEntry" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -348,25 +348,25 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="43" dependencies=""/>
-      <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies=""/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies=""/>
+      <Unknown index="43" dependencies="43" dependenciesKind="dependent"/>
+      <Unknown index="44" dependencies="44" dependenciesKind="dependent"/>
+      <Unknown index="45" dependencies="44 45" dependenciesKind="dependent dependent"/>
+      <Unknown index="46" dependencies="46" dependenciesKind="dependent"/>
+      <Unknown index="47" dependencies="1 40 41 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="48" dependencies="39 43" dependenciesKind="dependent dependent"/>
       <Unknown index="49" dependencies=""/>
-      <Unknown index="50" dependencies=""/>
-      <Unknown index="51" dependencies=""/>
-      <Unknown index="52" dependencies=""/>
-      <Unknown index="53" dependencies=""/>
-      <Unknown index="54" dependencies=""/>
-      <Unknown index="55" dependencies=""/>
-      <Unknown index="56" dependencies=""/>
-      <Unknown index="57" dependencies=""/>
-      <Unknown index="58" dependencies=""/>
-      <Unknown index="59" dependencies=""/>
-      <Unknown index="60" dependencies=""/>
-      <Unknown index="61" dependencies=""/>
+      <Unknown index="50" dependencies="1 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="51" dependencies="1 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="52" dependencies="1 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="53" dependencies="1 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="54" dependencies="1 39 40 41 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="55" dependencies="39 43" dependenciesKind="dependent dependent"/>
+      <Unknown index="56" dependencies="43" dependenciesKind="dependent"/>
+      <Unknown index="57" dependencies="39 43" dependenciesKind="dependent dependent"/>
+      <Unknown index="58" dependencies="1 40 41 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="59" dependencies="40 43" dependenciesKind="dependent dependent"/>
+      <Unknown index="60" dependencies="1 41 43" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="61" dependencies="1 39 40 41 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="62" dependencies=""/>
       <Unknown index="63" dependencies=""/>
       <Unknown index="64" dependencies=""/>
@@ -380,48 +380,48 @@
       <Unknown index="72" dependencies=""/>
     </Outputs>
     <Derivatives>
-      <Unknown index="73"/>
-      <Unknown index="74"/>
-      <Unknown index="75"/>
-      <Unknown index="76"/>
+      <Unknown index="73" dependencies="44 45" dependenciesKind="dependent dependent"/>
+      <Unknown index="74" dependencies="1 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="75" dependencies="1 39 40 41 42 43 44 45" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="76" dependencies="43 44 45" dependenciesKind="dependent dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="43" dependencies="23"/>
-      <Unknown index="44" dependencies="24"/>
-      <Unknown index="45" dependencies="25"/>
+      <Unknown index="43" dependencies="23" dependenciesKind="dependent"/>
+      <Unknown index="44" dependencies="24" dependenciesKind="dependent"/>
+      <Unknown index="45" dependencies="25" dependenciesKind="dependent"/>
       <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies="2 3 4 23 24 25 31 32 33 34 35 36 37 38 40 41"/>
-      <Unknown index="48" dependencies="2 3 4 5 10 20 23 39"/>
-      <Unknown index="49" dependencies="2 3 4 5 10 20 23 39"/>
-      <Unknown index="50" dependencies="2 3 4 5 6 7 8 9 10 13 14 15 16 20 21 22 23 24 25 31 32 33 34 35 36 37 38 39 40 41 42"/>
-      <Unknown index="51" dependencies="2 3 4 5 6 7 8 9 10 13 14 15 16 20 21 22 23 24 25 31 32 33 34 35 36 37 38 39 40 41 42"/>
-      <Unknown index="52" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42"/>
-      <Unknown index="53" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42"/>
-      <Unknown index="54" dependencies="2 3 4 23 24 25 31 32 33 34 35 36 37 38 39 40 41"/>
-      <Unknown index="55" dependencies="2 3 4 23 39"/>
-      <Unknown index="56" dependencies="2 3 4 23"/>
-      <Unknown index="57" dependencies="2 3 4 23 39"/>
-      <Unknown index="58" dependencies="23 24 25 31 32 33 34 35 36 37 38 40 41"/>
-      <Unknown index="59" dependencies="23 31 32 33 34 35 36 37 38 40 41"/>
-      <Unknown index="60" dependencies="23 31 32 33 34 35 36 37 38 40 41"/>
-      <Unknown index="61" dependencies="2 3 4 5 10 20 23 24 25 31 32 33 34 35 36 37 38 39 40 41"/>
+      <Unknown index="47" dependencies="2 3 4 23 24 25 31 32 33 34 35 36 37 38 40 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="48" dependencies="2 3 4 5 10 20 23 39" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="49" dependencies="2 3 4 5 10 20 23 39" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="50" dependencies="2 3 4 5 6 7 8 9 10 13 14 15 16 20 21 22 23 24 25 31 32 33 34 35 36 37 38 39 40 41 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="51" dependencies="2 3 4 5 6 7 8 9 10 13 14 15 16 20 21 22 23 24 25 31 32 33 34 35 36 37 38 39 40 41 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="52" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="53" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="54" dependencies="2 3 4 23 24 25 31 32 33 34 35 36 37 38 39 40 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="55" dependencies="2 3 4 23 39" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="56" dependencies="2 3 4 23" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="57" dependencies="2 3 4 23 39" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="58" dependencies="23 24 25 31 32 33 34 35 36 37 38 40 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="59" dependencies="23 31 32 33 34 35 36 37 38 40 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="60" dependencies="23 31 32 33 34 35 36 37 38 40 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="61" dependencies="2 3 4 5 10 20 23 24 25 31 32 33 34 35 36 37 38 39 40 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="62" dependencies=""/>
-      <Unknown index="63" dependencies="23 26 27"/>
+      <Unknown index="63" dependencies="23 26 27" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="64" dependencies=""/>
-      <Unknown index="65" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42"/>
-      <Unknown index="66" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42"/>
-      <Unknown index="67" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42"/>
+      <Unknown index="65" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="66" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="67" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 30 31 32 33 34 35 36 37 38 39 40 41 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="68" dependencies=""/>
       <Unknown index="69" dependencies=""/>
       <Unknown index="70" dependencies=""/>
       <Unknown index="71" dependencies=""/>
-      <Unknown index="72" dependencies="2 3 4 23 24 25 29 30"/>
+      <Unknown index="72" dependencies="2 3 4 23 24 25 29 30" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="73"/>
       <Unknown index="74"/>
       <Unknown index="75"/>
       <Unknown index="76"/>
-      <Unknown index="88" dependencies="5 10 11 12 17 18 19"/>
-      <Unknown index="89" dependencies="5 10 20"/>
+      <Unknown index="88" dependencies="5 10 11 12 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="89" dependencies="5 10 20" dependenciesKind="dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

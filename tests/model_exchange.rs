@@ -612,3 +612,57 @@ fn parse_csv_text(text: &str) -> (Vec<String>, Vec<Vec<String>>) {
         .collect();
     (header, rows)
 }
+
+/// The ChipSat FMUs' outputs depend on their continuous states too (ModelStructure `<Outputs>`
+/// in Model Exchange), which is no algebraic loop: the two-way coupling
+/// thermal.surface_temperature -> entry.wall_temperature (the surface temperature is a function
+/// of thermal's state) plans. A cycle through direct feedthroughs (entry's acceleration load
+/// depends on its wall_temperature input, thermal's heat flux on its knudsen input) is
+/// refused, named.
+#[test]
+fn state_dependencies_are_no_algebraic_loop() {
+    let system = |back: &str, forth: &str| {
+        format!(
+            r#"
+connections = [
+    {{ from = "entry.density", to = "thermal.density" }},
+    {{ from = "entry.airspeed", to = "thermal.velocity" }},
+    {{ from = "{forth}", to = "thermal.knudsen" }},
+    {{ from = "{back}", to = "entry.wall_temperature" }},
+]
+
+[experiment]
+mode = "model-exchange"
+stop_time = 10.0
+step_size = 1.0
+
+[fmus.entry]
+fmu = "ChipSatEntry"
+[fmus.entry.parameters]
+reemission_temperature = "wall"
+[fmus.thermal]
+fmu = "ChipSatThermal"
+"#
+        )
+    };
+    let two_way = write_system(
+        "chipsat-two-way",
+        &system("thermal.surface_temperature", "entry.knudsen"),
+    );
+    if let Err(e) = prepare_file(&two_way) {
+        panic!("{e}");
+    }
+    let ring = write_system(
+        "chipsat-ring",
+        &system("thermal.heat_flux", "entry.acceleration_load"),
+    );
+    let err = prepare_file(&ring).err().expect("refused").to_string();
+    assert!(
+        err.contains(
+            "algebraic loop entry.acceleration_load -> thermal.knudsen -> thermal.heat_flux -> entry.wall_temperature -> entry.acceleration_load"
+        ) || err.contains(
+            "algebraic loop thermal.heat_flux -> entry.wall_temperature -> entry.acceleration_load -> thermal.knudsen -> thermal.heat_flux"
+        ),
+        "{err}"
+    );
+}

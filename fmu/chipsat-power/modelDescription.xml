@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{270ce801-2229-06b8-8472-ae6a4d568f46}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{93da8cc3-a759-bb11-1f47-6fce0c712075}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
   <ModelExchange modelIdentifier="ChipSatPower" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ChipSatPower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -245,56 +245,56 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="27" dependencies="2 3 4 42"/>
-      <Unknown index="28" dependencies="2 3 4 42"/>
-      <Unknown index="29" dependencies="2 3 4 42"/>
-      <Unknown index="30" dependencies="2 3 4 42"/>
-      <Unknown index="31" dependencies="2 3 4 42"/>
-      <Unknown index="32" dependencies="2 3 4 42"/>
-      <Unknown index="33" dependencies="33"/>
-      <Unknown index="34" dependencies="34"/>
-      <Unknown index="35" dependencies="35"/>
-      <Unknown index="36" dependencies="36"/>
-      <Unknown index="37" dependencies="2 3 4 42"/>
-      <Unknown index="38" dependencies="39"/>
-      <Unknown index="39" dependencies="39"/>
-      <Unknown index="40" dependencies="2 3 4 42"/>
-      <Unknown index="41" dependencies="2 3 4"/>
-      <Unknown index="42" dependencies="42"/>
-      <Unknown index="43" dependencies="2 3 4 42"/>
-      <Unknown index="44" dependencies="2 3 4 33 34 35 36 39 42"/>
-      <Unknown index="45" dependencies="2 3 4 42"/>
-      <Unknown index="46" dependencies="2 3 4 42"/>
+      <Unknown index="27" dependencies="3 42" dependenciesKind="dependent dependent"/>
+      <Unknown index="28" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="29" dependencies="3 42" dependenciesKind="dependent dependent"/>
+      <Unknown index="30" dependencies="3 42" dependenciesKind="dependent dependent"/>
+      <Unknown index="31" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="32" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="33" dependencies="33" dependenciesKind="dependent"/>
+      <Unknown index="34" dependencies="34" dependenciesKind="dependent"/>
+      <Unknown index="35" dependencies="35" dependenciesKind="dependent"/>
+      <Unknown index="36" dependencies="36" dependenciesKind="dependent"/>
+      <Unknown index="37" dependencies="3 42" dependenciesKind="dependent dependent"/>
+      <Unknown index="38" dependencies="39" dependenciesKind="dependent"/>
+      <Unknown index="39" dependencies="39" dependenciesKind="dependent"/>
+      <Unknown index="40" dependencies="2" dependenciesKind="dependent"/>
+      <Unknown index="41" dependencies="3" dependenciesKind="dependent"/>
+      <Unknown index="42" dependencies="42" dependenciesKind="dependent"/>
+      <Unknown index="43" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="44" dependencies="2 3 33 34 35 36 39 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="45" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="46" dependencies=""/>
     </Outputs>
     <Derivatives>
-      <Unknown index="47"/>
-      <Unknown index="48"/>
-      <Unknown index="49"/>
-      <Unknown index="50"/>
-      <Unknown index="51"/>
-      <Unknown index="52"/>
+      <Unknown index="47" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="48" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="49" dependencies="3 42" dependenciesKind="dependent dependent"/>
+      <Unknown index="50" dependencies="2" dependenciesKind="dependent"/>
+      <Unknown index="51" dependencies="4" dependenciesKind="dependent"/>
+      <Unknown index="52" dependencies="2" dependenciesKind="dependent"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="27" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="28" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="29" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="30" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="31" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="32" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="27" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="28" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="29" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="30" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="31" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="32" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="33" dependencies=""/>
       <Unknown index="34" dependencies=""/>
       <Unknown index="35" dependencies=""/>
       <Unknown index="36" dependencies=""/>
-      <Unknown index="37" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="37" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="38" dependencies=""/>
       <Unknown index="39" dependencies=""/>
-      <Unknown index="40" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="41" dependencies="3 5 6 7 8 20 21"/>
-      <Unknown index="42" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="43" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="44" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="45" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
-      <Unknown index="46" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23"/>
+      <Unknown index="40" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="41" dependencies="3 5 6 7 8 20 21" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="42" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="43" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="44" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="45" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="46" dependencies="2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 18 19 20 21 22 23" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="47"/>
       <Unknown index="48"/>
       <Unknown index="49"/>

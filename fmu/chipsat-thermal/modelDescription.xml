@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{4f0d11b1-9c22-96ae-978f-e9779d0722b4}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatThermal" guid="{71af8566-6531-161e-4deb-89d410433b35}" description="ChipSat heating (free molecular / Matting / Sutton-Graves), radiation, convection and conduction through an optional aerogel shield, per unit area" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
   <ModelExchange modelIdentifier="ChipSatThermal" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ChipSatThermal" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -301,54 +301,54 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="42" dependencies="37 38 39 41"/>
-      <Unknown index="43" dependencies="44"/>
-      <Unknown index="44" dependencies="44"/>
-      <Unknown index="45" dependencies="45"/>
-      <Unknown index="46" dependencies="44"/>
+      <Unknown index="42" dependencies="37 38 41" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="43" dependencies="44" dependenciesKind="dependent"/>
+      <Unknown index="44" dependencies="44" dependenciesKind="dependent"/>
+      <Unknown index="45" dependencies="45" dependenciesKind="dependent"/>
+      <Unknown index="46" dependencies="44" dependenciesKind="dependent"/>
       <Unknown index="47" dependencies=""/>
       <Unknown index="48" dependencies=""/>
-      <Unknown index="49" dependencies="45"/>
-      <Unknown index="50" dependencies="50"/>
-      <Unknown index="51" dependencies="51"/>
-      <Unknown index="52" dependencies="44"/>
-      <Unknown index="53" dependencies="44 45 50 51"/>
-      <Unknown index="54" dependencies="37 38 39 41 44"/>
-      <Unknown index="55" dependencies="37 38 39 41 44"/>
-      <Unknown index="56" dependencies="37 38 39 41"/>
-      <Unknown index="57" dependencies="41"/>
+      <Unknown index="49" dependencies="45" dependenciesKind="dependent"/>
+      <Unknown index="50" dependencies="50" dependenciesKind="dependent"/>
+      <Unknown index="51" dependencies="51" dependenciesKind="dependent"/>
+      <Unknown index="52" dependencies="44" dependenciesKind="dependent"/>
+      <Unknown index="53" dependencies="44 45 50 51" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="54" dependencies="39 44" dependenciesKind="dependent dependent"/>
+      <Unknown index="55" dependencies="37 38 39 41 44" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="56" dependencies="37 38 39 41" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="57" dependencies="41" dependenciesKind="dependent"/>
       <Unknown index="58" dependencies=""/>
-      <Unknown index="59" dependencies="40"/>
-      <Unknown index="60" dependencies="37 38 39 41"/>
+      <Unknown index="59" dependencies="40" dependenciesKind="dependent"/>
+      <Unknown index="60" dependencies="37 38 41" dependenciesKind="dependent dependent dependent"/>
       <Unknown index="61" dependencies=""/>
       <Unknown index="62" dependencies=""/>
     </Outputs>
     <Derivatives>
-      <Unknown index="63"/>
-      <Unknown index="64"/>
-      <Unknown index="65"/>
-      <Unknown index="66"/>
+      <Unknown index="63" dependencies="37 38 39 41 44" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="64" dependencies="39 44" dependenciesKind="dependent dependent"/>
+      <Unknown index="65" dependencies="37 38 39 41 44" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="66" dependencies="37 38 41" dependenciesKind="dependent dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
-      <Unknown index="42" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 37 38 39 41"/>
-      <Unknown index="43" dependencies="19"/>
-      <Unknown index="44" dependencies="19"/>
+      <Unknown index="42" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 37 38 39 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="43" dependencies="19" dependenciesKind="dependent"/>
+      <Unknown index="44" dependencies="19" dependenciesKind="dependent"/>
       <Unknown index="45" dependencies=""/>
-      <Unknown index="46" dependencies="19"/>
-      <Unknown index="47" dependencies="19 20"/>
+      <Unknown index="46" dependencies="19" dependenciesKind="dependent"/>
+      <Unknown index="47" dependencies="19 20" dependenciesKind="dependent dependent"/>
       <Unknown index="48" dependencies=""/>
       <Unknown index="49" dependencies=""/>
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
       <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
-      <Unknown index="54" dependencies="16 17 18 19 39"/>
-      <Unknown index="55" dependencies="2 5 6 19 25 26 27 28 29 37 38 39 41"/>
-      <Unknown index="56" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 37 38 39 41"/>
-      <Unknown index="57" dependencies="41"/>
-      <Unknown index="58" dependencies="33 34 35"/>
-      <Unknown index="59" dependencies="14 36 40"/>
-      <Unknown index="60" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 37 38 39 41"/>
+      <Unknown index="54" dependencies="16 17 18 19 39" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="55" dependencies="2 5 6 19 25 26 27 28 29 37 38 39 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="56" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 37 38 39 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="57" dependencies="41" dependenciesKind="dependent"/>
+      <Unknown index="58" dependencies="33 34 35" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="59" dependencies="14 36 40" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="60" dependencies="2 3 4 5 6 7 25 26 27 28 29 30 31 32 37 38 39 41" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="61" dependencies=""/>
       <Unknown index="62" dependencies=""/>
       <Unknown index="63"/>

@@ -365,9 +365,10 @@ fn dependencies(info: &ModelInfo, errs: &mut Vec<String>) {
                 match info.variables.iter().find(|k| k.vr == *d) {
                     None => errs.push(format!("{id}: {what} dependency vr={d} does not exist")),
                     Some(k) => {
-                        // continuous states are knowns of outputs and derivatives (ME)
+                        // continuous states and the time are knowns of outputs and
+                        // derivatives (ME)
                         let known = k.causality == C::Input
-                            || (!params_ok && is_state(info, k))
+                            || (!params_ok && (is_state(info, k) || k.causality == C::Independent))
                             || (params_ok
                                 && k.causality == C::Parameter
                                 && k.effective_initial() == Some(Initial::Exact));
@@ -378,7 +379,7 @@ fn dependencies(info: &ModelInfo, errs: &mut Vec<String>) {
                                 if params_ok {
                                     "an input or an exact parameter"
                                 } else {
-                                    "an input or a continuous state"
+                                    "an input, a continuous state or the time"
                                 }
                             ));
                         }

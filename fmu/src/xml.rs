@@ -340,6 +340,25 @@ struct Unknown {
     /// Space-separated 1-based indices of the knowns, ascending (`""`: none).
     #[serde(rename = "@dependencies", skip_serializing_if = "Option::is_none")]
     dependencies: Option<String>,
+    /// `dependent` for each of `dependencies` (no particular structure: the models are
+    /// nonlinear in their knowns); absent where `dependencies` is empty or absent.
+    #[serde(rename = "@dependenciesKind", skip_serializing_if = "Option::is_none")]
+    dependencies_kind: Option<String>,
+}
+
+impl Unknown {
+    /// The unknown at (0-based) table position `i`, depending on the value references `vrs`.
+    fn new(info: &ModelInfo, i: usize, vrs: Option<&[u32]>) -> Self {
+        let dependencies = dependency_indices(info, vrs);
+        let n = dependencies
+            .as_deref()
+            .map_or(0, |d| d.split_whitespace().count());
+        Unknown {
+            index: i + 1,
+            dependencies,
+            dependencies_kind: (n > 0).then(|| vec!["dependent"; n].join(" ")),
+        }
+    }
 }
 
 fn unknowns(list: Vec<Unknown>) -> Option<Unknowns> {
@@ -575,10 +594,7 @@ fn model_structure(info: &ModelInfo) -> Structure {
         .iter()
         .enumerate()
         .filter(|(_, v)| v.causality == Causality::Output)
-        .map(|(i, v)| Unknown {
-            index: i + 1,
-            dependencies: dependency_indices(info, v.output_dependencies),
-        })
+        .map(|(i, v)| Unknown::new(info, i, v.output_dependencies))
         .collect();
     // Model Exchange: every derivative, with the states and inputs it depends on.
     let derivatives: Vec<Unknown> = info
@@ -586,10 +602,7 @@ fn model_structure(info: &ModelInfo) -> Structure {
         .iter()
         .enumerate()
         .filter(|(_, v)| v.derivative_of.is_some())
-        .map(|(i, v)| Unknown {
-            index: i + 1,
-            dependencies: dependency_indices(info, v.output_dependencies),
-        })
+        .map(|(i, v)| Unknown::new(info, i, v.output_dependencies))
         .collect();
     let is_state = |v: &Variable| info.variables.iter().any(|d| d.derivative_of == Some(v.vr));
     // FMI 2.0 §2.2.8 InitialUnknowns: outputs with initial approx/calculated, calculated
@@ -605,10 +618,7 @@ fn model_structure(info: &ModelInfo) -> Structure {
                 || v.causality == Causality::CalculatedParameter
                 || ((v.derivative_of.is_some() || is_state(v)) && not_exact)
         })
-        .map(|(i, v)| Unknown {
-            index: i + 1,
-            dependencies: dependency_indices(info, v.initial_dependencies),
-        })
+        .map(|(i, v)| Unknown::new(info, i, v.initial_dependencies))
         .collect();
     Structure {
         outputs: unknowns(outputs),

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="AemDahlquist" guid="{d3804c2d-c17f-23e3-83c5-d8f91cb562ac}" description="Dahlquist test equation x' = -k x + u (test FMU of aem-fmu)" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
+<fmiModelDescription fmiVersion="2.0" modelName="AemDahlquist" guid="{eba7bfb3-38ea-47a4-0613-d5680938459c}" description="Dahlquist test equation x' = -k x + u (test FMU of aem-fmu)" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
   <ModelExchange modelIdentifier="AemDahlquist" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="AemDahlquist" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -66,7 +66,7 @@
       <Unknown index="6"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="11" dependencies="4 5"/>
+      <Unknown index="11" dependencies="4 5" dependenciesKind="dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="5"/>

@@ -326,7 +326,7 @@ fn model_exchange_is_declared_from_the_derivatives() {
     );
     assert!(
         x.contains(
-            "<Derivatives>\n      <Unknown index=\"4\" dependencies=\"2 3\"/>\n    </Derivatives>"
+            "<Derivatives>\n      <Unknown index=\"4\" dependencies=\"2 3\" dependenciesKind=\"dependent dependent\"/>\n    </Derivatives>"
         ),
         "{x}"
     );

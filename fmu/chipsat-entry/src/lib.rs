@@ -154,8 +154,8 @@ static UNITS: &[UnitDef] = &[
 ];
 
 /// `InitialUnknowns` dependencies: the parameters and inputs each initial value is computed
-/// from (checked by perturbing every known in `tests/interop.rs`). After initialization no
-/// output depends directly on the input: a new `density_scale` acts from the next step.
+/// from (checked by perturbing every known in `tests/interop.rs`); the `ME_*` lists are the
+/// `<Outputs>` and `<Derivatives>` dependencies.
 mod deps {
     use super::vr::*;
     use aem_fmu::join;
@@ -237,6 +237,42 @@ mod deps {
     const ESCAPE_A: [u32; 8] = join(ATM_A, [V0, GAMMA0, PLANET_RADIUS, SURFACE_GRAVITY]);
     pub const ESCAPE: &[u32] = &ESCAPE_A;
     pub const NONE: &[u32] = &[];
+
+    // Model Exchange `<Outputs>` and `<Derivatives>`: the continuous states, the inputs and
+    // the time each output and derivative is a function of in Continuous-Time Mode (checked by
+    // perturbing each in `tests/structure.rs`). In Co-Simulation only the inputs matter, and
+    // an input set at a communication point acts from there on: the outputs there are the
+    // step's, with no direct feedthrough a master could see.
+    pub const ME_ALTITUDE: &[u32] = &[ALTITUDE];
+    pub const ME_VELOCITY: &[u32] = &[VELOCITY];
+    pub const ME_DOWNRANGE: &[u32] = &[DOWNRANGE];
+    /// The direction of the velocity (vertical at rest).
+    pub const ME_ANGLE: &[u32] = &[VELOCITY, FLIGHT_PATH_ANGLE];
+    /// dh/dt and dx/dt: the kinematics.
+    pub const ME_CLIMB: &[u32] = &[VELOCITY, FLIGHT_PATH_ANGLE];
+    pub const ME_GROUND_TRACK: &[u32] = &[ALTITUDE, VELOCITY, FLIGHT_PATH_ANGLE];
+    /// The atmosphere table at the altitude, and scaled by the input.
+    pub const ME_ATM: &[u32] = &[ALTITUDE];
+    pub const ME_SCALED_ATM: &[u32] = &[ALTITUDE, DENSITY_SCALE];
+    /// The total winds: the profile at the altitude plus the input; the turbulence in time.
+    pub const ME_WIND_H: &[u32] = &[ALTITUDE, WIND_HORIZONTAL];
+    pub const ME_WIND_V: &[u32] = &[TIME, ALTITUDE, WIND_VERTICAL];
+    const ME_AIR_A: [u32; 6] = [
+        TIME,
+        ALTITUDE,
+        VELOCITY,
+        FLIGHT_PATH_ANGLE,
+        WIND_HORIZONTAL,
+        WIND_VERTICAL,
+    ];
+    /// The airspeed (and the Mach number): the ground velocity and the winds.
+    pub const ME_AIR: &[u32] = &ME_AIR_A;
+    const ME_Q_A: [u32; 7] = join(ME_AIR_A, [DENSITY_SCALE]);
+    /// The dynamic pressure and the Reynolds number: the airspeed and the density.
+    pub const ME_Q: &[u32] = &ME_Q_A;
+    const ME_AERO_A: [u32; 8] = join(ME_Q_A, [WALL_TEMPERATURE]);
+    /// The coefficients, the load and the accelerations: the flow and the re-emission wall.
+    pub const ME_AERO: &[u32] = &ME_AERO_A;
 }
 
 /// Value of an output that does not exist yet (crossing not reached, no impact).
@@ -405,42 +441,42 @@ aem_fmu::bind! {
         wall_temperature_K => wall_temperature = 43: .unit("K").range(0.0, 1.0e4).declared_type("Temperature")
             .describe("Wall (chip surface) temperature of the diffuse re-emission, used only with reemission_temperature = \"wall\" (> 0; e.g. ChipSatThermal's surface_temperature); held over each step, a change applies from the current communication point"),
     }
-    // Initial dependencies as declared; no output depends directly on the input (a new
-    // density_scale acts from the next step).
+    // Initial dependencies as declared; the outputs' on the states, the inputs and the time
+    // are Model Exchange's (`deps::ME_*`).
     outputs outputs: EntryOutputs {
         .. time_s;
-        altitude_m => altitude = 100: .unit("m").declared_type("Altitude").initial_deps(&[vr::H0]).output_deps(deps::NONE).nominal(1.0)
+        altitude_m => altitude = 100: .unit("m").declared_type("Altitude").initial_deps(&[vr::H0]).output_deps(deps::ME_ALTITUDE).nominal(1.0)
             .describe("Altitude above the reference radius"),
-        velocity_m_s => velocity = 101: .unit("m/s").initial_deps(&[vr::V0]).output_deps(deps::NONE).nominal(1e-3).describe("Ground speed (relative to the rotating surface; the airspeed is airspeed)"),
-        flight_path_angle_rad => flight_path_angle = 102: .unit("rad").declared_type("Angle").initial_deps(&[vr::GAMMA0]).output_deps(deps::NONE).nominal(1e-6)
+        velocity_m_s => velocity = 101: .unit("m/s").initial_deps(&[vr::V0]).output_deps(deps::ME_VELOCITY).nominal(1e-3).describe("Ground speed (relative to the rotating surface; the airspeed is airspeed)"),
+        flight_path_angle_rad => flight_path_angle = 102: .unit("rad").declared_type("Angle").initial_deps(&[vr::GAMMA0]).output_deps(deps::ME_ANGLE).nominal(1e-6)
             .describe("Flight-path angle of the ground velocity, positive below the horizontal (with wind it may leave [-pi/2, pi/2]: pi = flying backwards, carried by a headwind)"),
-        downrange_m => downrange = 103: .unit("m").declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::NONE).nominal(1.0)
+        downrange_m => downrange = 103: .unit("m").declared_type("Altitude").initial_deps(deps::NONE).output_deps(deps::ME_DOWNRANGE).nominal(1.0)
             .describe("Ground track at the reference radius, over the rotating surface"),
-        mach => mach = 104: .unit("1").initial_deps(deps::STATE_ATM).output_deps(deps::NONE).describe("Mach number of the airspeed"),
-        knudsen => knudsen = 105: .unit("1").initial_deps(deps::KN).output_deps(deps::NONE)
+        mach => mach = 104: .unit("1").initial_deps(deps::STATE_ATM).output_deps(deps::ME_AIR).describe("Mach number of the airspeed"),
+        knudsen => knudsen = 105: .unit("1").initial_deps(deps::KN).output_deps(deps::ME_SCALED_ATM)
             .describe("Knudsen number (mean free path / characteristic length)"),
         regime => regime = 106 as code: .initial_deps(deps::KN).output_deps(deps::NONE)
             .describe("Flow regime: 0 free molecular, 1 transitional, 2 continuum"),
-        drag_coefficient => drag_coefficient = 107: .unit("1").initial_deps(deps::AERO).output_deps(deps::NONE).describe("C_D"),
-        lift_coefficient => lift_coefficient = 108: .unit("1").initial_deps(deps::AERO).output_deps(deps::NONE).describe("C_L"),
-        ballistic_coefficient_kg_m2 => ballistic_coefficient = 109: .unit("kg/m2").initial_deps(deps::LOAD).output_deps(deps::NONE)
+        drag_coefficient => drag_coefficient = 107: .unit("1").initial_deps(deps::AERO).output_deps(deps::ME_AERO).describe("C_D"),
+        lift_coefficient => lift_coefficient = 108: .unit("1").initial_deps(deps::AERO).output_deps(deps::ME_AERO).describe("C_L"),
+        ballistic_coefficient_kg_m2 => ballistic_coefficient = 109: .unit("kg/m2").initial_deps(deps::LOAD).output_deps(deps::ME_AERO)
             .describe("m / (C_D A)"),
-        acceleration_load => acceleration_load = 110: .unit("1").initial_deps(deps::LOAD).output_deps(deps::NONE)
+        acceleration_load => acceleration_load = 110: .unit("1").initial_deps(deps::LOAD).output_deps(deps::ME_AERO)
             .describe("Aerodynamic acceleration |D + L| / m in units of the planet's g0"),
-        dynamic_pressure_Pa => dynamic_pressure = 111: .unit("Pa").initial_deps(deps::Q).output_deps(deps::NONE).describe("rho V^2 / 2, V the airspeed"),
-        density_kg_m3 => density = 112: .unit("kg/m3").initial_deps(deps::SCALED_ATM).output_deps(deps::NONE)
+        dynamic_pressure_Pa => dynamic_pressure = 111: .unit("Pa").initial_deps(deps::Q).output_deps(deps::ME_Q).describe("rho V^2 / 2, V the airspeed"),
+        density_kg_m3 => density = 112: .unit("kg/m3").initial_deps(deps::SCALED_ATM).output_deps(deps::ME_SCALED_ATM)
             .describe("Atmospheric density (scaled)"),
-        temperature_K => temperature = 113: .unit("K").declared_type("Temperature").initial_deps(deps::ATM).output_deps(deps::NONE)
+        temperature_K => temperature = 113: .unit("K").declared_type("Temperature").initial_deps(deps::ATM).output_deps(deps::ME_ATM)
             .describe("Atmospheric temperature"),
-        pressure_Pa => pressure = 114: .unit("Pa").initial_deps(deps::SCALED_ATM).output_deps(deps::NONE)
+        pressure_Pa => pressure = 114: .unit("Pa").initial_deps(deps::SCALED_ATM).output_deps(deps::ME_SCALED_ATM)
             .describe("Atmospheric pressure (scaled)"),
-        airspeed_m_s => airspeed = 130: .unit("m/s").initial_deps(deps::AIR).output_deps(deps::NONE)
+        airspeed_m_s => airspeed = 130: .unit("m/s").initial_deps(deps::AIR).output_deps(deps::ME_AIR)
             .describe("Speed relative to the air (velocity minus the wind): what the aerodynamics and heating use (connect it to ChipSatThermal's velocity when there is wind; equal to velocity without wind)"),
-        wind_horizontal_total_m_s => wind_horizontal_total = 131: .unit("m/s").initial_deps(deps::WIND).output_deps(deps::NONE)
+        wind_horizontal_total_m_s => wind_horizontal_total = 131: .unit("m/s").initial_deps(deps::WIND).output_deps(deps::ME_WIND_H)
             .describe("Total horizontal wind applied (input + wind_model), along the flight direction"),
-        wind_vertical_total_m_s => wind_vertical_total = 132: .unit("m/s").initial_deps(deps::WIND).output_deps(deps::NONE)
+        wind_vertical_total_m_s => wind_vertical_total = 132: .unit("m/s").initial_deps(deps::WIND).output_deps(deps::ME_WIND_V)
             .describe("Total vertical wind applied (input + turbulence), positive up"),
-        reynolds => reynolds = 140: .unit("1").initial_deps(deps::RE).output_deps(deps::NONE)
+        reynolds => reynolds = 140: .unit("1").initial_deps(deps::RE).output_deps(deps::ME_Q)
             .describe("Reynolds number rho v L / mu (L: the Knudsen length; mu: Sutherland's law, CO2 for Venus, air for Earth, the nearer in molar mass for a custom table)"),
         time_in_band_s => time_in_band = 115: .unit("s").initial_deps(deps::NONE).output_deps(deps::NONE)
             .describe("Time spent in [band_low, band_high] so far (the paper's useful time)"),
@@ -471,13 +507,13 @@ aem_fmu::bind! {
     // flight_path_angle, downrange) and the event indicators; in Co-Simulation they hold their
     // start values.
     locals rates: Rates {
-        altitude_m_s => der_altitude = 150: .unit("m/s").derivative_of(vr::ALTITUDE)
+        altitude_m_s => der_altitude = 150: .unit("m/s").derivative_of(vr::ALTITUDE).output_deps(deps::ME_CLIMB)
             .describe("d altitude/dt = -v sin(gamma)"),
-        velocity_m_s2 => der_velocity = 151: .unit("m/s2").derivative_of(vr::VELOCITY)
+        velocity_m_s2 => der_velocity = 151: .unit("m/s2").derivative_of(vr::VELOCITY).output_deps(deps::ME_AERO)
             .describe("d velocity/dt: drag and gravity along the path"),
-        flight_path_angle_rad_s => der_flight_path_angle = 152: .unit("rad/s").derivative_of(vr::FLIGHT_PATH_ANGLE)
+        flight_path_angle_rad_s => der_flight_path_angle = 152: .unit("rad/s").derivative_of(vr::FLIGHT_PATH_ANGLE).output_deps(deps::ME_AERO)
             .describe("d flight_path_angle/dt: gravity, lift and the curvature of the planet"),
-        downrange_m_s => der_downrange = 153: .unit("m/s").derivative_of(vr::DOWNRANGE)
+        downrange_m_s => der_downrange = 153: .unit("m/s").derivative_of(vr::DOWNRANGE).output_deps(deps::ME_GROUND_TRACK)
             .describe("d downrange/dt = v cos(gamma) R0 / (R0 + h)"),
     }
     locals indicators: Indicators {

@@ -21,7 +21,7 @@ fn table_is_valid() {
 
 #[test]
 fn guid_is_pinned() {
-    aem_fmu_testkit::assert_guid_pinned(&INFO, "{aac96e31-29c5-b43a-0aa6-6481f87e8445}");
+    aem_fmu_testkit::assert_guid_pinned(&INFO, "{7a51d08b-d1d4-f163-b709-6ae97faff506}");
 }
 
 #[test]

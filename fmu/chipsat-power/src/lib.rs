@@ -117,9 +117,6 @@ static UNITS: &[UnitDef] = &[
 /// `ModelStructure` dependencies (checked by perturbing every known in `tests/interop.rs`).
 mod deps {
     use super::vr::*;
-    /// The inputs: the loads they switch and the derating act at once (fmi2SetReal in step
-    /// mode).
-    pub const INPUTS: &[u32] = &[PAYLOAD_ENABLE, CHIP_TEMPERATURE, HARVEST_POWER];
     /// The store: capacitance (derated by the chip temperature) and its initial voltage.
     pub const STORE: &[u32] = &[
         CHIP_TEMPERATURE,
@@ -159,11 +156,18 @@ mod deps {
     /// and the charge state).
     pub const INPUTS_AND_CHARGE: &[u32] =
         &[PAYLOAD_ENABLE, CHIP_TEMPERATURE, HARVEST_POWER, CHARGE];
-    /// Every input and continuous state.
+    /// The store's voltage and energy: the charge and the derated capacitance (and so the
+    /// leakage, with the temperature's doubling).
+    pub const CHARGE_AT_TEMPERATURE: &[u32] = &[CHIP_TEMPERATURE, CHARGE];
+    /// The derated capacitance.
+    pub const DERATING: &[u32] = &[CHIP_TEMPERATURE];
+    /// The load switched by the payload input.
+    pub const LOAD: &[u32] = &[PAYLOAD_ENABLE];
+    /// The energy balance: every continuous state and the inputs that set the stored energy
+    /// (the harvested power enters through energy_harvested only).
     pub const ALL: &[u32] = &[
         PAYLOAD_ENABLE,
         CHIP_TEMPERATURE,
-        HARVEST_POWER,
         ENERGY_DELIVERED,
         ENERGY_HARVESTED,
         ESR_LOSS,
@@ -262,13 +266,13 @@ aem_fmu::bind! {
             .describe("Integrator absolute tolerance on the loss accumulators (> 0)"),
     }
     outputs outputs: PowerOutputs {
-        voltage_V => voltage = 40: .unit("V").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
+        voltage_V => voltage = 40: .unit("V").initial_deps(deps::OPERATING_POINT).output_deps(deps::CHARGE_AT_TEMPERATURE)
             .describe("Capacitor (open-circuit) voltage"),
         terminal_voltage_V => terminal_voltage = 41: .unit("V").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Terminal voltage seen by the electronics"),
-        stored_energy_J => stored_energy = 42: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
+        stored_energy_J => stored_energy = 42: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::CHARGE_AT_TEMPERATURE)
             .describe("Stored energy 1/2 C v^2"),
-        state_of_charge => state_of_charge = 43: .unit("1").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
+        state_of_charge => state_of_charge = 43: .unit("1").initial_deps(deps::OPERATING_POINT).output_deps(deps::CHARGE_AT_TEMPERATURE)
             .describe("(v^2 - min_voltage^2) / (initial_voltage^2 - min_voltage^2), clamped to [0, 1]"),
         brownout => brownout = 44: .initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Browned out now: every load is off"),
@@ -282,15 +286,15 @@ aem_fmu::bind! {
             .describe("Energy dissipated in the ESR"),
         leakage_loss_J => leakage_loss = 50: .unit("J").initial_deps(deps::NONE).output_deps(&[vr::LEAKAGE_LOSS]).nominal(1e-4)
             .describe("Energy lost to leakage"),
-        derating_energy_J => derating_energy = 51: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
+        derating_energy_J => derating_energy = 51: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::CHARGE_AT_TEMPERATURE)
             .describe("Change of stored energy caused by capacitance derating at constant charge"),
         bits_transmitted => bits_transmitted = 52: .unit("bit").initial_deps(deps::NONE).output_deps(&[vr::PAYLOAD_ON_TIME])
             .describe("data_rate x radio_duty_cycle x payload_on_time"),
         payload_on_time_s => payload_on_time = 53: .unit("s").initial_deps(deps::NONE).output_deps(&[vr::PAYLOAD_ON_TIME])
             .describe("Time with the payload enabled and the chip alive"),
-        load_power_W => load_power = 54: .unit("W").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
+        load_power_W => load_power = 54: .unit("W").initial_deps(deps::OPERATING_POINT).output_deps(deps::LOAD)
             .describe("Present load power at the terminals"),
-        capacitance_F => capacitance = 55: .unit("F").initial_deps(deps::STORE).output_deps(deps::INPUTS)
+        capacitance_F => capacitance = 55: .unit("F").initial_deps(deps::STORE).output_deps(deps::DERATING)
             .describe("Derated capacitance in use"),
         charge_C => charge = 56: .unit("C").initial_deps(deps::OPERATING_POINT).output_deps(&[vr::CHARGE]).nominal(2e-4)
             .describe("Capacitor charge"),
@@ -302,24 +306,24 @@ aem_fmu::bind! {
             .describe("Current from the capacitor to the terminals (negative = charging)"),
     }
     outputs record: Record {
-        brownout_time_s => brownout_time = 45: .unit("s").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
+        brownout_time_s => brownout_time = 45: .unit("s").initial_deps(deps::OPERATING_POINT).output_deps(deps::NONE)
             .describe("Time of the first brown-out (exact); 0 while brownout_count = 0"),
     }
     // Model Exchange: the derivatives of the continuous states (the outputs charge, esr_loss,
     // leakage_loss, energy_delivered, energy_harvested and payload_on_time) and the event
     // indicators; in Co-Simulation they hold their values at the communication point.
     locals rates: Rates {
-        charge_A => der_charge = 60: .unit("A").derivative_of(vr::CHARGE)
+        charge_A => der_charge = 60: .unit("A").derivative_of(vr::CHARGE).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("d charge/dt = -(current + leakage current) (0 at the charging limit)"),
-        esr_loss_W => der_esr_loss = 61: .unit("W").derivative_of(vr::ESR_LOSS)
+        esr_loss_W => der_esr_loss = 61: .unit("W").derivative_of(vr::ESR_LOSS).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("d esr_loss/dt = current^2 ESR"),
-        leakage_loss_W => der_leakage_loss = 62: .unit("W").derivative_of(vr::LEAKAGE_LOSS)
+        leakage_loss_W => der_leakage_loss = 62: .unit("W").derivative_of(vr::LEAKAGE_LOSS).output_deps(deps::CHARGE_AT_TEMPERATURE)
             .describe("d leakage_loss/dt = leakage current x voltage"),
-        energy_delivered_W => der_energy_delivered = 63: .unit("W").derivative_of(vr::ENERGY_DELIVERED)
+        energy_delivered_W => der_energy_delivered = 63: .unit("W").derivative_of(vr::ENERGY_DELIVERED).output_deps(deps::LOAD)
             .describe("d energy_delivered/dt = load_power"),
-        energy_harvested_W => der_energy_harvested = 64: .unit("W").derivative_of(vr::ENERGY_HARVESTED)
+        energy_harvested_W => der_energy_harvested = 64: .unit("W").derivative_of(vr::ENERGY_HARVESTED).output_deps(&[vr::HARVEST_POWER])
             .describe("d energy_harvested/dt = the harvested power used"),
-        payload_on_time => der_payload_on_time = 65: .unit("1").derivative_of(vr::PAYLOAD_ON_TIME)
+        payload_on_time => der_payload_on_time = 65: .unit("1").derivative_of(vr::PAYLOAD_ON_TIME).output_deps(deps::LOAD)
             .describe("d payload_on_time/dt: 1 with the payload enabled and the chip alive, else 0"),
     }
     locals indicators: Indicators {

@@ -187,6 +187,8 @@ mod deps {
     pub const PRESSURE_ONLY: &[u32] = &[PRESSURE];
     /// The inputs that act on the outputs at once (fmi2SetReal in step mode).
     pub const INPUTS: &[u32] = &[DENSITY, VELOCITY, TEMPERATURE, KNUDSEN];
+    /// The absorbed aerodynamic flux: the flow and its regime (not the gas temperature).
+    pub const FLUX_INPUTS: &[u32] = &[DENSITY, VELOCITY, KNUDSEN];
     pub const T0: &[u32] = &[INITIAL_TEMPERATURE];
     pub const OVER_LIMIT: &[u32] = &[INITIAL_TEMPERATURE, TEMPERATURE_LIMIT];
     pub const KN: &[u32] = &[KNUDSEN];
@@ -196,6 +198,9 @@ mod deps {
     /// The inputs and the chip temperature state.
     pub const INPUTS_AND_CHIP: &[u32] =
         &[DENSITY, VELOCITY, TEMPERATURE, KNUDSEN, CHIP_TEMPERATURE];
+    /// The radiated flux: the chip and the sink (the ambient temperature with sink_mode =
+    /// "ambient").
+    pub const RADIATIVE: &[u32] = &[TEMPERATURE, CHIP_TEMPERATURE];
     /// Every continuous state.
     pub const STATES: &[u32] = &[
         CHIP_TEMPERATURE,
@@ -339,7 +344,7 @@ aem_fmu::bind! {
             .describe("Knudsen number (> 0): free molecular above 10, continuum below 0.1"),
     }
     outputs outputs: ThermalOutputs {
-        heat_flux_W_m2 => heat_flux = 40: .unit("W/m2").initial_deps(deps::FLUX).output_deps(deps::INPUTS)
+        heat_flux_W_m2 => heat_flux = 40: .unit("W/m2").initial_deps(deps::FLUX).output_deps(deps::FLUX_INPUTS)
             .describe("Absorbed aerodynamic heat flux per unit plate area: on the windward face (broadside) or shared by both faces (tumbling); held over a step, or following the inputs extrapolated with their derivatives"),
         surface_temperature_K => surface_temperature = 41: .unit("K").declared_type("Temperature").initial_deps(deps::T0).output_deps(deps::CHIP)
             .describe("Windward surface temperature (= chip temperature for a bare chip)"),
@@ -363,7 +368,7 @@ aem_fmu::bind! {
             .describe("Heat stored since the start (exact enthalpy change)"),
         energy_balance_residual_J_m2 => energy_balance_residual = 51: .unit("J/m2").initial_deps(deps::NONE).output_deps(deps::STATES)
             .describe("absorbed - radiated - convected - stored (0 up to integration error)"),
-        radiated_flux_W_m2 => radiated_flux = 53: .unit("W/m2").initial_deps(deps::RADIATION).output_deps(deps::INPUTS_AND_CHIP)
+        radiated_flux_W_m2 => radiated_flux = 53: .unit("W/m2").initial_deps(deps::RADIATION).output_deps(deps::RADIATIVE)
             .describe("Net radiated flux from both faces (positive = cooling)"),
         convective_flux_W_m2 => convective_flux = 54: .unit("W/m2").initial_deps(deps::CONVECTION).output_deps(deps::INPUTS_AND_CHIP)
             .describe("Net convective flux from the gas into the body, both faces (positive = heating)"),
@@ -377,7 +382,7 @@ aem_fmu::bind! {
             .describe("Aerogel solid + gas conductivity at the current pressure (the radiative part 16 sigma T^3/(3 extinction) adds at each element's temperature)"),
     }
     outputs record: Record {
-        peak_heat_flux_W_m2 => peak_heat_flux = 52: .unit("W/m2").initial_deps(deps::FLUX).output_deps(deps::INPUTS)
+        peak_heat_flux_W_m2 => peak_heat_flux = 52: .unit("W/m2").initial_deps(deps::FLUX).output_deps(deps::FLUX_INPUTS)
             .describe("Maximum of heat_flux over the run (exact: heat_flux is constant over each step)"),
         limit_crossings => limit_crossings = 57: .initial_deps(deps::NONE).output_deps(deps::NONE)
             .describe("Number of crossings of temperature_limit by the chip (either direction)"),
@@ -388,13 +393,13 @@ aem_fmu::bind! {
     // chip_temperature, radiated_energy, convected_energy and heat_load) and the event
     // indicators; in Co-Simulation they hold their values at the communication point.
     locals rates: Rates {
-        chip_temperature_K_s => der_chip_temperature = 90: .unit("K/s").derivative_of(vr::CHIP_TEMPERATURE)
+        chip_temperature_K_s => der_chip_temperature = 90: .unit("K/s").derivative_of(vr::CHIP_TEMPERATURE).output_deps(deps::INPUTS_AND_CHIP)
             .describe("d chip_temperature/dt: absorbed + convected - radiated flux over the chip's heat capacity"),
-        radiated_energy_W_m2 => der_radiated_energy = 91: .unit("W/m2").derivative_of(vr::RADIATED_ENERGY)
+        radiated_energy_W_m2 => der_radiated_energy = 91: .unit("W/m2").derivative_of(vr::RADIATED_ENERGY).output_deps(deps::RADIATIVE)
             .describe("d radiated_energy/dt = radiated_flux"),
-        convected_energy_W_m2 => der_convected_energy = 92: .unit("W/m2").derivative_of(vr::CONVECTED_ENERGY)
+        convected_energy_W_m2 => der_convected_energy = 92: .unit("W/m2").derivative_of(vr::CONVECTED_ENERGY).output_deps(deps::INPUTS_AND_CHIP)
             .describe("d convected_energy/dt = -convective_flux"),
-        heat_load_W_m2 => der_heat_load = 93: .unit("W/m2").derivative_of(vr::HEAT_LOAD)
+        heat_load_W_m2 => der_heat_load = 93: .unit("W/m2").derivative_of(vr::HEAT_LOAD).output_deps(deps::FLUX_INPUTS)
             .describe("d heat_load/dt = heat_flux"),
     }
     locals indicators: Indicators {

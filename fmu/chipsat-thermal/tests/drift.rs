@@ -43,6 +43,6 @@ fn every_renamed_field_is_an_fmu_variable() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(
         &aem_chipsat_thermal::INFO,
-        "{4f0d11b1-9c22-96ae-978f-e9779d0722b4}",
+        "{71af8566-6531-161e-4deb-89d410433b35}",
     );
 }

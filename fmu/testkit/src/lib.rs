@@ -17,6 +17,7 @@ use std::ptr;
 use std::sync::Once;
 
 pub mod interop;
+pub mod structure;
 
 pub use fmi_sys::fmi2 as sys;
 

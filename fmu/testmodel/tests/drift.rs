@@ -15,6 +15,6 @@ fn table_is_valid() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(
         &aem_testmodel::INFO,
-        "{d3804c2d-c17f-23e3-83c5-d8f91cb562ac}",
+        "{eba7bfb3-38ea-47a4-0613-d5680938459c}",
     );
 }
