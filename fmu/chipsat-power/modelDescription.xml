@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{93da8cc3-a759-bb11-1f47-6fce0c712075}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
+<fmiModelDescription fmiVersion="2.0" modelName="ChipSatPower" guid="{a39b51ce-6c10-2670-9f6d-0327ade2b9c0}" description="ChipSat micro-supercapacitor (ESR, leakage, temperature derating) with constant-power MCU, payload and radio loads; exact brown-out" author="AEM" version="0.1.0" copyright="Copyright (c) 2026 the AEM developers" license="MIT" generationTool="aem-fmu 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
   <ModelExchange modelIdentifier="ChipSatPower" needsExecutionTool="false" completedIntegratorStepNotNeeded="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="ChipSatPower" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
@@ -221,7 +221,7 @@
     <ScalarVariable name="der_energy_delivered" valueReference="63" description="d energy_delivered/dt = load_power" causality="local" variability="continuous">
       <Real derivative="33" unit="W"/>
     </ScalarVariable>
-    <ScalarVariable name="der_energy_harvested" valueReference="64" description="d energy_harvested/dt = the harvested power used" causality="local" variability="continuous">
+    <ScalarVariable name="der_energy_harvested" valueReference="64" description="d energy_harvested/dt = the harvested power used (at the charging limit: what holds the voltage there)" causality="local" variability="continuous">
       <Real derivative="34" unit="W"/>
     </ScalarVariable>
     <ScalarVariable name="der_payload_on_time" valueReference="65" description="d payload_on_time/dt: 1 with the payload enabled and the chip alive, else 0" causality="local" variability="continuous">
@@ -262,7 +262,7 @@
       <Unknown index="41" dependencies="3" dependenciesKind="dependent"/>
       <Unknown index="42" dependencies="42" dependenciesKind="dependent"/>
       <Unknown index="43" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="44" dependencies="2 3 33 34 35 36 39 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="44" dependencies="3 33 34 35 36 39 42" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="45" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="46" dependencies=""/>
     </Outputs>
@@ -271,7 +271,7 @@
       <Unknown index="48" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="49" dependencies="3 42" dependenciesKind="dependent dependent"/>
       <Unknown index="50" dependencies="2" dependenciesKind="dependent"/>
-      <Unknown index="51" dependencies="4" dependenciesKind="dependent"/>
+      <Unknown index="51" dependencies="2 3 4 42" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="52" dependencies="2" dependenciesKind="dependent"/>
     </Derivatives>
     <InitialUnknowns>

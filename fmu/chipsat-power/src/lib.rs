@@ -163,10 +163,9 @@ mod deps {
     pub const DERATING: &[u32] = &[CHIP_TEMPERATURE];
     /// The load switched by the payload input.
     pub const LOAD: &[u32] = &[PAYLOAD_ENABLE];
-    /// The energy balance: every continuous state and the inputs that set the stored energy
-    /// (the harvested power enters through energy_harvested only).
-    pub const ALL: &[u32] = &[
-        PAYLOAD_ENABLE,
+    /// The energy balance: every continuous state and the derating of the stored energy (the
+    /// loads and the harvest enter through the energy accumulators only).
+    pub const BALANCE: &[u32] = &[
         CHIP_TEMPERATURE,
         ENERGY_DELIVERED,
         ENERGY_HARVESTED,
@@ -300,7 +299,7 @@ aem_fmu::bind! {
             .describe("Capacitor charge"),
         at_charge_limit => at_charge_limit = 57: .initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("The harvester holds the capacitor at max_voltage"),
-        energy_balance_residual_J => energy_balance_residual = 58: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::ALL)
+        energy_balance_residual_J => energy_balance_residual = 58: .unit("J").initial_deps(deps::OPERATING_POINT).output_deps(deps::BALANCE)
             .describe("E0 + harvested + derating - stored - delivered - ESR - leakage (0 up to integration error)"),
         current_A => current = 59: .unit("A").initial_deps(deps::OPERATING_POINT).output_deps(deps::INPUTS_AND_CHARGE)
             .describe("Current from the capacitor to the terminals (negative = charging)"),
@@ -321,8 +320,8 @@ aem_fmu::bind! {
             .describe("d leakage_loss/dt = leakage current x voltage"),
         energy_delivered_W => der_energy_delivered = 63: .unit("W").derivative_of(vr::ENERGY_DELIVERED).output_deps(deps::LOAD)
             .describe("d energy_delivered/dt = load_power"),
-        energy_harvested_W => der_energy_harvested = 64: .unit("W").derivative_of(vr::ENERGY_HARVESTED).output_deps(&[vr::HARVEST_POWER])
-            .describe("d energy_harvested/dt = the harvested power used"),
+        energy_harvested_W => der_energy_harvested = 64: .unit("W").derivative_of(vr::ENERGY_HARVESTED).output_deps(deps::INPUTS_AND_CHARGE)
+            .describe("d energy_harvested/dt = the harvested power used (at the charging limit: what holds the voltage there)"),
         payload_on_time => der_payload_on_time = 65: .unit("1").derivative_of(vr::PAYLOAD_ON_TIME).output_deps(deps::LOAD)
             .describe("d payload_on_time/dt: 1 with the payload enabled and the chip alive, else 0"),
     }

@@ -31,6 +31,6 @@ fn every_renamed_field_is_an_fmu_variable() {
 fn guid_is_pinned() {
     aem_fmu_testkit::assert_guid_pinned(
         &aem_chipsat_power::INFO,
-        "{93da8cc3-a759-bb11-1f47-6fce0c712075}",
+        "{a39b51ce-6c10-2670-9f6d-0327ade2b9c0}",
     );
 }

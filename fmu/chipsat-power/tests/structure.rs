@@ -25,8 +25,9 @@ fn the_declared_dependencies_are_the_models() {
         assert_eq!(fmu.new_discrete_states().0, OK);
         assert_eq!(fmu.enter_continuous_time_mode(), OK);
         let (_, x0) = fmu.states(6);
-        // (charge fraction, harvest power W, chip temperature K)
-        for (i, (q, p, temp)) in [(1.0, 0.0, 300.0), (0.9, 5e-3, 400.0), (0.8, 1e-3, 250.0)]
+        // (charge fraction, harvest power W, chip temperature K): full and floating at the
+        // charging limit on a harvest above the load, then discharging
+        for (i, (q, p, temp)) in [(1.0, 8e-3, 300.0), (0.9, 5e-3, 400.0), (0.8, 1e-3, 250.0)]
             .into_iter()
             .enumerate()
         {
@@ -38,6 +39,10 @@ fn the_declared_dependencies_are_the_models() {
             assert_eq!(fmu.set_states(&x), OK, "{:?}", take_log());
             assert_eq!(fmu.set_real(vr::HARVEST_POWER, p), OK);
             assert_eq!(fmu.set_real(vr::CHIP_TEMPERATURE, temp), OK);
+            // an event there: the discrete states (the charging limit) follow
+            assert_eq!(fmu.enter_event_mode(), OK);
+            assert_eq!(fmu.new_discrete_states().0, OK, "{:?}", take_log());
+            assert_eq!(fmu.enter_continuous_time_mode(), OK);
             s.perturb(&fmu, t);
         }
     }

@@ -1,5 +1,6 @@
 //! `ModelStructure` against the model, numerically: in Continuous-Time Mode of a Model Exchange
-//! instance, each continuous state, each continuous input and the time are perturbed in turn,
+//! instance, each continuous state, each input (a discrete one in Event Mode) and the time are
+//! perturbed in turn,
 //! and every output and every derivative that changes must list that known in its
 //! `dependencies` (FMI 2.0 §2.2.8: the knowns of `<Outputs>` and `<Derivatives>` are the
 //! inputs, the continuous states and the independent variable). Across the operating points
@@ -112,7 +113,7 @@ impl Structure {
         }
     }
 
-    /// Perturbs every state, every continuous input and the time of `fmu`, a Model Exchange
+    /// Perturbs every state, every input and the time of `fmu`, a Model Exchange
     /// instance in Continuous-Time Mode at time `t`, and checks the declared dependencies. The
     /// instance is left as it was found (states, inputs and time restored).
     pub fn perturb(&mut self, fmu: &Fmu, t: f64) {
@@ -179,6 +180,37 @@ impl Structure {
             self.check(&unknowns, &base, &now, time);
             assert_eq!(fmu.set_time(t), OK, "{:?}", take_log());
         }
+        // The discrete inputs change in Event Mode only: set there, the event iterated, and
+        // read back in Continuous-Time Mode.
+        let discrete = self.info.variables.iter().filter(|v| {
+            v.causality == Causality::Input && matches!(v.ty, VarType::Integer | VarType::Boolean)
+        });
+        for u in discrete {
+            let (was, perturbed) = match u.ty {
+                VarType::Boolean => {
+                    let b = fmu.boolean(u.vr);
+                    (Discrete::Boolean(b), Discrete::Boolean(!b))
+                }
+                _ => {
+                    let i = fmu.integer(u.vr);
+                    let up = u.max.is_none_or(|m| f64::from(i) + 1.0 <= m);
+                    (
+                        Discrete::Integer(i),
+                        Discrete::Integer(if up { i + 1 } else { i - 1 }),
+                    )
+                }
+            };
+            event(fmu, u, perturbed);
+            let now = self.read(fmu, &unknowns);
+            self.check(&unknowns, &base, &now, u);
+            event(fmu, u, was);
+            assert_eq!(
+                self.read(fmu, &unknowns),
+                base,
+                "not restored after {}",
+                u.name
+            );
+        }
         assert_eq!(
             self.read(fmu, &unknowns),
             base,
@@ -188,7 +220,8 @@ impl Structure {
 
     /// Asserts, after the operating points, that every change seen was declared, and that
     /// every input a Real output or derivative declares changed it at one of them at least
-    /// (Integer and Boolean outputs, which a small perturbation need not flip, are left out).
+    /// (Integer and Boolean outputs, which a small perturbation need not flip, are left out;
+    /// String inputs are not perturbed).
     pub fn assert_declared(&self) {
         assert!(self.points > 0, "no operating point was perturbed");
         if report() {
@@ -209,8 +242,7 @@ impl Structure {
             }
             for d in v.output_dependencies.unwrap_or(&[]) {
                 let k = self.info.variables.iter().find(|k| k.vr == *d).unwrap();
-                // the discrete inputs are not perturbed (Event Mode only)
-                let perturbed = k.causality == Causality::Input && k.ty == VarType::Real;
+                let perturbed = k.causality == Causality::Input && k.ty != VarType::String;
                 if perturbed && !self.seen.contains(&(v.vr, k.vr)) {
                     unreal.push(format!("{} <- {}", v.name, k.name));
                 }
@@ -225,6 +257,32 @@ impl Structure {
             unreal.join("\n")
         );
     }
+}
+
+/// A value of a discrete input.
+#[derive(Clone, Copy)]
+enum Discrete {
+    Boolean(bool),
+    Integer(i32),
+}
+
+/// Sets the discrete input `u` to `value` in Event Mode, iterates the event, and goes back to
+/// Continuous-Time Mode.
+fn event(fmu: &Fmu, u: &Variable, value: Discrete) {
+    assert_eq!(fmu.enter_event_mode(), OK, "{:?}", take_log());
+    let st = match value {
+        Discrete::Boolean(b) => fmu.set_boolean(u.vr, b),
+        Discrete::Integer(i) => fmu.set_integer(u.vr, i),
+    };
+    assert_eq!(st, OK, "{}: {:?}", u.name, take_log());
+    loop {
+        let (st, e) = fmu.new_discrete_states();
+        assert_eq!(st, OK, "{}: {:?}", u.name, take_log());
+        if e.newDiscreteStatesNeeded == 0 {
+            break;
+        }
+    }
+    assert_eq!(fmu.enter_continuous_time_mode(), OK);
 }
 
 /// A small relative step of `x` (at least `scale` x 1e-6), inward of `v`'s upper bound.
