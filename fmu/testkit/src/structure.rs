@@ -218,7 +218,8 @@ impl Structure {
         );
     }
 
-    /// Asserts, after the operating points, that every change seen was declared, and that
+    /// Asserts, after the operating points, that every output and derivative declares its
+    /// dependencies, that every change seen was declared, and that
     /// every input a Real output or derivative declares changed it at one of them at least
     /// (Integer and Boolean outputs, which a small perturbation need not flip, are left out;
     /// String inputs are not perturbed).
@@ -233,6 +234,18 @@ impl Structure {
             self.info.model_identifier,
             self.missing.join("\n"),
             self.observed
+        );
+        let undeclared: Vec<&str> = self
+            .unknowns()
+            .iter()
+            .map(|u| u.var())
+            .filter(|v| v.output_dependencies.is_none())
+            .map(|v| v.name)
+            .collect();
+        assert!(
+            undeclared.is_empty(),
+            "{}: no dependencies declared (a master must assume every known) for {undeclared:?}",
+            self.info.model_identifier
         );
         let mut unreal = Vec::new();
         for u in self.unknowns() {
