@@ -72,6 +72,17 @@ fn over_the_entry_pulse_me_matches_cs_at_small_steps_and_cs_at_one_second_does_w
             "{name}: CS at 1 s ({e_cs:e}) should do worse than ME ({e_me:e})"
         );
     }
+    // On a 60 s grid the peak heat flux comes from CVODE's steps (the sampled extrema are
+    // also taken at every step's end): the grid alone would give 9573.7 W/m2, 5e-4 low.
+    let me60 = run(ME, 1500.0, 60.0, None);
+    let (q60, q_ref) = (
+        metric(&me60, "peak_heat_flux_W_m2"),
+        metric(&reference, "peak_heat_flux_W_m2"),
+    );
+    assert!(
+        rel(q60, q_ref) < 1e-4,
+        "peak heat flux on a 60 s grid {q60}, reference {q_ref}"
+    );
     // The limit crossing is an event in ME, the end of the 0.05 s step it falls in for CS;
     // the ME event to 0.01 s (3e-5 relative: rtol 1e-6 placed it 5 ms early against rtol
     // 1e-8's 333.7031 s).

@@ -27,7 +27,8 @@
 //!   `output_interval`/`output_schedule` write a CSV row, and the last) by interpolation:
 //!   CVODE steps freely and the states at a grid point inside the last step come from
 //!   `CVodeGetDky`. Grid points without a row are not evaluated: the metrics are sampled at
-//!   the rows, at the end of every accepted step and right after every event, so that a
+//!   the rows and right after every event, the sampled extrema (`max`, `min`, `max_until`)
+//!   also at the end of every accepted step, so that a
 //!   1 s grid over a 69 h descent costs nothing where it writes one row a minute. The FMUs
 //!   get that time and those states, the connections are passed and the outputs read; then
 //!   the FMUs get the step's end point back before `fmi2CompletedIntegratorStep`. This does
@@ -684,8 +685,11 @@ impl Prepared {
             let at_grid = n <= n_steps && cvode.is_at(grid(n));
             let event = matches!(ev, StepEvent::Root(_)) || time_event || step_event;
             if !event && !at_grid {
+                // the sampled extrema (the peak heat flux) at the step's end
                 let fmus = &mut cvode.system_mut().fmus;
-                self.record_me(&mut rec, fmus, t, false, out)?;
+                let buf = (&mut rec.values[..], &mut rec.buf.reals, &mut rec.buf.ints);
+                self.metrics
+                    .sample_extrema(&self.units, fmus, t, buf, out)?;
             }
             if event {
                 let sys = cvode.system_mut();

@@ -23,6 +23,28 @@ enum Metric {
     AtFall(usize, VarInfo, usize, VarInfo, bool),
 }
 
+impl Metric {
+    /// A sampled extremum: `max`, `min`, `max_until`.
+    fn is_extremum(&self) -> bool {
+        matches!(
+            self,
+            Metric::Max(..) | Metric::MaxUntil(..) | Metric::Min(..)
+        )
+    }
+
+    /// An extremum's update with the sample `x` at `t` (nothing for another metric).
+    fn update_extremum(&self, t: f64, x: f64, slot: &mut Option<f64>) {
+        match self {
+            Metric::Max(..) => *slot = Some(slot.map_or(x, |s| s.max(x))),
+            Metric::MaxUntil(until, ..) if t <= *until => {
+                *slot = Some(slot.map_or(x, |s| s.max(x)))
+            }
+            Metric::Min(..) => *slot = Some(slot.map_or(x, |s| s.min(x))),
+            _ => {}
+        }
+    }
+}
+
 /// The metric variables of one FMU and type, read with one fmi2Get* call after each step into
 /// their value slots.
 #[derive(Debug, Clone)]
@@ -39,6 +61,9 @@ struct ReadGroup {
 #[derive(Debug, Clone, Default)]
 struct MetricReads {
     groups: Vec<ReadGroup>,
+    /// The groups cut down to the variables of the sampled extrema (`max`, `min`,
+    /// `max_until`): what [`MetricSet::sample_extrema`] reads.
+    extrema: Vec<ReadGroup>,
     slots: Vec<[usize; 2]>,
     n_values: usize,
 }
@@ -86,6 +111,28 @@ fn metric_reads(metrics: &[Metric]) -> MetricReads {
         };
         r.slots.push(s);
     }
+    let extrema: Vec<usize> = metrics
+        .iter()
+        .zip(&r.slots)
+        .filter(|(m, _)| m.is_extremum())
+        .map(|(_, s)| s[0])
+        .collect();
+    r.extrema = r
+        .groups
+        .iter()
+        .filter_map(|g| {
+            let keep: Vec<usize> = (0..g.slots.len())
+                .filter(|&i| extrema.contains(&g.slots[i]))
+                .collect();
+            (!keep.is_empty()).then(|| ReadGroup {
+                unit: g.unit,
+                ty: g.ty,
+                vrs: keep.iter().map(|&i| g.vrs[i]).collect(),
+                names: keep.iter().map(|&i| g.names[i].clone()).collect(),
+                slots: keep.iter().map(|&i| g.slots[i]).collect(),
+            })
+        })
+        .collect();
     r
 }
 
@@ -218,38 +265,31 @@ impl MetricSet {
         &self,
         units: &[Unit],
         lives: &mut [L],
-        values: &mut [f64],
-        reals: &mut Vec<f64>,
-        ints: &mut Vec<i32>,
+        buf: (&mut [f64], &mut Vec<f64>, &mut Vec<i32>),
     ) -> Result<(), MasterError> {
-        for g in &self.reads.groups {
-            let inst = lives[g.unit].comp();
-            let n = g.vrs.len();
-            let (call, r) = match g.ty {
-                VarType::Real => {
-                    reals.resize(n, 0.0);
-                    ("fmi2GetReal", inst.get_real(&g.vrs, reals))
-                }
-                VarType::Boolean => {
-                    ints.resize(n, 0);
-                    ("fmi2GetBoolean", inst.get_boolean(&g.vrs, ints))
-                }
-                _ => {
-                    ints.resize(n, 0);
-                    ("fmi2GetInteger", inst.get_integer(&g.vrs, ints))
-                }
-            };
-            r.map_err(|e| MasterError {
-                call: format!("{}: {call}({})", units[g.unit].name, g.names.join(", ")),
-                message: format!("returned {e}"),
-                log: take_log(),
-            })?;
-            for (i, &k) in g.slots.iter().enumerate() {
-                values[k] = match g.ty {
-                    VarType::Real => reals[i],
-                    VarType::Boolean => (ints[i] != 0) as i32 as f64,
-                    _ => ints[i] as f64,
-                };
+        read_groups(&self.reads.groups, units, lives, buf).map(|_| ())
+    }
+
+    /// Between the points where every metric is updated (a model-exchange run's integrator
+    /// steps): reads the variables of the sampled extrema (`max`, `min`, `max_until`) alone
+    /// and updates those metrics. The others need no more samples: `final` is taken at the
+    /// last point, and the Boolean conditions of `first_true` and `at_fall` change only at
+    /// events, after which every metric is updated.
+    pub(crate) fn sample_extrema<L: Access>(
+        &self,
+        units: &[Unit],
+        lives: &mut [L],
+        t: f64,
+        buf: (&mut [f64], &mut Vec<f64>, &mut Vec<i32>),
+        out: &mut RunOutcome,
+    ) -> Result<(), MasterError> {
+        if self.reads.extrema.is_empty() {
+            return Ok(());
+        }
+        let values = read_groups(&self.reads.extrema, units, lives, buf)?;
+        for (k, slot) in out.metrics.values_mut().enumerate() {
+            if self.metrics[k].is_extremum() {
+                self.metrics[k].update_extremum(t, values[self.reads.slots[k][0]], slot);
             }
         }
         Ok(())
@@ -270,19 +310,8 @@ impl MetricSet {
             let [a, b] = self.reads.slots[k];
             match &self.metrics[k] {
                 Metric::Final(..) => *slot = Some(values[a]),
-                Metric::Max(..) => {
-                    let x = values[a];
-                    *slot = Some(slot.map_or(x, |s| s.max(x)));
-                }
-                Metric::MaxUntil(until, ..) => {
-                    if t <= *until {
-                        let x = values[a];
-                        *slot = Some(slot.map_or(x, |s| s.max(x)));
-                    }
-                }
-                Metric::Min(..) => {
-                    let x = values[a];
-                    *slot = Some(slot.map_or(x, |s| s.min(x)));
+                m @ (Metric::Max(..) | Metric::MaxUntil(..) | Metric::Min(..)) => {
+                    m.update_extremum(t, values[a], slot)
                 }
                 Metric::FirstTrue(..) => {
                     if slot.is_none() && values[a] != 0.0 {
@@ -314,4 +343,46 @@ impl MetricSet {
             }
         }
     }
+}
+
+/// One `fmi2Get*` per group into the groups' value slots of `buf`'s values (returned; the
+/// other two are scratch).
+fn read_groups<'v, L: Access>(
+    groups: &[ReadGroup],
+    units: &[Unit],
+    lives: &mut [L],
+    buf: (&'v mut [f64], &mut Vec<f64>, &mut Vec<i32>),
+) -> Result<&'v mut [f64], MasterError> {
+    let (values, reals, ints) = buf;
+    for g in groups {
+        let inst = lives[g.unit].comp();
+        let n = g.vrs.len();
+        let (call, r) = match g.ty {
+            VarType::Real => {
+                reals.resize(n, 0.0);
+                ("fmi2GetReal", inst.get_real(&g.vrs, reals))
+            }
+            VarType::Boolean => {
+                ints.resize(n, 0);
+                ("fmi2GetBoolean", inst.get_boolean(&g.vrs, ints))
+            }
+            _ => {
+                ints.resize(n, 0);
+                ("fmi2GetInteger", inst.get_integer(&g.vrs, ints))
+            }
+        };
+        r.map_err(|e| MasterError {
+            call: format!("{}: {call}({})", units[g.unit].name, g.names.join(", ")),
+            message: format!("returned {e}"),
+            log: take_log(),
+        })?;
+        for (i, &k) in g.slots.iter().enumerate() {
+            values[k] = match g.ty {
+                VarType::Real => reals[i],
+                VarType::Boolean => (ints[i] != 0) as i32 as f64,
+                _ => ints[i] as f64,
+            };
+        }
+    }
+    Ok(values)
 }

@@ -547,7 +547,7 @@ impl Prepared {
         buf: &mut Buffers,
     ) -> Result<(), MasterError> {
         self.metrics
-            .read_values(&self.units, lives, values, &mut buf.reals, &mut buf.ints)
+            .read_values(&self.units, lives, (values, &mut buf.reals, &mut buf.ints))
     }
 
     fn run_inner(
