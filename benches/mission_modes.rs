@@ -68,17 +68,17 @@ fn main() {
         bare * 1e3
     );
     println!(
-        "| CS mission, 1 s steps, CSV every 60 s | {:.1} ms | {:.0}× | {t_cs:.3} s |",
+        "| CS mission, 1 s steps, CSV every 60 s | {:.1} ms | {:.1}× | {t_cs:.3} s |",
         cs * 1e3,
         cs / bare
     );
     println!(
-        "| ME mission, 60 s grid and CSV | {:.1} ms | {:.0}× | {t_me:.3} s |",
+        "| ME mission, 60 s grid and CSV | {:.1} ms | {:.1}× | {t_me:.3} s |",
         me * 1e3,
         me / bare
     );
     println!(
-        "| ME mission at rtol 1e-8, 60 s grid and CSV | {:.1} ms | {:.0}× | {t_me8:.3} s |",
+        "| ME mission at rtol 1e-8, 60 s grid and CSV | {:.1} ms | {:.1}× | {t_me8:.3} s |",
         me8 * 1e3,
         me8 / bare
     );
