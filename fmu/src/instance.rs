@@ -464,14 +464,13 @@ impl<M: Model> Instance<M> {
     fn unresolved(&mut self, fname: &str, vr: u32, ty: VarType) -> Status {
         match self.store.lookup(vr) {
             None => self.error(&format!("{fname}: unknown value reference {vr}")),
-            Some((v, _)) if v.ty != ty => self.error(&format!(
+            // lookup_typed found it, so of another type
+            Some((v, _)) => self.error(&format!(
                 "{fname}: {} is of type {}, not {}",
                 var_id(v),
                 v.ty.as_str(),
                 ty.as_str()
             )),
-            // not reached: lookup_typed found no such variable of this type
-            Some((v, _)) => self.error(&format!("{fname}: {} cannot be resolved", var_id(v))),
         }
     }
 
