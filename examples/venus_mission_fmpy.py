@@ -911,7 +911,8 @@ def _run_me(prep: "Prepared", lives, out, csv, all_variables, progress):
     connections only in event mode. Grid points t = start + n h inside a step come from
     CVodeGetDky (the points that write a CSV row; the metrics there, at every step's end and
     after every event: me.rs reads only the sampled extrema at a step's end, with the same
-    metrics, since the other metrics' values change only at events); at a root,
+    metrics, as `final` takes the last point and the Booleans of `first_true`/`at_fall`
+    change only at events); at a root,
     time or step event every FMU enters event mode and iterates fmi2NewDiscreteStates, and
     CVODE restarts (CVodeReInit). terminateSimulation ends the run as the entry FMU's impact
     Discard ends a co-simulation. Unlike me.rs this does not check for algebraic loops."""
