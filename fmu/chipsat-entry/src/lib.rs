@@ -646,6 +646,18 @@ impl SimKey {
 }
 
 impl Running {
+    /// The escape at `t`, with the model's reason, as an event in the log.
+    fn log_escape(&self, t: f64, log: &mut Logger) {
+        let why = self
+            .sim
+            .metrics()
+            .escape
+            .as_ref()
+            .map(|e| e.reason())
+            .unwrap_or_default();
+        log.event(&format!("escaped at t = {t} s: {why}"));
+    }
+
     /// Logs the model's warnings not logged yet.
     fn log_warnings(&mut self, log: &mut Logger) {
         let warnings = &self.sim.metrics().warnings;
@@ -813,14 +825,7 @@ impl Model for Entry {
                 })
             }
             Advance::Escaped(t_escape) => {
-                let why = run
-                    .sim
-                    .metrics()
-                    .escape
-                    .as_ref()
-                    .map(|e| e.reason())
-                    .unwrap_or_default();
-                log.event(&format!("escaped at t = {t_escape} s: {why}"));
+                run.log_escape(t_escape, log);
                 Ok(StepOutcome::Terminated {
                     last_successful_time: t_escape,
                 })
@@ -1030,14 +1035,7 @@ impl aem_fmu::ModelExchange for Entry {
             ));
         }
         if ev.escaped {
-            let why = run
-                .sim
-                .metrics()
-                .escape
-                .as_ref()
-                .map(|e| e.reason())
-                .unwrap_or_default();
-            log.event(&format!("escaped at t = {t} s: {why}"));
+            run.log_escape(t, log);
         }
         let record = Record::of(&run.sim);
         record::write(&record, s);
